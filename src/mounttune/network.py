@@ -1,0 +1,346 @@
+"""Lumped mass–spring–damper networks and the linear systems they define.
+
+A :class:`Network` has generalised coordinates (a wheel's heave, a body's pitch, ...) each with an
+inertia (kg or kg·m²), road inputs (prescribed displacements, m), and springs and dampers between
+*points*. A point is a linear combination of coordinates and inputs, so a rigid body's corner
+(``z − a·θ + b·φ``) is a point just like a wheel centre. The quarter car and the whole vehicle are
+different networks built with the same code.
+
+Every parameter may be an array over a batch of designs; all matrices then carry the batch shape
+in front, ``(..., n, n)``. Two equivalent views are produced:
+
+* :meth:`Network.state_space` — ``ẋ = A x + B u``, ``y = C x + D u`` with the *road velocity* u as
+  input. The position states are the deviations ``q − G x0`` from the quasi-static position
+  ``G x0 = K⁻¹ K_in x0`` (for a quarter car: every mass relative to the road), so the system is
+  asymptotically stable and its H2 norm is finite for every relative output. Under white road
+  velocity (ISO 8608 with w = 2) an RMS is then an H2 norm.
+* :meth:`Network.transfer` — the same outputs as ratios of polynomials in s, formed by cofactor
+  expansion with structural zeros tracked (:mod:`mounttune.polynomials`). This is the fast exact
+  path for small networks (n ≤ 5 coordinates).
+
+Sign conventions: displacements and forces are positive upwards; the force of a link is
+``k·(a − b)`` or ``c·(ȧ − ḃ)``, i.e. the tension-positive force that the link exerts on point b.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Literal, Mapping, Sequence, Union
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .polynomials import Poly, adjugate_columns, determinant
+
+PointLike = Union[str, Mapping[str, float]]
+Value = Union[float, NDArray[np.float64]]
+
+
+def _point(p: PointLike) -> dict[str, float]:
+    return {p: 1.0} if isinstance(p, str) else dict(p)
+
+
+@dataclass(frozen=True)
+class Link:
+    """A spring (N/m) or damper (N·s/m) between two points; ``force = value·(a − b)`` (or rates)."""
+
+    name: str
+    kind: Literal["spring", "damper"]
+    a: Mapping[str, float]
+    b: Mapping[str, float]
+    value: Value
+
+
+@dataclass(frozen=True)
+class Term:
+    """``coef × d^order/dt^order (point)``; order 0 displacement, 1 velocity, 2 acceleration."""
+
+    point: Mapping[str, float]
+    order: int
+    coef: Value = 1.0
+
+
+@dataclass(frozen=True)
+class Output:
+    """A named linear output of the network, in SI units (``unit`` is for display only)."""
+
+    name: str
+    unit: str
+    terms: tuple[Term, ...]
+    description: str = ""
+
+
+@dataclass
+class Network:
+    """Builder of a linear mass–spring–damper network. See the module docstring."""
+
+    coordinates: dict[str, Value] = field(default_factory=dict)
+    inputs: tuple[str, ...] = ("road",)
+    links: list[Link] = field(default_factory=list)
+
+    # ----- building -------------------------------------------------------------------------
+    def coordinate(self, name: str, inertia: Value) -> "Network":
+        """Add a generalised coordinate with its inertia (kg for heave, kg·m² for rotations)."""
+        if name in self.coordinates or name in self.inputs:
+            raise ValueError(f"duplicate coordinate {name!r}")
+        self.coordinates[name] = inertia
+        return self
+
+    def spring(self, name: str, a: PointLike, b: PointLike, k: Value) -> "Network":
+        self.links.append(Link(name, "spring", _point(a), _point(b), k))
+        return self
+
+    def damper(self, name: str, a: PointLike, b: PointLike, c: Value) -> "Network":
+        self.links.append(Link(name, "damper", _point(a), _point(b), c))
+        return self
+
+    def link(self, name: str) -> Link:
+        for lk in self.links:
+            if lk.name == name:
+                return lk
+        raise KeyError(name)
+
+    def link_force(self, name: str, unit: str = "N", description: str = "") -> Output:
+        """Output: the force of link ``name`` (positive in tension a above b)."""
+        lk = self.link(name)
+        order = 0 if lk.kind == "spring" else 1
+        rel = dict(lk.a)
+        for key, v in lk.b.items():
+            rel[key] = rel.get(key, 0.0) - v
+        return Output(name, unit, (Term(rel, order, lk.value),), description)
+
+    # ----- matrices -------------------------------------------------------------------------
+    @property
+    def names(self) -> list[str]:
+        return list(self.coordinates)
+
+    def batch_shape(self) -> tuple[int, ...]:
+        vals = [np.shape(v) for v in self.coordinates.values()] + [np.shape(lk.value) for lk in self.links]
+        return np.broadcast_shapes(*vals) if vals else ()
+
+    def _vectors(self, point: Mapping[str, float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        idx = {n: i for i, n in enumerate(self.coordinates)}
+        t = np.zeros(len(idx))
+        e = np.zeros(len(self.inputs))
+        for key, v in point.items():
+            if key in idx:
+                t[idx[key]] += v
+            elif key in self.inputs:
+                e[self.inputs.index(key)] += v
+            else:
+                raise KeyError(f"unknown coordinate or input {key!r}")
+        return t, e
+
+    def matrices(self) -> dict[str, NDArray[np.float64]]:
+        """``M, C, K`` (…, n, n) and ``K_in, C_in`` (…, n, r): ``M q̈ + C q̇ + K q = K_in x0 + C_in ẋ0``."""
+        shape = self.batch_shape()
+        n, r = len(self.coordinates), len(self.inputs)
+        mats = {
+            "M": np.zeros(shape + (n, n)),
+            "C": np.zeros(shape + (n, n)),
+            "K": np.zeros(shape + (n, n)),
+            "K_in": np.zeros(shape + (n, r)),
+            "C_in": np.zeros(shape + (n, r)),
+        }
+        for i, m in enumerate(self.coordinates.values()):
+            mats["M"][..., i, i] = m
+        for lk in self.links:
+            ta, ea = self._vectors(lk.a)
+            tb, eb = self._vectors(lk.b)
+            t, e = ta - tb, ea - eb
+            v = np.asarray(lk.value, dtype=float)[..., None, None]
+            key, key_in = ("K", "K_in") if lk.kind == "spring" else ("C", "C_in")
+            mats[key] += v * np.outer(t, t)
+            mats[key_in] -= v * np.outer(t, e)
+        return mats
+
+    def quasi_static_gain(self) -> NDArray[np.float64]:
+        """G = K⁻¹ K_in (…, n, r): the coordinates' static following of the road inputs."""
+        mats = self.matrices()
+        with np.errstate(all="ignore"):
+            try:
+                return np.linalg.solve(mats["K"], mats["K_in"])
+            except np.linalg.LinAlgError:
+                return np.full(mats["K_in"].shape, np.nan)
+
+    def first_design(self) -> "Network":
+        """The same network with every parameter taken from the first design of the batch."""
+        first = lambda v: float(np.ravel(np.asarray(v, dtype=float))[0])  # noqa: E731
+        net = Network({q: first(m) for q, m in self.coordinates.items()}, self.inputs)
+        net.links = [Link(lk.name, lk.kind, lk.a, lk.b, first(lk.value)) for lk in self.links]
+        return net
+
+    def stationary_flags(self, outputs: Sequence[Output]) -> list[bool]:
+        """Per output: True if it has finite variance under white road velocity.
+
+        That holds for relative quantities: the order-0 part of the output must vanish when the
+        network follows the road quasi-statically (DC gain zero). The topology, not the parameter
+        values, decides it, so it is checked on the first design of the batch.
+        """
+        net = self.first_design()
+        g = net.quasi_static_gain()
+        flags = []
+        for out in outputs:
+            res = np.zeros(len(self.inputs))
+            scale = 0.0
+            for term in out.terms:
+                if term.order == 0:
+                    t, e = self._vectors(term.point)
+                    coef = float(np.ravel(np.asarray(term.coef, dtype=float))[0])
+                    res += coef * (t @ g + e)
+                    scale += abs(coef) * (np.abs(t).sum() + np.abs(e).sum())
+            flags.append(bool(np.all(np.abs(res) <= 1e-9 * max(scale, 1e-300))))
+        return flags
+
+    # ----- state space ----------------------------------------------------------------------
+    def state_space(self, outputs: Sequence[Output]) -> "StateSpace":
+        """State-space model with road-velocity inputs; see the module docstring.
+
+        Outputs that are not relative quantities (absolute displacements) cannot be written with
+        road velocity as input: their rows are NaN.
+        """
+        mats = self.matrices()
+        shape = self.batch_shape()
+        n, r = len(self.coordinates), len(self.inputs)
+        with np.errstate(all="ignore"):
+            try:
+                minv = np.linalg.inv(mats["M"])
+                g = np.linalg.solve(mats["K"], mats["K_in"])
+            except np.linalg.LinAlgError:
+                minv = np.full(mats["M"].shape, np.nan)
+                g = np.full(mats["K_in"].shape, np.nan)
+            a = np.zeros(shape + (2 * n, 2 * n))
+            a[..., :n, n:] = np.eye(n)
+            a[..., n:, :n] = -minv @ mats["K"]
+            a[..., n:, n:] = -minv @ mats["C"]
+            b = np.zeros(shape + (2 * n, r))
+            b[..., :n, :] = -g
+            b[..., n:, :] = minv @ mats["C_in"]
+            c = np.zeros(shape + (len(outputs), 2 * n))
+            d = np.zeros(shape + (len(outputs), r))
+            for row, (out, ok) in enumerate(zip(outputs, self.stationary_flags(outputs))):
+                if not ok:
+                    c[..., row, :] = np.nan
+                    d[..., row, :] = np.nan
+                    continue
+                for term in out.terms:
+                    t, e = self._vectors(term.point)
+                    coef = np.asarray(term.coef, dtype=float)[..., None]
+                    if term.order == 0:
+                        c[..., row, :n] += coef * t
+                    elif term.order == 1:
+                        c[..., row, n:] += coef * t
+                        d[..., row, :] += coef * e
+                    elif term.order == 2:
+                        if np.any(e != 0):
+                            raise ValueError(f"output {out.name!r}: road acceleration is not an output")
+                        c[..., row, :] += coef * (t @ a[..., n:, :])
+                        d[..., row, :] += coef * (t @ b[..., n:, :])
+                    else:
+                        raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
+        states = [f"{q}-static" for q in self.coordinates] + [f"d{q}/dt" for q in self.coordinates]
+        return StateSpace(a, b, c, d, tuple(states), tuple(self.inputs), tuple(o.name for o in outputs))
+
+    # ----- transfer polynomials -------------------------------------------------------------
+    def transfer(self, outputs: Sequence[Output], road: str | None = None) -> "Transfer":
+        """Outputs over road displacement as polynomial ratios ``P_y(s)/Δ(s)`` (single road input)."""
+        road = road or self.inputs[0]
+        col = self.inputs.index(road)
+        names = self.names
+        n = len(names)
+        idx = {q: i for i, q in enumerate(names)}
+        zero = Poly.zero()
+        z: list[list[Poly]] = [[zero] * n for _ in range(n)]
+        f: list[Poly] = [zero] * n
+
+        def add(i: int, j: int, p: Poly) -> None:
+            z[i][j] = z[i][j] + p
+
+        for i, (q, m) in enumerate(self.coordinates.items()):
+            add(i, i, Poly((None, None, m)))
+        for lk in self.links:
+            ta, ea = self._vectors(lk.a)
+            tb, eb = self._vectors(lk.b)
+            t, e = ta - tb, ea - eb
+            power = 0 if lk.kind == "spring" else 1
+            nz = np.flatnonzero(t)
+            for i in nz:
+                for j in nz:
+                    add(i, j, Poly((None,) * power + (lk.value * (t[i] * t[j]),)))
+                if e[col] != 0:
+                    f[i] = f[i] + Poly((None,) * power + (lk.value * (-t[i] * e[col]),))
+        det = determinant(z)
+        forced = [j for j in range(n) if f[j].c]
+        adj = adjugate_columns(z, forced)
+        response = [Poly.zero() for _ in range(n)]  # adj(Z)·F: Δ·X/x0 per coordinate
+        for i in range(n):
+            for j in forced:
+                response[i] = response[i] + adj[i][j] * f[j]
+        nums: dict[str, Poly] = {}
+        stationary = dict(zip((o.name for o in outputs), self.stationary_flags(outputs)))
+        for out in outputs:
+            p = Poly.zero()
+            for term in out.terms:
+                t, e = self._vectors(term.point)
+                body = Poly.zero()
+                for i in np.flatnonzero(t):
+                    body = body + response[i].scale(float(t[i]))
+                if e[col] != 0:
+                    body = body + det.scale(float(e[col]))
+                p = p + body.scale(term.coef).shift(term.order)
+            nums[out.name] = p
+        units = {o.name: o.unit for o in outputs}
+        return Transfer(det, nums, stationary, units)
+
+
+@dataclass(frozen=True)
+class Transfer:
+    """Transfer functions from road displacement: ``Y(s)/X0(s) = num[y](s) / den(s)``."""
+
+    den: Poly
+    num: dict[str, Poly]
+    stationary: dict[str, bool]
+    units: dict[str, str]
+
+    def velocity_numerator(self, name: str) -> Poly | None:
+        """Numerator over road *velocity* (``num/s``), or None if the output is not stationary.
+
+        For a stationary output ``num(0) = 0`` exactly (the whole network follows the road
+        quasi-statically), so the division by s drops a coefficient that is zero up to rounding.
+        """
+        if not self.stationary[name]:
+            return None
+        return self.num[name].shift(-1)
+
+
+@dataclass(frozen=True)
+class StateSpace:
+    """Batch of linear systems ``ẋ = A x + B u, y = C x + D u`` (u: road velocities, m/s)."""
+
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    C: NDArray[np.float64]
+    D: NDArray[np.float64]
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+
+    def output_index(self, name: str) -> int:
+        return self.outputs.index(name)
+
+    def frequency_response(self, freqs_hz: ArrayLike) -> NDArray[np.complex128]:
+        """Complex gain from road velocity, shape (..., F, outputs, inputs), by batched solves."""
+        w = 2j * np.pi * np.asarray(freqs_hz, dtype=float)
+        n = self.A.shape[-1]
+        eye = np.eye(n)
+        a = self.A[..., None, :, :]
+        lhs = w[:, None, None] * eye - a
+        with np.errstate(all="ignore"):
+            x = np.linalg.solve(lhs, np.broadcast_to(self.B[..., None, :, :], lhs.shape[:-1] + self.B.shape[-1:]))
+        return self.C[..., None, :, :] @ x + self.D[..., None, :, :]
+
+
+def select_outputs(outputs: Iterable[Output], names: Iterable[str]) -> list[Output]:
+    """The outputs named ``names``, in that order."""
+    table = {o.name: o for o in outputs}
+    return [table[n] for n in names]

@@ -1,0 +1,250 @@
+"""Quarter-car models of the three in-wheel-motor structures of the seed paper, and its presets.
+
+One physical description (:class:`CarSpec`: wheel, motor and body masses, tyre, suspension and mount)
+gives the three structures compared by the seed paper (Yu et al., "Evaluation of Influence of
+Motorized Wheels on Contact Force and Comfort for Electric Vehicle", ``shared/seed``):
+
+``integral``   motor rigid on the wheel, 2 DOF: m1 = wheel + motor, m2 = body (seed Fig. 2);
+``detached``   motor on the body, 2 DOF: m1 = wheel, m2 = body + motor (Fig. 3);
+``suspended``  motor on the hub through k3/c3, 3 DOF: m1 = wheel, m2 = body, m3 = motor (Fig. 12).
+
+:class:`QuarterCar` holds the seed's own parameter names (m1, m2, m3, k1, c1, k2, c2, k3, c3; SI
+units) and builds the :class:`~mounttune.network.Network`. Any parameter may be an array over a
+batch of designs.
+
+Coordinates: x1 wheel, x2 body, x3 motor (absolute, m, positive up); x0 the road. Outputs follow the
+seed's definitions: ``Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0)`` (contact-force fluctuation),
+``Fn = k2(x1 − x2) + c2(ẋ1 − ẋ2)`` (the suspension's force on the body) and
+``Fd = k3(x1 − x3) + c3(ẋ1 − ẋ3)`` (the mount's force on the motor).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Callable, Literal, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import InputError, check_choice, check_nonnegative, check_positive
+from .network import Network, Output, Term
+
+MotorPosition = Literal["integral", "detached", "suspended"]
+MOTOR_POSITIONS: tuple[str, ...] = ("integral", "detached", "suspended")
+Value = Union[float, NDArray[np.float64]]
+G = 9.80665  # standard gravity, m/s² (ISO 80000-3)
+
+# Parameters by the seed's names, with their unit and whether zero is allowed.
+PARAMETERS: dict[str, tuple[str, bool]] = {
+    "m1": ("kg", False),
+    "m2": ("kg", False),
+    "m3": ("kg", False),
+    "k1": ("N/m", False),
+    "c1": ("N·s/m", True),
+    "k2": ("N/m", False),
+    "c2": ("N·s/m", True),
+    "k3": ("N/m", False),
+    "c3": ("N·s/m", True),
+}
+
+OUTPUT_DESCRIPTIONS: dict[str, str] = {
+    "contact_force": "tyre spring force k1·(x1−x0): the dynamic tyre load (N); see docs on c1",
+    "contact_force_total": "total tyre force k1·(x1−x0)+c1·(ẋ1−ẋ0) (N), the seed's Ft",
+    "body_accel": "body (sprung mass) vertical acceleration ẍ2 (m/s²)",
+    "body_force": "suspension force on the body Fn = k2(x1−x2)+c2(ẋ1−ẋ2) (N)",
+    "suspension_travel": "suspension travel x2−x1 (m)",
+    "motor_rattle": "motor travel on the hub x3−x1 (m), suspended motor only",
+    "mount_force": "mount force on the motor Fd = k3(x1−x3)+c3(ẋ1−ẋ3) (N), suspended motor only",
+    "wheel_accel": "wheel (unsprung) vertical acceleration ẍ1 (m/s²)",
+    "motor_accel": "motor vertical acceleration (m/s²): ẍ1 integral, ẍ2 detached, ẍ3 suspended",
+    "tyre_deflection": "tyre deflection x1−x0 (m), positive when the tyre extends",
+}
+
+
+@dataclass(frozen=True)
+class QuarterCar:
+    """A quarter car in the seed's notation. SI units: kg, N/m, N·s/m.
+
+    For the 2-DOF structures ``m3``, ``k3`` and ``c3`` are carried but unused (the motor's mass is
+    already inside m1 or m2).
+    """
+
+    motor: str
+    m1: Value
+    m2: Value
+    k1: Value
+    c1: Value
+    k2: Value
+    c2: Value
+    m3: Value = 0.0
+    k3: Value = 0.0
+    c3: Value = 0.0
+
+    def validated(self) -> "QuarterCar":
+        """Check every scalar parameter at the edge; raise :class:`InputError` naming the first bad one."""
+        check_choice("motor", self.motor, MOTOR_POSITIONS)
+        used = self.parameter_names()
+        for name in used:
+            unit, zero_ok = PARAMETERS[name]
+            value = getattr(self, name)
+            if np.ndim(value) == 0:
+                (check_nonnegative if zero_ok else check_positive)(name, value, unit)
+            elif not np.all(np.isfinite(value)):
+                raise InputError(name, value, "be finite for every design")
+        return self
+
+    def parameter_names(self) -> tuple[str, ...]:
+        """The seed names of the parameters this structure uses."""
+        base = ("m1", "m2", "k1", "c1", "k2", "c2")
+        return base + ("m3", "k3", "c3") if self.motor == "suspended" else base
+
+    def params(self) -> dict[str, Value]:
+        """Every model parameter by its seed name (SI units)."""
+        return {k: getattr(self, k) for k in PARAMETERS}
+
+    def with_(self, **changes: Value) -> "QuarterCar":
+        return replace(self, **changes)
+
+    @property
+    def static_load(self) -> Value:
+        """Static wheel load (m1 + m2 + m3)·g for the suspended motor, (m1 + m2)·g otherwise (N)."""
+        total = np.add(self.m1, self.m2)
+        if self.motor == "suspended":
+            total = total + self.m3
+        return total * G
+
+    def network(self) -> Network:
+        net = Network()
+        net.coordinate("x1", self.m1).coordinate("x2", self.m2)
+        net.spring("tyre_spring", "x1", "road", self.k1)
+        net.damper("tyre_damper", "x1", "road", self.c1)
+        net.spring("suspension_spring", "x1", "x2", self.k2)
+        net.damper("suspension_damper", "x1", "x2", self.c2)
+        if self.motor == "suspended":
+            net.coordinate("x3", self.m3)
+            net.spring("mount_spring", "x1", "x3", self.k3)
+            net.damper("mount_damper", "x1", "x3", self.c3)
+        return net
+
+    def outputs(self, net: Network | None = None) -> list[Output]:
+        """The quarter car's named outputs (see :data:`OUTPUT_DESCRIPTIONS`)."""
+        net = net or self.network()
+        d = OUTPUT_DESCRIPTIONS
+        ft = net.link_force("tyre_spring")
+        fc = net.link_force("tyre_damper")
+        fs = net.link_force("suspension_spring")
+        fd = net.link_force("suspension_damper")
+        motor_point = {"integral": "x1", "detached": "x2", "suspended": "x3"}[self.motor]
+        outs = [
+            Output("contact_force", "N", ft.terms, d["contact_force"]),
+            Output("contact_force_total", "N", ft.terms + fc.terms, d["contact_force_total"]),
+            Output("body_accel", "m/s²", (Term({"x2": 1.0}, 2),), d["body_accel"]),
+            Output("body_force", "N", fs.terms + fd.terms, d["body_force"]),
+            Output("suspension_travel", "m", (Term({"x2": 1.0, "x1": -1.0}, 0),), d["suspension_travel"]),
+            Output("wheel_accel", "m/s²", (Term({"x1": 1.0}, 2),), d["wheel_accel"]),
+            Output("motor_accel", "m/s²", (Term({motor_point: 1.0}, 2),), d["motor_accel"]),
+            Output("tyre_deflection", "m", (Term({"x1": 1.0, "road": -1.0}, 0),), d["tyre_deflection"]),
+        ]
+        if self.motor == "suspended":
+            fk = net.link_force("mount_spring")
+            fm = net.link_force("mount_damper")
+            outs.insert(5, Output("motor_rattle", "m", (Term({"x3": 1.0, "x1": -1.0}, 0),), d["motor_rattle"]))
+            outs.insert(6, Output("mount_force", "N", fk.terms + fm.terms, d["mount_force"]))
+        return outs
+
+    def output_names(self) -> list[str]:
+        return [o.name for o in self.outputs()]
+
+
+@dataclass(frozen=True)
+class CarSpec:
+    """Physical description of one corner: the same masses whatever the motor position. SI units.
+
+    ``m_wheel`` is the unsprung mass without the motor (wheel, hub, brake, upright share).
+    """
+
+    m_wheel: float
+    m_motor: float
+    m_body: float
+    k1: float
+    c1: float
+    k2: float
+    c2: float
+    k3: float = 32000.0
+    c3: float = 1000.0
+
+    def quarter(self, motor: str, **overrides: Value) -> QuarterCar:
+        """The quarter car of this corner with the motor at ``motor``; ``overrides`` by seed name."""
+        check_choice("motor", motor, MOTOR_POSITIONS)
+        if motor == "integral":
+            m1, m2, m3 = self.m_wheel + self.m_motor, self.m_body, 0.0
+        elif motor == "detached":
+            m1, m2, m3 = self.m_wheel, self.m_body + self.m_motor, 0.0
+        else:
+            m1, m2, m3 = self.m_wheel, self.m_body, self.m_motor
+        car = QuarterCar(motor, m1, m2, self.k1, self.c1, self.k2, self.c2, m3, self.k3, self.c3)
+        unknown = set(overrides) - set(PARAMETERS)
+        if unknown:
+            name = sorted(unknown)[0]
+            raise InputError("parameter", name, "be one of " + ", ".join(PARAMETERS))
+        return replace(car, **overrides)
+
+
+# ----- presets -------------------------------------------------------------------------------
+# Seed Table I: detached m1 = 30, m2 = 360; integrated m1 = 60, m2 = 330; c1 = 50, c2 = 1496.
+# Both columns are one corner with wheel 30 kg, motor 30 kg, body 330 kg. Table II (high
+# stiffness): k1 = 360000, k2 = 32000. Table III (low): k1 = 180000, k2 = 16000.
+# §IV (suspended motor): m3 = 20 kg, k3 = 32000 N/m, c3 = 1000 N·s/m, "other parameters are shown
+# in Table I and Tab. III", and "m1 does not include the motor mass". The paper does not say m2.
+# Our reading: m1 = 30 kg (the wheel, Table I's detached m1) and m2 = 330 kg (the body without the
+# motor, Table I's integrated m2), with m3 = 20 kg as §IV states, although Table I's motor is 30 kg.
+# The "consistent-*" presets keep wheel 30 kg, motor 30 kg and body 330 kg in all three positions,
+# for like-for-like comparisons.
+_TABLE_I = dict(m_wheel=30.0, m_motor=30.0, m_body=330.0, c1=50.0, c2=1496.0)
+_TABLE_II = dict(k1=360000.0, k2=32000.0)
+_TABLE_III = dict(k1=180000.0, k2=16000.0)
+_SECTION_IV = dict(m_motor=20.0, k3=32000.0, c3=1000.0)
+
+PRESET_NOTES: dict[str, str] = {
+    "seed-high": "seed Table I masses and damping with Table II stiffness; suspended motor per §IV "
+    "(m3 = 20 kg, k3 = 32000 N/m, c3 = 1000 N·s/m, m1 = 30 kg wheel, m2 = 330 kg body: our reading)",
+    "seed-low": "seed Table I masses and damping with Table III stiffness; suspended motor per §IV "
+    "(m3 = 20 kg, k3 = 32000 N/m, c3 = 1000 N·s/m, m1 = 30 kg wheel, m2 = 330 kg body: our reading)",
+    "consistent-high": "wheel 30 kg, motor 30 kg, body 330 kg in every position; Table II stiffness",
+    "consistent-low": "wheel 30 kg, motor 30 kg, body 330 kg in every position; Table III stiffness",
+}
+
+
+def _seed(stiffness: dict[str, float]) -> Callable[[str], CarSpec]:
+    def spec(motor: str) -> CarSpec:
+        base = CarSpec(**_TABLE_I, **stiffness, k3=_SECTION_IV["k3"], c3=_SECTION_IV["c3"])
+        return replace(base, m_motor=_SECTION_IV["m_motor"]) if motor == "suspended" else base
+
+    return spec
+
+
+def _consistent(stiffness: dict[str, float]) -> Callable[[str], CarSpec]:
+    return lambda motor: CarSpec(**_TABLE_I, **stiffness, k3=_SECTION_IV["k3"], c3=_SECTION_IV["c3"])
+
+
+PRESETS: dict[str, Callable[[str], CarSpec]] = {
+    "seed-high": _seed(_TABLE_II),
+    "seed-low": _seed(_TABLE_III),
+    "consistent-high": _consistent(_TABLE_II),
+    "consistent-low": _consistent(_TABLE_III),
+}
+
+
+def preset(name: str, motor: str, **overrides: Value) -> QuarterCar:
+    """The quarter car of preset ``name`` (see :data:`PRESET_NOTES`) with the motor at ``motor``."""
+    check_choice("car", name, tuple(PRESETS))
+    check_choice("motor", motor, MOTOR_POSITIONS)
+    return PRESETS[name](motor).quarter(motor, **overrides)
+
+
+def spec_fields() -> list[str]:
+    return [f.name for f in fields(CarSpec)]
+
+
+def as_dict(spec: CarSpec) -> dict[str, float]:
+    return asdict(spec)

@@ -1,0 +1,1 @@
+"""Sub-commands of the ``mounttune`` CLI, one module each (see :mod:`mounttune.cli`)."""

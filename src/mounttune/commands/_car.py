@@ -1,0 +1,56 @@
+"""Command-line options shared by the commands that take a car: --car, --motor, parameter overrides."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..errors import InputError
+from ..quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, QuarterCar, preset
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a float (NaN and inf are caught later by the parameter rules)."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def add_car_arguments(parser: argparse.ArgumentParser, multiple_motors: bool = False) -> None:
+    parser.add_argument("--car", default="seed-low", help=f"car preset: {', '.join(PRESETS)} (default seed-low)")
+    if multiple_motors:
+        parser.add_argument(
+            "--motor",
+            action="append",
+            help="motor position: integral, detached, suspended or all; repeat to overlay (default all)",
+        )
+    else:
+        parser.add_argument("--motor", default="suspended", help="motor position: " + ", ".join(MOTOR_POSITIONS))
+    for name, (unit, _) in PARAMETERS.items():
+        parser.add_argument(f"--{name}", type=finite_float, metavar=unit.replace("·", ""), help=f"override {name} ({unit})")
+
+
+def motors_from_args(args: argparse.Namespace) -> list[str]:
+    chosen = args.motor or ["all"]
+    if isinstance(chosen, str):
+        chosen = [chosen]
+    out: list[str] = []
+    for m in chosen:
+        if m == "all":
+            out += [x for x in MOTOR_POSITIONS if x not in out]
+        elif m not in MOTOR_POSITIONS:
+            raise InputError("--motor", m, "be one of " + ", ".join(MOTOR_POSITIONS + ("all",)))
+        elif m not in out:
+            out.append(m)
+    return out
+
+
+def car_from_args(args: argparse.Namespace, motor: str | None = None) -> QuarterCar:
+    """The validated quarter car named by ``--car``/``--motor`` with any parameter overrides."""
+    overrides = {name: getattr(args, name) for name in PARAMETERS if getattr(args, name, None) is not None}
+    for name, value in overrides.items():
+        if math.isnan(value):
+            raise InputError(f"--{name}", value, "be a number, not NaN")
+    car = preset(args.car, motor or args.motor, **overrides)
+    return car.validated()

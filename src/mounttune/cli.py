@@ -31,7 +31,7 @@ class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line, raised instead of printed."""
 
     def error(self, message: str) -> NoReturn:
-        raise UsageError(f"{self.prog}: {message}")
+        raise UsageError(f"{message} (see '{self.prog} --help')")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -95,7 +95,10 @@ def format_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 
     cells = [[cell(v) for v in row] for row in rows]
     widths = [max(len(h), *(len(r[i]) for r in cells)) if cells else len(h) for i, h in enumerate(headers)]
-    numeric = [all(isinstance(row[i], (int, float, np.number)) for row in rows) for i in range(len(headers))]
+    def is_number(v: Any) -> bool:
+        return isinstance(v, (int, float, np.number)) or v in ("-", "")
+
+    numeric = [all(is_number(row[i]) for row in rows) for i in range(len(headers))]
 
     def line(vals: Sequence[str]) -> str:
         return "  ".join(v.rjust(w) if num else v.ljust(w) for v, w, num in zip(vals, widths, numeric)).rstrip()

@@ -258,7 +258,7 @@ def rms(
         if spectrum.is_white_velocity:
             part = _exact_variance(sub, spectrum, names)
         else:
-            part, err = _quadrature_variance(sub, spectrum, names, rtol)
+            part, err = quadrature_variance(sub, spectrum, names, rtol)
             for n in names:
                 rel_error[n] = max(rel_error[n], err[n])
         for n in names:
@@ -294,7 +294,7 @@ def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str
     return result
 
 
-def _quadrature_variance(
+def quadrature_variance(
     car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str], rtol: float
 ) -> tuple[dict[str, NDArray[np.float64]], dict[str, float]]:
     """∫ |H(j2πf)|² Gq(f) df by Gauss–Legendre on log-f panels, doubling until converged."""

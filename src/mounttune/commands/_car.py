@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 
 from ..errors import InputError
 from ..quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, QuarterCar, preset
@@ -49,8 +48,5 @@ def motors_from_args(args: argparse.Namespace) -> list[str]:
 def car_from_args(args: argparse.Namespace, motor: str | None = None) -> QuarterCar:
     """The validated quarter car named by ``--car``/``--motor`` with any parameter overrides."""
     overrides = {name: getattr(args, name) for name in PARAMETERS if getattr(args, name, None) is not None}
-    for name, value in overrides.items():
-        if math.isnan(value):
-            raise InputError(f"--{name}", value, "be a number, not NaN")
     car = preset(args.car, motor or args.motor, **overrides)
     return car.validated()

@@ -1,0 +1,107 @@
+"""``mounttune response``: sine-road frequency responses, peaks and resonances, with plots."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ..cli import format_table, print_json
+from ..errors import InputError, check_positive
+from ..metrics import FrequencyResponse, frequency_response, modes
+from ..quarter import PRESET_NOTES
+from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
+
+HELP = "steady-state amplitudes for a sine road swept in frequency (the seed's Figs. 6-15)"
+METHOD = (
+    "exact steady-state amplitude |Y(j2πf)/X0(j2πf)|·amplitude from the transfer polynomials; "
+    "peaks refined to ~1e-8 relative frequency"
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_car_arguments(p, multiple_motors=True)
+    p.add_argument("--fmin", type=finite_float, default=0.5, help="lowest frequency, Hz (default 0.5)")
+    p.add_argument("--fmax", type=finite_float, default=30.0, help="highest frequency, Hz (default 30)")
+    p.add_argument("--amplitude", type=finite_float, default=0.005, help="sine road amplitude, m (default 0.005)")
+    p.add_argument("--points", type=int, default=2000, help="log-spaced frequencies (default 2000)")
+    p.add_argument("--plot", type=Path, help="PNG path (default results/response-<car>.png)")
+    p.add_argument("--no-plot", action="store_true", help="write no figure")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+
+def _validate(args: argparse.Namespace) -> None:
+    check_positive("--fmin", args.fmin, "Hz")
+    check_positive("--fmax", args.fmax, "Hz")
+    if not args.fmin < args.fmax:
+        raise InputError("--fmin", args.fmin, f"be < --fmax ({args.fmax} Hz)")
+    check_positive("--amplitude", args.amplitude, "m")
+    if args.points < 10:
+        raise InputError("--points", args.points, "be >= 10")
+
+
+def _summary(fr: FrequencyResponse) -> dict[str, Any]:
+    peaks = fr.peaks()
+    freqs, zetas = modes(fr.car)
+    return {
+        "car": None,
+        "motor": fr.car.motor,
+        "params": fr.car.params(),
+        "peaks": {
+            name: {
+                "value": pk.value,
+                "frequency_hz": pk.frequency_hz,
+                "unit": fr.units[name],
+                "at_band_edge": pk.at_band_edge,
+            }
+            for name, pk in peaks.items()
+        },
+        "modes": [{"frequency_hz": f, "damping_ratio": z} for f, z in zip(freqs, zetas)],
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    _validate(args)
+    motors = motors_from_args(args)
+    cars = {m: car_from_args(args, m) for m in motors}
+    responses = {
+        m: frequency_response(car, amplitude=args.amplitude, fmin=args.fmin, fmax=args.fmax, points=args.points)
+        for m, car in cars.items()
+    }
+    summaries = {m: _summary(fr) | {"car": args.car} for m, fr in responses.items()}
+    plot_path = None
+    if not args.no_plot:
+        from ..plots import response_figure, save
+
+        outputs = list(responses[motors[-1]].amplitude)
+        ordered = [o for o in ("contact_force", "body_accel", "body_force", "suspension_travel", "wheel_accel", "motor_rattle") if any(o in fr.amplitude for fr in responses.values())]
+        ordered += [o for o in outputs if o not in ordered]
+        title = f"{args.car}: sine road {args.amplitude * 1000:g} mm, {args.fmin:g}-{args.fmax:g} Hz"
+        plot_path = save(response_figure(responses, ordered, title), args.plot or Path("results") / f"response-{args.car}.png")
+    common = {
+        "road_amplitude": args.amplitude,
+        "band_hz": [args.fmin, args.fmax],
+        "method": METHOD,
+        "preset_note": PRESET_NOTES[args.car],
+        "plot": str(plot_path) if plot_path else None,
+    }
+    if args.json:
+        if len(motors) == 1:
+            print_json(summaries[motors[0]] | common)
+        else:
+            print_json({"configurations": summaries} | common)
+        return 0
+    print(f"{args.car}: {PRESET_NOTES[args.car]}")
+    print(f"sine road {args.amplitude * 1000:g} mm, {args.fmin:g}-{args.fmax:g} Hz; {METHOD}")
+    for m, s in summaries.items():
+        params = ", ".join(f"{k}={v:g}" for k, v in s["params"].items() if k in cars[m].parameter_names())
+        print(f"\n[{m}] {params}")
+        rows = [
+            [name, float(pk["value"]), pk["unit"], float(pk["frequency_hz"]), "band edge" if pk["at_band_edge"] else ""]
+            for name, pk in s["peaks"].items()
+        ]
+        print(format_table(["output", "peak", "unit", "at Hz", ""], rows))
+        print("modes: " + ", ".join(f"{md['frequency_hz']:.3g} Hz (ζ={md['damping_ratio']:.2f})" for md in s["modes"]))
+    if plot_path:
+        print(f"\nplot: {plot_path}")
+    return 0

@@ -1,0 +1,97 @@
+"""``mounttune rms``: RMS responses over an ISO 8608 road, comfort (ISO 2631 Wk) and road holding."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..cli import format_table, print_json
+from ..errors import InputError
+from ..metrics import EXACT, WK_OUTPUT, RmsResult, rms
+from ..road import ISO_CLASSES, RoadSpectrum
+from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
+
+HELP = "RMS of every output over an ISO 8608 road spectrum (exact H2 for w = 2 without band limits)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_car_arguments(p, multiple_motors=True)
+    p.add_argument("--road-class", default="C", help="ISO 8608 class A-H at its geometric mean (default C)")
+    p.add_argument("--gd-n0", type=finite_float, help="explicit Gd(n0) in m³ (overrides --road-class)")
+    p.add_argument("--speed", type=finite_float, default=20.0, help="speed, m/s (default 20)")
+    p.add_argument("--waviness", type=finite_float, default=2.0, help="ISO 8608 waviness w (default 2)")
+    p.add_argument("--band", type=finite_float, nargs=2, metavar=("NMIN", "NMAX"), help="spatial band, cycles/m")
+    p.add_argument("--iso-band", action="store_true", help="use ISO 8608's 0.011-2.83 cycles/m band")
+    p.add_argument("--json", action="store_true", help="print {output: RMS} as JSON")
+    p.add_argument("--detail", action="store_true", help="with --json: methods, error bounds, road holding, comfort")
+
+
+def spectrum_from_args(args: argparse.Namespace) -> RoadSpectrum:
+    if args.road_class not in ISO_CLASSES:
+        raise InputError("--road-class", args.road_class, "be one of " + ", ".join(ISO_CLASSES))
+    if args.band and args.iso_band:
+        raise InputError("--band", args.band, "not be combined with --iso-band")
+    band = tuple(args.band) if args.band else ((0.011, 2.83) if args.iso_band else None)
+    if args.gd_n0 is not None:
+        return RoadSpectrum(args.gd_n0, args.speed, args.waviness, band, "custom")  # type: ignore[arg-type]
+    return RoadSpectrum.iso(args.road_class, args.speed, args.waviness, band)  # type: ignore[arg-type]
+
+
+def _detail(res: RmsResult) -> dict[str, Any]:
+    return {
+        "rms": res.values,
+        "units": res.units,
+        "method": res.method,
+        "rel_error_bound": res.rel_error,
+        "road_holding": res.road_holding() | {"static_load": res.static_load},
+        "comfort": res.comfort(),
+        "road": {
+            "gd_n0": res.spectrum.gd_n0,
+            "speed": res.spectrum.speed,
+            "waviness": res.spectrum.waviness,
+            "band": res.spectrum.band,
+            "convention": "single-sided PSD, n0 = 0.1 cycles/m",
+        },
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    spectrum = spectrum_from_args(args)
+    motors = motors_from_args(args)
+    cars = {m: car_from_args(args, m) for m in motors}
+    results = {m: rms(car, spectrum) for m, car in cars.items()}
+    if args.json:
+        if args.detail:
+            payload: Any = {m: _detail(r) | {"params": cars[m].params()} for m, r in results.items()}
+        else:
+            payload = {m: r.values for m, r in results.items()}
+        print_json(payload[motors[0]] if len(motors) == 1 else payload)
+        return 0
+    print(spectrum.describe())
+    exact = spectrum.is_white_velocity
+    print(
+        "method: "
+        + (
+            f"{EXACT} (white road velocity); inf marks outputs that the tyre damper c1 makes infinite under "
+            "white road velocity — use --iso-band or --band for a finite band-limited value"
+            if exact
+            else "quadrature (Gauss-Legendre on log-f panels), relative error bound per value"
+        )
+    )
+    names: list[str] = []
+    for r in results.values():
+        names += [n for n in r.values if n not in names]
+    headers = ["output", "unit"] + motors + ([] if exact else ["est. rel. error"])
+    rows = []
+    for n in names:
+        unit = next(r.units[n] for r in results.values() if n in r.units)
+        vals = [float(results[m].values[n]) if n in results[m].values else "-" for m in motors]
+        err = [] if exact else [max(r.rel_error.get(n, 0.0) for r in results.values())]
+        rows.append([n, unit] + vals + err)
+    for key in ("dynamic_load_ratio", "lift_off_probability"):
+        rows.append([key, "-"] + [float(results[m].road_holding()[key]) for m in motors] + ([] if exact else [""]))
+    print(format_table(headers, rows))
+    for m in motors:
+        aw = float(results[m].values[WK_OUTPUT])
+        print(f"ISO 2631-1 comfort ({m}): a_w = {aw:.3g} m/s² -> {results[m].comfort()}")
+    return 0

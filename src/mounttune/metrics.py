@@ -241,7 +241,7 @@ def rms(
     car: QuarterCar,
     spectrum: RoadSpectrum,
     outputs: Sequence[str] | None = None,
-    chunk: int = 4096,
+    chunk: int = 16384,
     rtol: float = 1e-9,
 ) -> RmsResult:
     """RMS of the outputs of ``car`` (any batch shape) over ``spectrum``; see the module docstring.

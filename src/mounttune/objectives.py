@@ -1,0 +1,201 @@
+"""Objectives and constraints of a study, evaluated over batches of designs and operating points.
+
+A *problem* is what every optimiser sees (pymoo style): design variables with bounds, objective
+names (minimised), constraints ``value ≤ limit``, and
+
+* ``evaluate(X)`` — X (n, v) in SI units → :class:`Evaluation` (objectives F (n, m), constraint
+  values C (n, c)), vectorised over designs; unstable designs give ``inf``, never an exception;
+* ``symbolic(x)`` — the same quantities as casadi expressions of a symbol vector x (for IPOPT's
+  exact derivatives), built from the same transfer polynomials and Åström recursion.
+
+:class:`QuarterCarProblem` is the problem of a :class:`~mounttune.study.Study`. Under white road
+velocity (ISO 8608, w = 2, no band, every operating point of a study) every variance is
+``(S_u/2)·‖H‖₂²`` with the same ‖H‖₂ for every point, so the variance at point i is the variance
+at the first point times ``S_u,i / S_u,0`` — exact, and one H2 evaluation per output whatever the
+number of operating points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Protocol, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .metrics import WK_OUTPUT, exact_variance
+from .quarter import G, QuarterCar
+from .study import Baseline, Study, Variable
+
+__all__ = ["Evaluation", "Problem", "QuarterCarProblem", "baseline_cars"]
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Objectives ``F`` (n, m) and constraint values ``C`` (n, c) of n designs, SI units."""
+
+    F: NDArray[np.float64]
+    C: NDArray[np.float64]
+
+
+class Problem(Protocol):
+    """What an optimiser needs; see the module docstring."""
+
+    variables: tuple[Variable, ...]
+    objectives: tuple[str, ...]
+    constraint_names: tuple[str, ...]
+    limits: NDArray[np.float64]
+
+    def evaluate(self, X: NDArray[np.float64]) -> Evaluation: ...
+
+    def symbolic(self, x: Any) -> tuple[list[Any], list[Any]]: ...
+
+
+def baseline_cars(study: Study) -> dict[str, QuarterCar]:
+    """The baseline designs of a study as quarter cars, by baseline name.
+
+    ``integral`` and ``detached`` keep the study car's wheel, body and motor masses (m1 + m3 on the
+    wheel, or m2 + m3 on the body) and its tyre and suspension, so the comparison is like for like.
+    A listed design is the study car with the given design-variable values.
+    """
+    car = study.car
+    out: dict[str, QuarterCar] = {}
+    for b in study.baselines:
+        out[b.name] = _baseline_car(car, b)
+    return out
+
+
+def _baseline_car(car: QuarterCar, b: Baseline) -> QuarterCar:
+    if b.kind in ("integral", "detached") and car.motor == "suspended":
+        m1, m2, m3 = float(car.m1), float(car.m2), float(car.m3)
+        if b.kind == "integral":
+            return QuarterCar("integral", m1 + m3, m2, car.k1, car.c1, car.k2, car.c2)
+        return QuarterCar("detached", m1, m2 + m3, car.k1, car.c1, car.k2, car.c2)
+    if b.kind in ("integral", "detached"):
+        # a 2-DOF study car: its motor mass is unknown, so the other structure cannot be formed
+        return replace(car, motor=car.motor) if b.kind == car.motor else car
+    return car.with_(**b.values)
+
+
+class QuarterCarProblem:
+    """The problem of a quarter-car study (see the module docstring). SI units."""
+
+    def __init__(self, study: Study) -> None:
+        self.study = study
+        self.variables = study.variables
+        self.objectives = study.objectives
+        self.constraint_names = tuple(c.name for c in study.constraints)
+        self.limits = np.array([c.limit for c in study.constraints], dtype=float)
+        spectra = [p.spectrum() for p in study.road]
+        s0 = spectra[0].white_velocity_psd
+        self._ratios = np.array([s.white_velocity_psd / s0 for s in spectra])
+        w = np.array([p.weight for p in study.road])
+        self._weights = w / w.sum()
+        self._spectrum = spectra[0]
+        needed = set(self.objectives) | {c.metric for c in study.constraints}
+        if "dynamic_load_ratio" in needed:
+            needed.add("contact_force")
+        self._outputs = sorted(n for n in needed if n not in ("dynamic_load_ratio", "mount_sag"))
+        self.evaluations = 0
+
+    # ----- numeric -------------------------------------------------------------------------------
+    def car_for(self, X: NDArray[np.float64]) -> QuarterCar:
+        """The study car with the design variables set from the columns of X (n, v)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return self.study.car.with_(**{v.name: X[:, j] for j, v in enumerate(self.variables)})
+
+    def evaluate(self, X: NDArray[np.float64], chunk: int = 4096) -> Evaluation:
+        """Objectives and constraint values of the designs X (n, v); inf where unstable."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        n = X.shape[0]
+        self.evaluations += n
+        F = np.empty((n, len(self.objectives)))
+        C = np.empty((n, len(self.constraint_names)))
+        for start in range(0, n, chunk):
+            sl = slice(start, min(n, start + chunk))
+            car = self.car_for(X[sl])
+            with np.errstate(all="ignore"):
+                var = exact_variance(car, self._spectrum, self._outputs) if self._outputs else {}
+                values = self._combine(car, {k: np.broadcast_to(v, (sl.stop - sl.start,)) for k, v in var.items()}, np)
+            for j, o in enumerate(self.objectives):
+                F[sl, j] = values["objective", o]
+            for j, c in enumerate(self.study.constraints):
+                C[sl, j] = values["constraint", c.name]
+        F = np.where(np.isnan(F), np.inf, F)
+        return Evaluation(F, C)
+
+    def _combine(self, car: QuarterCar, var0: dict[str, Any], ops: Any) -> dict[tuple[str, str], Any]:
+        """Objectives (weighted RMS) and constraints (worst operating point) from the first point's
+        variances ``var0``; ``ops`` is numpy or casadi (sqrt, fmax)."""
+        sqrt = ops.sqrt
+        wmean = float(np.sum(self._weights * self._ratios))
+        worst = float(np.max(self._ratios))
+        static = car.static_load
+
+        def metric(name: str, scale: float) -> Any:
+            if name == "mount_sag":
+                return car.m3 * G / car.k3
+            if name == "dynamic_load_ratio":
+                return sqrt(var0["contact_force"] * scale) / static
+            return sqrt(var0[name] * scale)
+
+        out: dict[tuple[str, str], Any] = {}
+        for o in self.objectives:
+            out["objective", o] = metric(o, wmean)
+        for c in self.study.constraints:
+            out["constraint", c.name] = c.sigma * metric(c.metric, worst)
+        return out
+
+    # ----- symbolic (casadi) -----------------------------------------------------------------
+    def symbolic(self, x: Any) -> tuple[list[Any], list[Any]]:
+        """Objectives and constraint values as casadi expressions of x (v,) in SI units."""
+        import casadi as ca
+
+        from .optimize.ipopt import symbolic_variances
+
+        car = self.study.car.with_(**{v.name: x[j] for j, v in enumerate(self.variables)})
+        nominal = self.study.car
+        var0 = symbolic_variances(car, nominal, self._spectrum, self._outputs)
+        values = self._combine(car, var0, ca)
+        F = [values["objective", o] for o in self.objectives]
+        C = [values["constraint", c.name] for c in self.study.constraints]
+        return F, C
+
+    # ----- baselines ---------------------------------------------------------------------------
+    def evaluate_baselines(self) -> dict[str, Evaluation]:
+        """Objectives and constraints of each baseline (NaN where a metric does not apply)."""
+        out = {}
+        for name, car in baseline_cars(self.study).items():
+            out[name] = self.evaluate_car(car)
+        return out
+
+    def evaluate_car(self, car: QuarterCar) -> Evaluation:
+        """Objectives and constraints of one (scalar) car of any structure; NaN where not applicable."""
+        names = set(car.output_names()) | {WK_OUTPUT}
+        outs = [o for o in self._outputs if o in names]
+        with np.errstate(all="ignore"):
+            var = exact_variance(car, self._spectrum, outs) if outs else {}
+            var = {k: float(np.ravel(v)[0]) for k, v in var.items()}
+
+        F = np.full((1, len(self.objectives)), np.nan)
+        C = np.full((1, len(self.constraint_names)), np.nan)
+        wmean = float(np.sum(self._weights * self._ratios))
+        worst = float(np.max(self._ratios))
+
+        def metric(name: str, scale: float) -> float:
+            if name == "mount_sag":
+                return float(car.m3 * G / car.k3) if car.motor == "suspended" else float("nan")
+            if name == "dynamic_load_ratio":
+                return float(np.sqrt(var["contact_force"] * scale) / car.static_load) if "contact_force" in var else float("nan")
+            return float(np.sqrt(var[name] * scale)) if name in var else float("nan")
+
+        for j, o in enumerate(self.objectives):
+            F[0, j] = metric(o, wmean)
+        for j, c in enumerate(self.study.constraints):
+            C[0, j] = c.sigma * metric(c.metric, worst)
+        return Evaluation(F, C)
+
+
+def stack(evals: Sequence[Evaluation]) -> Evaluation:
+    """Concatenate evaluations row-wise."""
+    return Evaluation(np.vstack([e.F for e in evals]), np.vstack([e.C for e in evals]))

@@ -1,0 +1,170 @@
+"""The common result of every optimiser: a feasible Pareto front, the candidates behind it, provenance.
+
+Designs are rows of ``X`` (n, v) in the variables' SI units; ``F`` (n, m) holds the objectives
+(SI units, minimised) and ``C`` (n, c) the constraint values (SI units), each of which must be
+≤ its limit in ``limits`` (c,). A design is *feasible* when every objective is finite and every
+constraint holds. The front holds only feasible, non-dominated designs; the infeasible and the
+dominated candidates stay in ``candidates`` so that nothing evaluated is thrown away, and the
+least-infeasible ones can be reported when nothing is feasible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..pareto import non_dominated
+
+__all__ = ["Candidates", "Front", "Provenance", "violation"]
+
+
+def violation(C: NDArray[np.float64], limits: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Total normalised constraint violation Σ max(0, (C − limit)/|limit|) per row (dimensionless).
+
+    NaN constraint values (not applicable) count as satisfied; ±inf counts as infinite violation.
+    A zero limit is normalised by 1 (the constraint's own unit).
+    """
+    C = np.asarray(C, dtype=float)
+    if C.shape[-1] == 0:
+        return np.zeros(C.shape[:-1])
+    scale = np.where(limits != 0, np.abs(limits), 1.0)
+    with np.errstate(invalid="ignore"):
+        g = (C - limits) / scale
+    g = np.where(np.isnan(C), 0.0, g)
+    return np.sum(np.maximum(g, 0.0), axis=-1)
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """Where a front came from: optimiser name and settings, seed, evaluations, wall time (s)."""
+
+    optimizer: str
+    settings: dict[str, Any]
+    seed: int | None
+    evaluations: int
+    wall_time: float
+    notes: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "optimizer": self.optimizer,
+            "settings": self.settings,
+            "seed": self.seed,
+            "evaluations": self.evaluations,
+            "wall_time_s": self.wall_time,
+            "notes": self.notes,
+        }
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """Every evaluated design: ``X`` (n, v), ``F`` (n, m), ``C`` (n, c), ``status`` per row."""
+
+    X: NDArray[np.float64]
+    F: NDArray[np.float64]
+    C: NDArray[np.float64]
+    status: tuple[str, ...] | None = None
+
+    def __len__(self) -> int:
+        return int(self.X.shape[0])
+
+
+@dataclass(frozen=True)
+class Front:
+    """A feasible Pareto front; see the module docstring. Rows are sorted by the first objective."""
+
+    variables: tuple[str, ...]
+    objectives: tuple[str, ...]
+    constraints: tuple[str, ...]
+    limits: NDArray[np.float64]
+    X: NDArray[np.float64]
+    F: NDArray[np.float64]
+    C: NDArray[np.float64]
+    status: tuple[str, ...]
+    candidates: Candidates = field(repr=False)
+    provenance: Provenance
+    candidate_index: NDArray[np.int64] = field(repr=False, default_factory=lambda: np.empty(0, dtype=np.int64))
+
+    # ----- construction -------------------------------------------------------------------------
+    @classmethod
+    def from_candidates(
+        cls,
+        variables: Sequence[str],
+        objectives: Sequence[str],
+        constraints: Sequence[str],
+        limits: Sequence[float] | NDArray[np.float64],
+        candidates: Candidates,
+        provenance: Provenance,
+    ) -> "Front":
+        """Keep the feasible, non-dominated candidates (first occurrence of duplicates)."""
+        lim = np.asarray(limits, dtype=float).reshape(-1)
+        feas = cls.feasibility(candidates.F, candidates.C, lim)
+        idx = np.flatnonzero(feas)
+        nd = non_dominated(candidates.F[idx]) if idx.size else np.zeros(0, dtype=bool)
+        idx = idx[nd]
+        idx = idx[np.lexsort(candidates.F[idx].T[::-1])] if idx.size else idx
+        status = candidates.status
+        return cls(
+            tuple(variables),
+            tuple(objectives),
+            tuple(constraints),
+            lim,
+            candidates.X[idx],
+            candidates.F[idx],
+            candidates.C[idx],
+            tuple(status[i] for i in idx) if status is not None else ("ok",) * idx.size,
+            candidates,
+            provenance,
+            idx.astype(np.int64),
+        )
+
+    @staticmethod
+    def feasibility(F: NDArray[np.float64], C: NDArray[np.float64], limits: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Feasible rows: finite objectives and every constraint ≤ its limit (NaN = not applicable)."""
+        ok = np.all(np.isfinite(F), axis=1)
+        if C.shape[1]:
+            with np.errstate(invalid="ignore"):
+                ok &= np.all((C <= limits) | np.isnan(C), axis=1)
+        return ok
+
+    # ----- queries ------------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return int(self.X.shape[0])
+
+    @property
+    def empty(self) -> bool:
+        return len(self) == 0
+
+    @property
+    def feasible_candidates(self) -> NDArray[np.bool_]:
+        return self.feasibility(self.candidates.F, self.candidates.C, self.limits)
+
+    def dominated_candidates(self) -> NDArray[np.int64]:
+        """Indices of feasible candidates that are not on the front."""
+        mask = self.feasible_candidates
+        mask[self.candidate_index] = False
+        return np.flatnonzero(mask)
+
+    def infeasible_candidates(self) -> NDArray[np.int64]:
+        return np.flatnonzero(~self.feasible_candidates)
+
+    def least_infeasible(self, k: int = 5) -> NDArray[np.int64]:
+        """Indices (into ``candidates``) of the ``k`` candidates with the smallest total violation."""
+        v = violation(self.candidates.C, self.limits)
+        v = np.where(np.all(np.isfinite(self.candidates.F), axis=1), v, np.inf)
+        order = np.argsort(v, kind="stable")
+        return order[: min(k, order.size)]
+
+    def records(self) -> list[dict[str, Any]]:
+        """One dict per front design: every variable and objective by name, constraints, status."""
+        out = []
+        for i in range(len(self)):
+            rec: dict[str, Any] = {v: float(self.X[i, j]) for j, v in enumerate(self.variables)}
+            rec.update({o: float(self.F[i, j]) for j, o in enumerate(self.objectives)})
+            rec["constraints"] = {c: float(self.C[i, j]) for j, c in enumerate(self.constraints)}
+            rec["status"] = self.status[i]
+            out.append(rec)
+        return out

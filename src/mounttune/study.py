@@ -1,0 +1,464 @@
+"""Study files: what to tune, against what road, for which objectives, under which constraints.
+
+A study is a TOML file (see ``studies/default.toml`` and ``docs/optimisation.md``)::
+
+    name = "default"            # optional; defaults to the file's stem
+    seed = 1
+    [car]        preset = "seed-low", motor = "suspended", and any seed parameter to override (SI)
+    [road]       class = "C", speed = 20.0          (or points = [{class, speed, weight}, ...])
+    objectives = ["contact_force", "body_accel"]   # metric names, all minimised
+    [constraints.<name>]  metric = "motor_rattle", sigma = 3.0, max = 0.015
+    [variables.<seed name>] low = ..., high = ..., scale = "log" | "linear"
+    [optimizer]  method = "grid" | "ipopt" | "optuna" | "scipy"; settings in [optimizer.<method>]
+    [baselines]  include = ["integral", "detached"]; [[baselines.designs]] name = "...", k3 = ...
+
+Everything is validated when loaded; the first problem raises :class:`~mounttune.errors.InputError`
+naming the key, echoing the value and stating the rule (the CLI prints it as one line, exit 2).
+
+Metrics (SI units): every RMS output of the quarter car (``contact_force`` N, ``body_accel`` m/s²,
+``body_accel_wk`` m/s², ``suspension_travel`` m, ``motor_rattle`` m, ``mount_force`` N, ...) and the
+derived ``dynamic_load_ratio`` (RMS contact force / static wheel load, –) and ``mount_sag``
+(static mount deflection m3·g/k3, m). With several operating points an objective is the RMS of the
+weighted mean square, sqrt(Σ wᵢ σᵢ² / Σ wᵢ); a constraint must hold at every operating point.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .errors import InputError
+from .quarter import MOTOR_POSITIONS, OUTPUT_DESCRIPTIONS, PARAMETERS, PRESETS, QuarterCar, preset
+from .road import ISO_CLASSES, RoadSpectrum
+
+__all__ = [
+    "DERIVED_METRICS",
+    "DESIGN_VARIABLES",
+    "OPTIMIZERS",
+    "Baseline",
+    "Constraint",
+    "OperatingPoint",
+    "Study",
+    "Variable",
+    "load_study",
+    "metric_names",
+    "parse_study",
+]
+
+DESIGN_VARIABLES: tuple[str, ...] = ("k3", "c3", "k1", "k2", "c2", "m3")
+DERIVED_METRICS: dict[str, str] = {
+    "dynamic_load_ratio": "RMS dynamic tyre load over the static wheel load (dimensionless)",
+    "mount_sag": "static deflection of the motor mount m3·g/k3 (m), suspended motor only",
+}
+RMS_WK = "body_accel_wk"
+OPTIMIZERS: tuple[str, ...] = ("grid", "ipopt", "optuna", "scipy")
+
+OPTIMIZER_SETTINGS: dict[str, dict[str, type | tuple[type, ...]]] = {
+    "grid": {"points": int},
+    "ipopt": {"points": int, "tol": (int, float), "max_iter": int, "coarse": int},
+    "optuna": {"trials": int, "sampler": str, "batch": int, "storage": str, "population": int},
+    "scipy": {"method": str, "objective": str, "weights": dict, "maxiter": int, "popsize": int, "tol": (int, float)},
+}
+OPTIMIZER_DEFAULTS: dict[str, dict[str, Any]] = {
+    "grid": {"points": 400},
+    "ipopt": {"points": 50, "tol": 1e-10, "max_iter": 300, "coarse": 40},
+    "optuna": {"trials": 2000, "sampler": "nsga2", "batch": 50, "population": 50},
+    "scipy": {"method": "differential_evolution", "maxiter": 200, "popsize": 20, "tol": 1e-10},
+}
+SAMPLERS: tuple[str, ...] = ("nsga2", "tpe", "gp")
+SCIPY_METHODS: tuple[str, ...] = ("differential_evolution", "L-BFGS-B", "SLSQP", "Nelder-Mead", "Powell", "trust-constr")
+BASELINE_KINDS: tuple[str, ...] = ("integral", "detached", "nominal")
+
+
+def metric_names(motor: str) -> list[str]:
+    """Every metric name a study on the ``motor`` structure may use."""
+    car = QuarterCar(motor, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    names = car.output_names() + [RMS_WK, "dynamic_load_ratio"]
+    if motor == "suspended":
+        names.append("mount_sag")
+    return names
+
+
+# ----- the parts of a study ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Variable:
+    """A design variable by its seed name, with bounds (SI units) and search scale."""
+
+    name: str
+    low: float
+    high: float
+    scale: str = "log"
+
+    @property
+    def log(self) -> bool:
+        return self.scale == "log"
+
+    def from_unit(self, u: Any) -> Any:
+        """Map u ∈ [0, 1] to the variable's value (geometric for log scale)."""
+        if self.log:
+            return self.low * (self.high / self.low) ** u
+        return self.low + (self.high - self.low) * u
+
+    def to_unit(self, x: Any) -> Any:
+        import numpy as np
+
+        if self.log:
+            return np.log(np.asarray(x, dtype=float) / self.low) / math.log(self.high / self.low)
+        return (np.asarray(x, dtype=float) - self.low) / (self.high - self.low)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"low": self.low, "high": self.high, "scale": self.scale, "unit": PARAMETERS[self.name][0]}
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """An ISO 8608 road class at a speed (m/s), with a weight in the robust mean square."""
+
+    road_class: str
+    speed: float
+    weight: float = 1.0
+
+    def spectrum(self) -> RoadSpectrum:
+        return RoadSpectrum.iso(self.road_class, self.speed)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"class": self.road_class, "speed": self.speed, "weight": self.weight}
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """``sigma × metric ≤ max`` at every operating point (SI units of the metric)."""
+
+    name: str
+    metric: str
+    limit: float
+    sigma: float = 1.0
+    description: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"metric": self.metric, "sigma": self.sigma, "max": self.limit, "description": self.description}
+
+
+@dataclass(frozen=True)
+class Baseline:
+    """A design to compare the front with: the integral or detached motor, or listed values."""
+
+    name: str
+    kind: str  # "integral", "detached" or "design"
+    values: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study; see the module docstring. SI units throughout."""
+
+    name: str
+    description: str
+    car: QuarterCar
+    car_label: str
+    road: tuple[OperatingPoint, ...]
+    objectives: tuple[str, ...]
+    constraints: tuple[Constraint, ...]
+    variables: tuple[Variable, ...]
+    optimizer: str
+    settings: dict[str, dict[str, Any]]
+    seed: int
+    baselines: tuple[Baseline, ...]
+    reference_point: tuple[float, ...] | None = None
+    path: Path | None = None
+
+    @property
+    def variable_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables)
+
+    @property
+    def fixed_params(self) -> dict[str, float]:
+        """The model parameters that are not design variables, by seed name (SI units)."""
+        used = self.car.parameter_names()
+        return {k: float(getattr(self.car, k)) for k in used if k not in self.variable_names}
+
+    def optimizer_settings(self, method: str | None = None) -> dict[str, Any]:
+        method = method or self.optimizer
+        return dict(OPTIMIZER_DEFAULTS[method]) | dict(self.settings.get(method, {}))
+
+    def road_dict(self) -> dict[str, Any]:
+        first = self.road[0]
+        out: dict[str, Any] = {"class": first.road_class, "speed": first.speed}
+        if len(self.road) > 1:
+            out["points"] = [p.as_dict() for p in self.road]
+        return out
+
+
+# ----- parsing ------------------------------------------------------------------------------------
+TOP_KEYS = ("name", "description", "seed", "car", "road", "objectives", "constraints", "variables", "optimizer", "baselines", "reference_point")
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study file; raise :class:`InputError` on any problem."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("study", str(path), "be an existing TOML file")
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("study", str(path), f"be valid TOML ({exc})") from None
+    except UnicodeDecodeError:
+        raise InputError("study", str(path), "be a UTF-8 text TOML file") from None
+    return parse_study(data, default_name=p.stem, path=p)
+
+
+def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path | None = None) -> Study:
+    """Validate a study given as a dict (the parsed TOML)."""
+    _keys("study", data, TOP_KEYS)
+    name = _str("name", data.get("name", default_name))
+    if not name or any(ch in name for ch in "/\\") or name in (".", ".."):
+        raise InputError("name", name, "be a non-empty name without path separators")
+    description = _str("description", data.get("description", ""))
+    seed = _int("seed", data.get("seed", 0), minimum=0)
+    car, label = _car(_table("car", data.get("car", {})))
+    road = _road(_table("road", data.get("road", {"class": "C", "speed": 20.0})))
+    metrics = metric_names(car.motor)
+    objectives = _objectives(data.get("objectives", ["contact_force", "body_accel"]), metrics)
+    constraints = _constraints(_table("constraints", data.get("constraints", {})), metrics)
+    variables = _variables(_table("variables", data.get("variables", {})), car)
+    optimizer, settings = _optimizer(_table("optimizer", data.get("optimizer", {})), objectives)
+    baselines = _baselines(_table("baselines", data.get("baselines", {"include": ["integral", "detached"]})), variables)
+    ref = data.get("reference_point")
+    reference: tuple[float, ...] | None = None
+    if ref is not None:
+        if not isinstance(ref, list) or len(ref) != len(objectives):
+            raise InputError("reference_point", ref, f"be a list of {len(objectives)} numbers, one per objective")
+        reference = tuple(_float(f"reference_point[{i}]", v) for i, v in enumerate(ref))
+    return Study(name, description, car, label, road, objectives, constraints, variables, optimizer, settings, seed, baselines, reference, path)
+
+
+def _keys(where: str, table: Mapping[str, Any], allowed: tuple[str, ...] | list[str]) -> None:
+    for key in table:
+        if key not in allowed:
+            raise InputError(f"{where} key", key, "be one of " + ", ".join(allowed))
+
+
+def _table(where: str, value: Any) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise InputError(where, value, "be a table")
+    return value
+
+
+def _str(where: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise InputError(where, value, "be a string")
+    return value
+
+
+def _int(where: str, value: Any, minimum: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(where, value, "be an integer")
+    if minimum is not None and value < minimum:
+        raise InputError(where, value, f"be an integer >= {minimum}")
+    return value
+
+
+def _float(where: str, value: Any, positive: bool = False, nonnegative: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(where, value, "be a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise InputError(where, value, "be a finite number")
+    if positive and not v > 0:
+        raise InputError(where, value, "be a number > 0")
+    if nonnegative and not v >= 0:
+        raise InputError(where, value, "be a number >= 0")
+    return v
+
+
+def _car(t: dict[str, Any]) -> tuple[QuarterCar, str]:
+    _keys("car", t, ("preset", "motor") + tuple(PARAMETERS))
+    motor = _str("car.motor", t.get("motor", "suspended"))
+    if motor not in MOTOR_POSITIONS:
+        raise InputError("car.motor", motor, "be one of " + ", ".join(MOTOR_POSITIONS))
+    overrides = {}
+    for k in PARAMETERS:
+        if k in t:
+            zero_ok = PARAMETERS[k][1]
+            overrides[k] = _float(f"car.{k}", t[k], positive=not zero_ok, nonnegative=zero_ok)
+    if "preset" in t or not overrides:
+        name = _str("car.preset", t.get("preset", "seed-low"))
+        if name not in PRESETS:
+            raise InputError("car.preset", name, "be one of " + ", ".join(PRESETS))
+        car = preset(name, motor, **overrides)
+        label = name + (" with " + ", ".join(f"{k}={v:g}" for k, v in overrides.items()) if overrides else "")
+    else:
+        needed = QuarterCar(motor, 1, 1, 1, 1, 1, 1, 1, 1, 1).parameter_names()
+        missing = [k for k in needed if k not in overrides]
+        if missing:
+            raise InputError(f"car.{missing[0]}", None, "be given when no preset is named")
+        car = QuarterCar(motor, **{k: overrides.get(k, 0.0) for k in PARAMETERS})
+        label = "explicit parameters"
+    return car.validated(), label
+
+
+def _road(t: dict[str, Any]) -> tuple[OperatingPoint, ...]:
+    if "points" in t:
+        _keys("road", t, ("points",))
+        pts = t["points"]
+        if not isinstance(pts, list) or not pts:
+            raise InputError("road.points", pts, "be a non-empty list of {class, speed, weight} tables")
+        out = []
+        for i, p in enumerate(pts):
+            p = _table(f"road.points[{i}]", p)
+            _keys(f"road.points[{i}]", p, ("class", "speed", "weight"))
+            out.append(_point(f"road.points[{i}]", p, weighted=True))
+        return tuple(out)
+    _keys("road", t, ("class", "speed"))
+    return (_point("road", t, weighted=False),)
+
+
+def _point(where: str, t: dict[str, Any], weighted: bool) -> OperatingPoint:
+    cls = _str(f"{where}.class", t.get("class", "C"))
+    if cls not in ISO_CLASSES:
+        raise InputError(f"{where}.class", cls, "be one of " + ", ".join(ISO_CLASSES))
+    speed = _float(f"{where}.speed", t.get("speed", 20.0), positive=True)
+    weight = _float(f"{where}.weight", t.get("weight", 1.0), positive=True) if weighted else 1.0
+    return OperatingPoint(cls, speed, weight)
+
+
+def _objectives(value: Any, metrics: list[str]) -> tuple[str, ...]:
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list) or not value:
+        raise InputError("objectives", value, "be a non-empty list of metric names")
+    out = []
+    for v in value:
+        v = _str("objectives", v)
+        if v not in metrics:
+            raise InputError("objectives", v, "be one of " + ", ".join(metrics))
+        if v in out:
+            raise InputError("objectives", v, "be listed once")
+        out.append(v)
+    return tuple(out)
+
+
+def _constraints(t: dict[str, Any], metrics: list[str]) -> tuple[Constraint, ...]:
+    out = []
+    for name, c in t.items():
+        c = _table(f"constraints.{name}", c)
+        _keys(f"constraints.{name}", c, ("metric", "max", "sigma", "description"))
+        if "metric" not in c or "max" not in c:
+            raise InputError(f"constraints.{name}", c, "give both metric and max")
+        metric = _str(f"constraints.{name}.metric", c["metric"])
+        if metric not in metrics:
+            raise InputError(f"constraints.{name}.metric", metric, "be one of " + ", ".join(metrics))
+        limit = _float(f"constraints.{name}.max", c["max"], positive=True)
+        sigma = _float(f"constraints.{name}.sigma", c.get("sigma", 1.0), positive=True)
+        out.append(Constraint(name, metric, limit, sigma, _str(f"constraints.{name}.description", c.get("description", ""))))
+    return tuple(out)
+
+
+def _variables(t: dict[str, Any], car: QuarterCar) -> tuple[Variable, ...]:
+    if not t:
+        raise InputError("variables", t, "name at least one design variable (" + ", ".join(DESIGN_VARIABLES) + ")")
+    used = car.parameter_names()
+    out = []
+    for name, v in t.items():
+        if name not in DESIGN_VARIABLES:
+            raise InputError("variables key", name, "be one of " + ", ".join(DESIGN_VARIABLES))
+        if name not in used:
+            raise InputError("variables key", name, f"be a parameter of the {car.motor} motor ({', '.join(used)})")
+        v = _table(f"variables.{name}", v)
+        _keys(f"variables.{name}", v, ("low", "high", "scale"))
+        if "low" not in v or "high" not in v:
+            raise InputError(f"variables.{name}", v, "give both low and high")
+        zero_ok = PARAMETERS[name][1]
+        lo = _float(f"variables.{name}.low", v["low"], positive=not zero_ok, nonnegative=zero_ok)
+        hi = _float(f"variables.{name}.high", v["high"], positive=True)
+        if not lo < hi:
+            raise InputError(f"variables.{name}", f"low={lo:g}, high={hi:g}", "have low < high")
+        scale = _str(f"variables.{name}.scale", v.get("scale", "log"))
+        if scale not in ("log", "linear"):
+            raise InputError(f"variables.{name}.scale", scale, "be log or linear")
+        if scale == "log" and lo <= 0:
+            raise InputError(f"variables.{name}.low", lo, "be > 0 for a log scale")
+        out.append(Variable(name, lo, hi, scale))
+    return tuple(out)
+
+
+def _optimizer(t: dict[str, Any], objectives: tuple[str, ...]) -> tuple[str, dict[str, dict[str, Any]]]:
+    _keys("optimizer", t, ("method",) + OPTIMIZERS)
+    method = _str("optimizer.method", t.get("method", "grid"))
+    if method not in OPTIMIZERS:
+        raise InputError("optimizer.method", method, "be one of " + ", ".join(OPTIMIZERS))
+    settings: dict[str, dict[str, Any]] = {}
+    for opt in OPTIMIZERS:
+        s = _table(f"optimizer.{opt}", t.get(opt, {}))
+        allowed = OPTIMIZER_SETTINGS[opt]
+        _keys(f"optimizer.{opt}", s, tuple(allowed))
+        for key, val in s.items():
+            typ = allowed[key]
+            if isinstance(val, bool) or not isinstance(val, typ):
+                kind = {int: "an integer", str: "a string", dict: "a table"}.get(typ, "a number")  # type: ignore[call-overload]
+                raise InputError(f"optimizer.{opt}.{key}", val, f"be {kind}")
+            if typ is int and val < 1:
+                raise InputError(f"optimizer.{opt}.{key}", val, "be an integer >= 1")
+            if typ == (int, float) and not (math.isfinite(val) and val > 0):
+                raise InputError(f"optimizer.{opt}.{key}", val, "be a number > 0")
+        settings[opt] = validate_settings(opt, s, objectives)
+    return method, settings
+
+
+def validate_settings(opt: str, s: dict[str, Any], objectives: tuple[str, ...]) -> dict[str, Any]:
+    """Check the values (not only the types) of one optimiser's settings; returns them."""
+    if opt == "grid" and s.get("points", 2) < 2:
+        raise InputError("optimizer.grid.points", s["points"], "be >= 2")
+    if opt == "ipopt" and s.get("points", 2) < 2:
+        raise InputError("optimizer.ipopt.points", s["points"], "be >= 2")
+    if opt == "optuna" and "sampler" in s and s["sampler"] not in SAMPLERS:
+        raise InputError("optimizer.optuna.sampler", s["sampler"], "be one of " + ", ".join(SAMPLERS))
+    if opt == "optuna" and s.get("population", 2) < 2:
+        raise InputError("optimizer.optuna.population", s["population"], "be >= 2")
+    if opt == "scipy":
+        if "method" in s and s["method"] not in SCIPY_METHODS:
+            raise InputError("optimizer.scipy.method", s["method"], "be one of " + ", ".join(SCIPY_METHODS))
+        if "objective" in s and "weights" in s:
+            raise InputError("optimizer.scipy", "objective and weights", "give one of objective or weights")
+        if "objective" in s and s["objective"] not in objectives:
+            raise InputError("optimizer.scipy.objective", s["objective"], "be one of the study's objectives: " + ", ".join(objectives))
+        for k, w in s.get("weights", {}).items():
+            if k not in objectives:
+                raise InputError("optimizer.scipy.weights key", k, "be one of the study's objectives: " + ", ".join(objectives))
+            _float(f"optimizer.scipy.weights.{k}", w, nonnegative=True)
+    return s
+
+
+def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Baseline, ...]:
+    _keys("baselines", t, ("include", "designs"))
+    inc = t.get("include", ["integral", "detached"])
+    if not isinstance(inc, list):
+        raise InputError("baselines.include", inc, "be a list of " + ", ".join(BASELINE_KINDS))
+    out = []
+    for k in inc:
+        k = _str("baselines.include", k)
+        if k not in BASELINE_KINDS:
+            raise InputError("baselines.include", k, "be one of " + ", ".join(BASELINE_KINDS))
+        out.append(Baseline(k, k if k != "nominal" else "design", {}))
+    designs = t.get("designs", [])
+    if not isinstance(designs, list):
+        raise InputError("baselines.designs", designs, "be a list of tables (name and design-variable values)")
+    names = {v.name for v in variables}
+    for i, d in enumerate(designs):
+        d = _table(f"baselines.designs[{i}]", d)
+        _keys(f"baselines.designs[{i}]", d, ("name",) + tuple(sorted(names)))
+        nm = _str(f"baselines.designs[{i}].name", d.get("name", f"design {i + 1}"))
+        vals = {k: _float(f"baselines.designs[{i}].{k}", v, positive=True) for k, v in d.items() if k != "name"}
+        out.append(Baseline(nm, "design", vals))
+    seen = set()
+    for b in out:
+        if b.name in seen:
+            raise InputError("baselines", b.name, "have distinct names")
+        seen.add(b.name)
+    return tuple(out)
+
+
+_ = OUTPUT_DESCRIPTIONS  # re-exported names documented in quarter.py

@@ -27,7 +27,7 @@ the ISO band at 20 m/s.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Iterator, Sequence
 
 import numpy as np
@@ -53,7 +53,7 @@ def _batch_shape(car: QuarterCar) -> tuple[int, ...]:
 
 def _expanded(car: QuarterCar, axes: int = 1) -> QuarterCar:
     """The car with a trailing broadcast axis on every parameter (for a frequency axis)."""
-    return replace(car, **{k: np.asarray(getattr(car, k), dtype=float)[(...,) + (None,) * axes] for k in PARAMETERS})
+    return car.with_(**{k: np.asarray(getattr(car, k), dtype=float)[(...,) + (None,) * axes] for k in PARAMETERS})
 
 
 def _select(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[Output], Transfer]:
@@ -76,7 +76,7 @@ def _chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:
     shape = _batch_shape(car)
     n = int(np.prod(shape)) if shape else 1
     if len(shape) > 1:
-        flat = replace(car, **{k: np.broadcast_to(getattr(car, k), shape).ravel() for k in PARAMETERS})
+        flat = car.with_(**{k: np.broadcast_to(getattr(car, k), shape).ravel() for k in PARAMETERS})
         yield from _chunks(flat, size)
         return
     if n <= size or not shape:
@@ -85,7 +85,7 @@ def _chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:
     arrays = {k: np.broadcast_to(np.asarray(getattr(car, k), dtype=float), shape) for k in PARAMETERS}
     for start in range(0, n, size):
         sl = slice(start, min(n, start + size))
-        yield sl, replace(car, **{k: v[sl] for k, v in arrays.items()})
+        yield sl, car.with_(**{k: v[sl] for k, v in arrays.items()})
 
 
 # ----- frequency response -----------------------------------------------------------------------
@@ -286,11 +286,11 @@ def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str
         if num is None:
             result[n] = np.full(den.shape[:-1], np.inf)
             continue
-        d: Poly | NDArray[np.float64] = den
         if n == WK_OUTPUT:
             wn, wd = wk_polynomials()
-            num, d = num * wn, (tr.den * wd).dense()
-        result[n] = level * h2_integral(num.dense(), d)
+            result[n] = level * h2_integral((num * wn).dense(), (tr.den * wd).dense())
+        else:
+            result[n] = level * h2_integral(num.dense(), den)
     return result
 
 

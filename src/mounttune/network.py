@@ -159,7 +159,7 @@ class Network:
         mats = self.matrices()
         with np.errstate(all="ignore"):
             try:
-                return np.linalg.solve(mats["K"], mats["K_in"])
+                return np.asarray(np.linalg.solve(mats["K"], mats["K_in"]), dtype=np.float64)
             except np.linalg.LinAlgError:
                 return np.full(mats["K_in"].shape, np.nan)
 
@@ -263,7 +263,7 @@ class Network:
             tb, eb = self._vectors(lk.b)
             t, e = ta - tb, ea - eb
             power = 0 if lk.kind == "spring" else 1
-            nz = np.flatnonzero(t)
+            nz = [int(i) for i in np.flatnonzero(t)]
             for i in nz:
                 for j in nz:
                     add(i, j, Poly((None,) * power + (lk.value * (t[i] * t[j]),)))
@@ -283,7 +283,7 @@ class Network:
             for term in out.terms:
                 t, e = self._vectors(term.point)
                 body = Poly.zero()
-                for i in np.flatnonzero(t):
+                for i in (int(i) for i in np.flatnonzero(t)):
                     body = body + response[i].scale(float(t[i]))
                 if e[col] != 0:
                     body = body + det.scale(float(e[col]))
@@ -337,7 +337,7 @@ class StateSpace:
         lhs = w[:, None, None] * eye - a
         with np.errstate(all="ignore"):
             x = np.linalg.solve(lhs, np.broadcast_to(self.B[..., None, :, :], lhs.shape[:-1] + self.B.shape[-1:]))
-        return self.C[..., None, :, :] @ x + self.D[..., None, :, :]
+        return np.asarray(self.C[..., None, :, :] @ x + self.D[..., None, :, :], dtype=np.complex128)
 
 
 def select_outputs(outputs: Iterable[Output], names: Iterable[str]) -> list[Output]:

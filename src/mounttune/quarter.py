@@ -21,7 +21,7 @@ seed's definitions: ``Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0)`` (contact-force fl
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Callable, Literal, Union
+from typing import Any, Callable, Literal, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -102,7 +102,8 @@ class QuarterCar:
         """Every model parameter by its seed name (SI units)."""
         return {k: getattr(self, k) for k in PARAMETERS}
 
-    def with_(self, **changes: Value) -> "QuarterCar":
+    def with_(self, **changes: Any) -> "QuarterCar":
+        """A copy with parameters replaced by seed name (scalars or arrays over designs)."""
         return replace(self, **changes)
 
     @property
@@ -187,7 +188,7 @@ class CarSpec:
         if unknown:
             name = sorted(unknown)[0]
             raise InputError("parameter", name, "be one of " + ", ".join(PARAMETERS))
-        return replace(car, **overrides)
+        return car.with_(**overrides)
 
 
 # ----- presets -------------------------------------------------------------------------------

@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     for r in results.values():
         names += [n for n in r.values if n not in names]
     headers = ["output", "unit"] + motors + ([] if exact else ["est. rel. error"])
-    rows = []
+    rows: list[list[Any]] = []
     for n in names:
         unit = next(r.units[n] for r in results.values() if n in r.units)
         vals = [float(results[m].values[n]) if n in results[m].values else "-" for m in motors]

@@ -209,3 +209,25 @@ def test_peak_refinement_against_scalar_optimiser() -> None:
         best = minimize_scalar(neg, bounds=(0.9 * f0, 1.1 * f0), method="bounded", options={"xatol": 1e-9})
         assert float(peaks[o.name].value) == pytest.approx(-best.fun, rel=1e-10)
         assert f0 == pytest.approx(best.x, rel=1e-5)
+
+
+def test_stepped_sine_simulation_matches_frequency_response() -> None:
+    """The seed's method (Simulink, stepped sine of 5 mm) against our exact steady-state gains.
+
+    A time simulation (scipy lsim, linear interpolation of the road velocity at 20 kHz) of each
+    step for 8 s; the amplitude over the last second is compared. The slowest mode (1.1 Hz,
+    ζ = 0.29) decays by e^-14 over 7 s, and the sampling error at 20 kHz is < 1e-4.
+    """
+    car = preset("seed-low", "suspended")
+    net = car.network()
+    outs = [o for o in car.outputs(net) if o.name in ("contact_force", "body_accel", "motor_rattle")]
+    ss = net.state_space(outs)
+    sys_ = sg.StateSpace(ss.A, ss.B, ss.C, ss.D)
+    t = np.arange(0.0, 8.0, 5e-5)
+    for f in (3.0, 10.0, 15.0):
+        u = 0.005 * 2 * np.pi * f * np.cos(2 * np.pi * f * t)  # road velocity of x0 = 5 mm·sin(2πft)
+        _, y, _ = sg.lsim(sys_, u, t)  # starts at rest on a flat road
+        ref = frequency_response(car, [f], outputs=[o.name for o in outs])
+        for i, o in enumerate(outs):
+            amp = np.max(np.abs(y[t > 7.0, i]))
+            assert amp == pytest.approx(float(ref.amplitude[o.name][0]), rel=2e-4), (f, o.name)

@@ -19,6 +19,10 @@ def test_class_values_from_iso_8608() -> None:
         assert ISO_CLASSES[c] == pytest.approx(v * 1e-6, rel=1e-15)
     assert class_bounds("C") == pytest.approx((128e-6, 512e-6))
     assert class_bounds("A")[0] == 0.0 and math.isinf(class_bounds("H")[1])
+    assert RoadSpectrum.iso("C", 20.0, level="upper").gd_n0 == pytest.approx(512e-6)
+    assert RoadSpectrum.iso("D", 20.0, level="lower").gd_n0 == pytest.approx(512e-6)
+    with pytest.raises(InputError, match="road level must be a finite bound of class A"):
+        RoadSpectrum.iso("A", 20.0, level="lower")
 
 
 def test_single_sided_variance_of_a_band() -> None:

@@ -84,10 +84,18 @@ class RoadSpectrum:
         speed: float,
         waviness: float = 2.0,
         band: tuple[float, float] | None = None,
+        level: str = "mean",
     ) -> "RoadSpectrum":
-        """ISO 8608 class ``A``…``H`` at its geometric-mean Gd(n0)."""
+        """ISO 8608 class ``A``…``H`` at its geometric mean (``level="mean"``) or at its ``"lower"``
+        or ``"upper"`` bound (A has no lower and H no upper bound)."""
         cls_ = check_choice("road class", road_class, tuple(ISO_CLASSES))
-        return cls(ISO_CLASSES[cls_], speed, waviness, band, f"ISO {cls_}")
+        check_choice("road level", level, ("mean", "lower", "upper"))
+        lo, hi = class_bounds(cls_)
+        value = {"mean": ISO_CLASSES[cls_], "lower": lo, "upper": hi}[level]
+        if not 0.0 < value < math.inf:
+            raise InputError("road level", level, f"be a finite bound of class {cls_} (A has no lower, H no upper)")
+        label = f"ISO {cls_}" if level == "mean" else f"ISO {cls_} ({level} bound)"
+        return cls(value, speed, waviness, band, label)
 
     @property
     def is_white_velocity(self) -> bool:

@@ -17,6 +17,7 @@ HELP = "RMS of every output over an ISO 8608 road spectrum (exact H2 for w = 2 w
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_car_arguments(p, multiple_motors=True)
     p.add_argument("--road-class", default="C", help="ISO 8608 class A-H at its geometric mean (default C)")
+    p.add_argument("--road-level", default="mean", help="mean, lower or upper bound of the class (default mean)")
     p.add_argument("--gd-n0", type=finite_float, help="explicit Gd(n0) in m³ (overrides --road-class)")
     p.add_argument("--speed", type=finite_float, default=20.0, help="speed, m/s (default 20)")
     p.add_argument("--waviness", type=finite_float, default=2.0, help="ISO 8608 waviness w (default 2)")
@@ -34,7 +35,7 @@ def spectrum_from_args(args: argparse.Namespace) -> RoadSpectrum:
     band = tuple(args.band) if args.band else ((0.011, 2.83) if args.iso_band else None)
     if args.gd_n0 is not None:
         return RoadSpectrum(args.gd_n0, args.speed, args.waviness, band, "custom")  # type: ignore[arg-type]
-    return RoadSpectrum.iso(args.road_class, args.speed, args.waviness, band)  # type: ignore[arg-type]
+    return RoadSpectrum.iso(args.road_class, args.speed, args.waviness, band, args.road_level)  # type: ignore[arg-type]
 
 
 def _detail(res: RmsResult) -> dict[str, Any]:

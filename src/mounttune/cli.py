@@ -13,6 +13,7 @@ import importlib
 import importlib.util
 import json
 import math
+import os
 import sys
 from typing import Any, NoReturn, Sequence
 
@@ -57,6 +58,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mounttune: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader (e.g. `| head`) went away: silence the final flush, as the Python docs advise
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
 
 
 def jsonable(obj: Any) -> Any:

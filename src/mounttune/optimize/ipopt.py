@@ -1,0 +1,237 @@
+"""``ipopt``: an epsilon-constraint sweep with casadi + IPOPT on exact derivatives of the exact RMS.
+
+The transfer polynomials of the network are formed with casadi symbols as coefficients (the same
+:meth:`Network.transfer <mounttune.network.Network.transfer>` cofactor code, whose stationarity test
+is taken from a numeric nominal design) and the H2 integral is the same Åström recursion as
+:func:`mounttune.polynomials.h2_integral`, written with casadi operations. IPOPT therefore sees the
+exact RMS and its exact first and second derivatives (casadi's algorithmic differentiation).
+
+With two objectives f1, f2 the sweep is
+
+1. anchors from a coarse grid (``coarse`` points per variable, vectorised numeric evaluation):
+   the feasible designs best in f1 and in f2 start ``min f1`` and ``min f2``;
+2. ``points`` − 2 interior points: ``min log f1  s.t.  log f2 ≤ ε``, ε uniform between the anchors'
+   log f2, each warm-started from the previous solution (the front is traced from the f1 end).
+
+Variables are scaled to [0, 1] (geometric for log-scale variables), objectives enter as logarithms
+and constraints as (value − limit)/|limit| ≤ 0, so that every quantity IPOPT sees is of order one.
+Every point keeps IPOPT's return status; the reported objectives are re-evaluated numerically.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from ..errors import InputError
+from ..network import Network, Output
+from ..objectives import Problem
+from ..quarter import QuarterCar
+from ..road import RoadSpectrum
+from .front import Candidates, Front, Provenance, violation
+from .grid import grid_designs
+
+BACKOFF = 1e-9  # normalised constraint back-off, (value − limit)/|limit|
+
+__all__ = ["h2_integral_casadi", "run_ipopt", "symbolic_variances", "transfer_with_flags"]
+
+
+# ----- symbolic H2 ---------------------------------------------------------------------------------
+def h2_integral_casadi(num: Sequence[Any], den: Sequence[Any]) -> Any:
+    """``(1/2π)∫|B(jω)/A(jω)|² dω`` for casadi coefficients (ascending powers; None = 0).
+
+    The same recursion and frequency rescaling as :func:`mounttune.polynomials.h2_integral`; the
+    caller guarantees a Hurwitz A (IPOPT stays inside the bounds, where the network is damped) and a
+    strictly proper B/A (higher numerator coefficients are dropped: check them first).
+    """
+    import casadi as ca
+
+    den = [0.0 if c is None else c for c in den]
+    n = len(den) - 1
+    num = [0.0 if c is None else c for c in num][:n]
+    num = num + [0.0] * (n - len(num))
+    lead = den[n]
+    w = ca.fabs(den[0] / lead) ** (1.0 / n)
+    a: list[Any] = []
+    b: list[Any] = [0.0]
+    scale = 1.0 / lead
+    for i in range(n + 1):
+        a.append(den[n - i] * scale)
+        if i >= 1:
+            b.append(num[n - i] * scale)
+        scale = scale / w
+    total: Any = 0.0
+    for k in range(n, 0, -1):
+        a1 = a[1]
+        alpha = a[0] / a1
+        beta = b[1] / a1
+        total = total + beta * beta / (2.0 * alpha)
+        new_a = [a[i + 1] if i % 2 == 0 or i + 2 > k else a[i + 1] - alpha * a[i + 2] for i in range(k)]
+        new_b = [b[0]] + [b[i + 1] if i % 2 == 1 else b[i + 1] - beta * a[i + 1] for i in range(1, k)]
+        a, b = new_a, new_b
+    return total * w
+
+
+class _FlaggedNetwork(Network):
+    """A network with symbolic parameter values whose output stationarity is given, not computed."""
+
+    flags: dict[str, bool] = {}
+
+    def stationary_flags(self, outputs: Sequence[Output]) -> list[bool]:  # noqa: D102
+        return [self.flags[o.name] for o in outputs]
+
+
+def transfer_with_flags(net: Network, outputs: Sequence[Output], flags: Mapping[str, bool]) -> Any:
+    """``net.transfer(outputs)`` for symbolic values, with stationarity flags from a numeric design."""
+    sym = _FlaggedNetwork(dict(net.coordinates), net.inputs, list(net.links))
+    sym.flags = dict(flags)
+    return sym.transfer(outputs)
+
+
+def symbolic_variances(car: QuarterCar, nominal: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str]) -> dict[str, Any]:
+    """Variances (SI units²) of outputs ``names`` of a car with casadi parameters, white road velocity.
+
+    ``nominal`` (numeric, same structure) supplies the stationarity of each output and the check
+    that no numerator has a direct term.
+    """
+    from ..comfort import wk_polynomials
+    from ..metrics import WK_OUTPUT, WK_SOURCE
+
+    wanted = sorted({WK_SOURCE if n == WK_OUTPUT else n for n in names})
+    nnet = nominal.network()
+    nouts = [o for o in nominal.outputs(nnet) if o.name in wanted]
+    flags = dict(zip((o.name for o in nouts), nnet.stationary_flags(nouts)))
+    ntr = nnet.transfer(nouts)
+    net = car.network()
+    outs = [o for o in car.outputs(net) if o.name in wanted]
+    tr = transfer_with_flags(net, outs, flags)
+    level = 0.5 * spectrum.white_velocity_psd
+    wn, wd = wk_polynomials()
+    out: dict[str, Any] = {}
+    for n in names:
+        src = WK_SOURCE if n == WK_OUTPUT else n
+        num = tr.velocity_numerator(src)
+        if num is None:
+            out[n] = math.inf
+            continue
+        den = tr.den
+        nnum = ntr.velocity_numerator(src)
+        deg = ntr.den.degree
+        extra = [c for c in nnum.c[deg:] if c is not None]
+        if any(abs(float(np.ravel(c)[0])) > 0 for c in extra):
+            out[n] = math.inf
+            continue
+        num = type(num)(num.c[:deg])
+        if n == WK_OUTPUT:
+            num, den = num * wn, den * wd
+        out[n] = level * h2_integral_casadi(list(num.c), list(den.c))
+    return out
+
+
+# ----- the sweep -----------------------------------------------------------------------------------
+def run_ipopt(
+    problem: Problem,
+    settings: dict[str, Any],
+    seed: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Front:
+    """Epsilon-constraint front with IPOPT; see the module docstring."""
+    import casadi as ca
+
+    t0 = time.perf_counter()
+    m = len(problem.objectives)
+    if m > 2:
+        raise InputError("optimizer", "ipopt", f"be used with one or two objectives (the study has {m}); use grid or optuna")
+    points = int(settings.get("points", 50)) if m == 2 else 1
+    tol = float(settings.get("tol", 1e-10))
+    max_iter = int(settings.get("max_iter", 300))
+    coarse = int(settings.get("coarse", 40))
+    v = len(problem.variables)
+
+    z = ca.SX.sym("z", v)
+    xs = []
+    for j, var in enumerate(problem.variables):
+        if var.log:
+            xs.append(ca.exp(math.log(var.low) + z[j] * math.log(var.high / var.low)))
+        else:
+            xs.append(var.low + (var.high - var.low) * z[j])
+    F, C = problem.symbolic(ca.vertcat(*xs))
+    limits = np.asarray(problem.limits, dtype=float)
+    scale = np.where(limits != 0, np.abs(limits), 1.0)
+    gcons = [(C[i] - limits[i]) / scale[i] for i in range(len(C))]
+    logf = [ca.log(f) for f in F]
+    opts = {
+        "ipopt.print_level": 0,
+        "print_time": False,
+        "ipopt.sb": "yes",
+        "ipopt.tol": tol,
+        "ipopt.max_iter": max_iter,
+        "ipopt.acceptable_tol": 1e-8,
+        # IPOPT relaxes bounds by 1e-8 by default: a front point would then break a constraint by
+        # ~1e-8 relative and be reported infeasible. No relaxation, and a 1e-9 back-off instead.
+        "ipopt.bound_relax_factor": 0.0,
+        "ipopt.constr_viol_tol": 1e-10,
+    }
+    g_all = ca.vertcat(*gcons, *(logf[1:] if m == 2 else []))
+    solvers = [ca.nlpsol(f"front{k}", "ipopt", {"x": z, "f": logf[k], "g": g_all}, opts) for k in range(m)]
+    ncons = len(gcons)
+
+    # coarse grid for the anchors' starting points
+    Xc = grid_designs(problem, coarse)
+    ev = problem.evaluate(Xc)
+    evaluations = Xc.shape[0]
+    feas = np.all(np.isfinite(ev.F), axis=1) & (violation(ev.C, limits) == 0)
+    pool = np.flatnonzero(feas) if feas.any() else np.argsort(violation(ev.C, limits))[:1]
+    Zc = np.stack([var.to_unit(Xc[:, j]) for j, var in enumerate(problem.variables)], axis=1)
+
+    def solve(k: int, z0: np.ndarray, eps: float) -> tuple[np.ndarray, str]:
+        nonlocal evaluations
+        ubg = [-BACKOFF] * ncons + ([eps] if m == 2 else [])
+        sol = solvers[k](x0=z0, lbx=0.0, ubx=1.0, lbg=-np.inf, ubg=ubg)
+        st = solvers[k].stats()
+        evaluations += int(st.get("iter_count", 0)) + 1
+        return np.clip(np.asarray(sol["x"]).ravel(), 0.0, 1.0), str(st.get("return_status", "unknown"))
+
+    Zs: list[np.ndarray] = []
+    status: list[str] = []
+    za, sa = solve(0, Zc[pool[np.argmin(ev.F[pool, 0])]], np.inf)
+    Zs.append(za)
+    status.append(sa)
+    if m == 2:
+        zb, sb = solve(1, Zc[pool[np.argmin(ev.F[pool, 1])]], np.inf)
+        # lexicographic end: best f1 with f2 at its minimum (avoids a weakly dominated anchor)
+        fb = _objectives(problem, zb)
+        zb, sb = solve(0, zb, math.log(fb[1]) + 1e-12)
+        e_hi = math.log(_objectives(problem, za)[1])
+        e_lo = math.log(_objectives(problem, zb)[1])
+        z_prev = za
+        for i, eps in enumerate(np.linspace(e_hi, e_lo, points)[1:-1]):
+            z_prev, s = solve(0, z_prev, float(eps))
+            Zs.append(z_prev)
+            status.append(s)
+            if progress is not None:
+                progress(i + 2, points)
+        Zs.append(zb)
+        status.append(sb)
+    Z = np.array(Zs)
+    X = np.stack([var.from_unit(Z[:, j]) for j, var in enumerate(problem.variables)], axis=1)
+    evf = problem.evaluate(X)
+    evaluations += X.shape[0]
+    prov = Provenance(
+        "ipopt",
+        {"points": points, "tol": tol, "max_iter": max_iter, "coarse": coarse},
+        seed,
+        evaluations,
+        time.perf_counter() - t0,
+        f"epsilon-constraint sweep, exact H2 derivatives (casadi {ca.__version__}); coarse grid {coarse}^{v} for anchors",
+    )
+    cand = Candidates(X, evf.F, evf.C, tuple(status))
+    return Front.from_candidates([var.name for var in problem.variables], problem.objectives, problem.constraint_names, limits, cand, prov)
+
+
+def _objectives(problem: Problem, z: np.ndarray) -> np.ndarray:
+    x = np.array([[var.from_unit(z[j]) for j, var in enumerate(problem.variables)]])
+    return problem.evaluate(x).F[0]

@@ -140,3 +140,111 @@ def test_grid_same_seed_same_front() -> None:
     a = optimize(p, "grid", {"points": 50}, seed=3)
     b = optimize(p, "grid", {"points": 50}, seed=3)
     assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
+
+
+# ----- optuna --------------------------------------------------------------------------------------
+OPTUNA = {"trials": 120, "sampler": "nsga2", "population": 20, "batch": 20}
+
+
+def test_optuna_interrupted_and_rerun_keeps_earlier_trials(tmp_path: Path) -> None:
+    from mounttune.optimize.optuna_opt import run_optuna
+
+    p = QuarterCarProblem(load_study(DEFAULT))
+    first = run_optuna(p, OPTUNA, seed=5, results_dir=tmp_path, study_name="t", stop_after=60)  # "interrupted"
+    assert len(first.candidates) == 60 and (tmp_path / "optuna.journal").is_file()
+    second = run_optuna(p, OPTUNA, seed=5, results_dir=tmp_path, study_name="t")
+    assert len(second.candidates) == 120  # only the missing 60 were run
+    assert np.array_equal(second.candidates.X[:60], first.candidates.X)  # earlier trials kept as they were
+    assert np.array_equal(second.candidates.F[:60], first.candidates.F)
+    assert "60 completed trials found" in second.provenance.notes
+    third = run_optuna(p, OPTUNA, seed=5, results_dir=tmp_path, study_name="t")
+    assert len(third.candidates) == 120  # complete: nothing re-run
+    # constraint values round-trip through optuna's normalised storage (rounding only)
+    ev = p.evaluate(second.candidates.X)
+    np.testing.assert_allclose(second.candidates.C, ev.C, rtol=1e-12)
+    np.testing.assert_allclose(second.candidates.F, ev.F, rtol=1e-15)
+
+
+def test_optuna_same_seed_same_front(tmp_path: Path) -> None:
+    p = QuarterCarProblem(load_study(DEFAULT))
+    a = optimize(p, "optuna", OPTUNA, seed=2, results_dir=tmp_path / "a", study_name="s")
+    b = optimize(p, "optuna", OPTUNA, seed=2, results_dir=tmp_path / "b", study_name="s")
+    c = optimize(p, "optuna", OPTUNA, seed=3, results_dir=tmp_path / "c", study_name="s")
+    assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
+    assert not np.array_equal(a.candidates.X, c.candidates.X)
+    assert np.all(a.C <= p.limits)
+
+
+def test_optuna_front_close_to_grid(tmp_path: Path, default_fronts: dict[str, Any]) -> None:
+    """500 NSGA-II trials reach ≥ 95 % of the grid front's hypervolume (measured 97–98 %)."""
+    from mounttune.pareto import default_reference_point, hypervolume
+
+    p = default_fronts["problem"]
+    grid = default_fronts["grid"]
+    o = optimize(p, "optuna", {"trials": 500, "population": 25, "batch": 25}, seed=1, results_dir=tmp_path, study_name="h")
+    ref = default_reference_point(grid.F)
+    assert hypervolume(o.F, ref) >= 0.95 * hypervolume(grid.F, ref)
+
+
+def _pg_bin() -> Path | None:
+    import glob
+    import shutil
+
+    found = sorted(glob.glob("/usr/lib/postgresql/*/bin/initdb"))
+    if found:
+        return Path(found[-1]).parent
+    which = shutil.which("initdb")
+    return Path(which).parent if which else None
+
+
+@pytest.fixture(scope="module")
+def postgres_url(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """A throwaway PostgreSQL cluster on a Unix socket (run as the postgres user when we are root)."""
+    import os
+    import pwd
+    import shutil
+    import subprocess
+
+    bindir = _pg_bin()
+    if bindir is None:
+        pytest.skip("PostgreSQL server binaries (initdb, pg_ctl) are not installed")
+    pytest.importorskip("psycopg2", reason="psycopg2 (test extra) is not installed")
+    root = Path("/tmp") / f"mt-pg-{os.getpid()}"  # short: Unix socket paths are limited to 107 bytes
+    shutil.rmtree(root, ignore_errors=True)
+    data, sock = root / "data", root / "sock"
+    sock.mkdir(parents=True)
+    prefix: list[str] = []
+    if os.geteuid() == 0:
+        pw = pwd.getpwnam("postgres")
+        for d in (root, sock):
+            os.chown(d, pw.pw_uid, pw.pw_gid)
+        prefix = ["runuser", "-u", "postgres", "--"]
+    port = 20000 + os.getpid() % 20000
+    subprocess.run(prefix + [str(bindir / "initdb"), "-D", str(data), "-A", "trust", "-U", "postgres"], check=True, capture_output=True)
+    opts = f"-p {port} -k {sock} -c listen_addresses=''"
+    subprocess.run(prefix + [str(bindir / "pg_ctl"), "-D", str(data), "-o", opts, "-w", "-l", str(root / "log"), "start"], check=True, capture_output=True)
+    try:
+        yield f"postgresql+psycopg2://postgres@/postgres?host={sock}&port={port}"
+    finally:
+        subprocess.run(prefix + [str(bindir / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"], capture_output=True)
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def test_optuna_postgres_storage_continues(postgres_url: str) -> None:
+    from mounttune.optimize.optuna_opt import run_optuna
+
+    p = QuarterCarProblem(load_study(DEFAULT))
+    settings = {"trials": 40, "population": 10, "batch": 10}
+    first = run_optuna(p, settings, seed=1, storage=postgres_url, study_name="pg", stop_after=20)
+    second = run_optuna(p, settings, seed=1, storage=postgres_url, study_name="pg")
+    assert len(first.candidates) == 20 and len(second.candidates) == 40
+    assert np.array_equal(second.candidates.X[:20], first.candidates.X)
+    assert second.provenance.settings["storage"].startswith("postgresql")
+
+
+def test_optuna_bad_storage_is_a_user_error() -> None:
+    from mounttune.errors import InputError
+
+    p = QuarterCarProblem(load_study(DEFAULT))
+    with pytest.raises(InputError, match="--storage must be a reachable optuna storage"):
+        optimize(p, "optuna", {"trials": 2}, storage="nosuchdb://x")

@@ -98,6 +98,11 @@ class QuarterCarProblem:
         self._outputs = sorted(n for n in needed if n not in ("dynamic_load_ratio", "mount_sag"))
         self.evaluations = 0
 
+    def fingerprint(self) -> str:
+        """Text that identifies the problem's definition (car, road, objectives, constraints, variables)."""
+        s = self.study
+        return repr((s.car, s.road, s.objectives, s.constraints, s.variables))
+
     # ----- numeric -------------------------------------------------------------------------------
     def car_for(self, X: NDArray[np.float64]) -> QuarterCar:
         """The study car with the design variables set from the columns of X (n, v)."""

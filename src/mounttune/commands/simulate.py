@@ -1,0 +1,148 @@
+"""``mounttune simulate``: drive the whole vehicle over a road and report peak and RMS responses."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..cli import format_table, print_json
+from ..errors import InputError, check_positive
+from ..profiles import ROAD_CHOICES, parse_road
+from ..quarter import PARAMETERS
+from ..simulate import GROUPED, SINGLE, VehicleRun, simulate_vehicle, summary
+from ..vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
+from ._car import add_car_arguments, finite_float, motors_from_args
+
+HELP = "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road"
+METHOD = "exact discretisation (first-order hold on the sampled road); statistics exact for the sampled traces"
+CORNER_OVERRIDES = ("k1", "c1", "k2", "c2", "k3", "c3")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_car_arguments(parser, multiple_motors=True)
+    parser.add_argument(
+        "--vehicle", default="small-ev",
+        help=f"body preset ({', '.join(PRESET_NOTES)}) or a vehicle TOML file (default small-ev)",
+    )
+    parser.add_argument("--road", default="jump", help=f"road: {ROAD_CHOICES} (default jump)")
+    parser.add_argument("--speed", type=finite_float, default=20.0, help="speed (m/s, default 20)")
+    parser.add_argument("--duration", type=finite_float, help="simulated time (s; default per road: jump 10, sine 5, iso 20)")
+    parser.add_argument("--dt", type=finite_float, default=1e-3, help="sample step (s, default 0.001)")
+    parser.add_argument("--from", dest="t_from", type=finite_float, default=0.0, help="start of the statistics window (s)")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument("--plot", metavar="PATH", help="write a time-trace figure (PNG/PDF/SVG)")
+
+
+def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
+    """The validated vehicle for ``motor`` with the corner overrides of the command line."""
+    for name in ("m1", "m2", "m3"):
+        if getattr(args, name, None) is not None:
+            raise InputError(f"--{name}", getattr(args, name), "not be given to simulate; set masses in a --vehicle file")
+    overrides: dict[str, float] = {}
+    for name in CORNER_OVERRIDES:
+        value = getattr(args, name, None)
+        if value is not None:
+            if math.isnan(value):
+                raise InputError(f"--{name}", value, "be a number, not NaN")
+            overrides[name] = value
+    try:
+        if args.vehicle.lower().endswith(".toml"):
+            spec = load_vehicle(args.vehicle, motor)
+            return spec.with_(**overrides) if overrides else spec
+        return vehicle_preset(args.vehicle, args.car, motor, **overrides)
+    except InputError as exc:
+        if exc.field in PARAMETERS:
+            unit = PARAMETERS[exc.field][0]
+            raise InputError(f"--{exc.field}", exc.value, f"be a finite number{' >= 0' if PARAMETERS[exc.field][1] else ' > 0'} {unit}") from None
+        raise
+
+
+def _modes(spec: VehicleSpec, motor: str) -> list[dict[str, Any]]:
+    return [
+        {"mode": m.label, "frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio}
+        for m in spec.modes(motor)
+    ]
+
+
+def run(args: argparse.Namespace) -> int:
+    motors = motors_from_args(args) if args.motor else ["suspended"]
+    speed = check_positive("--speed", args.speed, "m/s")
+    check_positive("--dt", args.dt, "s")
+    if args.duration is not None:
+        check_positive("--duration", args.duration, "s")
+    if not (math.isfinite(args.t_from) and args.t_from >= 0):
+        raise InputError("--from", args.t_from, "be a finite number >= 0 s")
+    road = parse_road(args.road)
+    runs: list[VehicleRun] = []
+    for motor in motors:
+        spec = vehicle_from_args(args, motor)
+        runs.append(simulate_vehicle(spec, motor, road, speed, args.duration, args.dt, t_from=args.t_from))
+    reports = {run_.motor: _report(run_) for run_ in runs}
+    if args.plot:
+        from ..plots_vehicle import save, trace_figure
+
+        outs = ["cg_accel", "wheel_accel_fl", "contact_force_fl"]
+        if any(r.motor == "suspended" for r in runs):
+            outs.append("motor_rattle_fl")
+        save(trace_figure(runs, outs), args.plot)
+    if args.json:
+        common = {
+            "road": road.description,
+            "speed_m_s": speed,
+            "duration_s": float(runs[0].result.t[-1]),
+            "dt_s": args.dt,
+            "statistics_from_s": args.t_from,
+            "method": METHOD,
+        }
+        if len(runs) == 1:
+            print_json({**common, **reports[runs[0].motor]})
+        else:
+            print_json({**common, "configurations": reports})
+        return 0
+    _print_tables(runs, reports, road.description, speed)
+    if args.plot:
+        print(f"figure: {Path(args.plot)}")
+    return 0
+
+
+def _report(run_: VehicleRun) -> dict[str, Any]:
+    spec = run_.spec
+    loads = spec.static_wheel_loads(run_.motor)
+    return {
+        "motor": run_.motor,
+        "vehicle": spec.name,
+        "vehicle_source": spec.source,
+        "degrees_of_freedom": len(spec.network(run_.motor).coordinates),
+        "static_wheel_loads_N": {c: float(np.ravel(v)[0]) for c, v in loads.items()},
+        "modes": _modes(spec, run_.motor),
+        **summary(run_.result),
+    }
+
+
+def _print_tables(runs: list[VehicleRun], reports: dict[str, dict[str, Any]], road: str, speed: float) -> None:
+    spec = runs[0].spec
+    print(f"vehicle: {spec.name} — {spec.source}")
+    print(f"road: {road} at {speed:g} m/s; {METHOD}")
+    for run_ in runs:
+        rep = reports[run_.motor]
+        loads = ", ".join(f"{c} {v:.0f}" for c, v in rep["static_wheel_loads_N"].items())
+        print(f"\n{run_.motor} motor, {rep['degrees_of_freedom']} DOF; static wheel loads (N, exact): {loads}")
+        print(format_table(["mode", "f (Hz)", "zeta"], [[m["mode"], m["frequency_hz"], m["damping_ratio"]] for m in rep["modes"]]))
+    headers = ["quantity", "unit"] + [f"{r.motor} {k}" for r in runs for k in ("peak", "rms")]
+    rows = []
+    for name in SINGLE + GROUPED:
+        if not any(name in reports[r.motor] for r in runs):
+            continue
+        unit = next(reports[r.motor][name]["unit"] for r in runs if name in reports[r.motor])
+        label = name if name in SINGLE else f"{name} (worst wheel)"
+        row: list[Any] = [label, unit]
+        for r in runs:
+            entry = reports[r.motor].get(name)
+            row += [entry["peak"], entry["rms"]] if entry else ["-", "-"]
+        rows.append(row)
+    print()
+    print(format_table(headers, rows))

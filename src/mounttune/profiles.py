@@ -1,0 +1,317 @@
+"""Time-domain road inputs for the whole vehicle: the seed's jump, sine roads, ISO 8608, measured.
+
+Every profile gives the road height (m) under the four wheels at sample times t (s), in the corner
+order fl, fr, rl, rr of :data:`mounttune.vehicle.CORNERS`, for a car driving at constant ``speed``
+(m/s) with wheelbase ``L`` (m): the rear wheels see what the front wheels saw ``L/speed`` seconds
+earlier. Between samples the simulation interpolates linearly (first-order hold); the simulated
+response is exact for that interpolant.
+
+Choices the seed leaves open (stated again in ``docs/vehicle.md``):
+
+* jump (seed §V.C, Fig. 18: "changes to 0.1 m steeply at 6 s … decreases to 0 m from 6.5 s
+  quickly"): linear ramps of :data:`JUMP_RAMP` = 0.05 s up (6.00–6.05 s) and down (6.50–6.55 s)
+  at the front wheels, on both tracks;
+* sine roads (§V.D–E, Figs. 21, 24): 10 Hz or 15 Hz at the front wheels, amplitude
+  :data:`SINE_AMPLITUDE` = 5 mm (the seed's §III quarter-car amplitude; §V states none), both
+  tracks in phase, starting from a flat road at t = 0.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InputError, check_nonnegative, check_positive
+from .road import ISO_BAND, ISO_CLASSES, RoadSpectrum
+
+JUMP_HEIGHT = 0.1  # m, seed §V.C
+JUMP_UP, JUMP_DOWN = 6.0, 6.5  # s, seed §V.C
+JUMP_RAMP = 0.05  # s, our choice for "steeply" / "quickly"
+SINE_AMPLITUDE = 0.005  # m, seed §III
+
+
+class RoadProfile(Protocol):
+    """What the simulation needs from a road."""
+
+    description: str
+
+    def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        """Road height (m) under fl, fr, rl, rr at times t (s): shape (4, T)."""
+        ...
+
+    def default_duration(self, speed: float, wheelbase: float) -> float:
+        """A sensible simulated duration (s)."""
+        ...
+
+
+def _axles(front_left: NDArray[np.float64], front_right: NDArray[np.float64], rear_left: NDArray[np.float64], rear_right: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.stack([front_left, front_right, rear_left, rear_right])
+
+
+@dataclass(frozen=True)
+class Jump:
+    """A plateau of ``height`` (m) reached by linear ramps: up over [t_up, t_up + rise], down over
+    [t_down, t_down + fall] (s, at the front wheels). ``tracks``: "both" or "left"."""
+
+    height: float = JUMP_HEIGHT
+    t_up: float = JUMP_UP
+    t_down: float = JUMP_DOWN
+    rise: float = JUMP_RAMP
+    fall: float = JUMP_RAMP
+    tracks: str = "both"
+
+    def __post_init__(self) -> None:
+        check_positive("jump height", self.height, "m")
+        check_nonnegative("jump start", self.t_up, "s")
+        check_positive("jump rise time", self.rise, "s")
+        check_positive("jump fall time", self.fall, "s")
+        if not self.t_down >= self.t_up + self.rise:
+            raise InputError("jump end", self.t_down, f"be >= start + rise time = {self.t_up + self.rise} s")
+        if self.tracks not in ("both", "left"):
+            raise InputError("jump tracks", self.tracks, "be both or left")
+
+    @property
+    def description(self) -> str:
+        return (
+            f"jump {self.height:g} m: up {self.t_up:g}–{self.t_up + self.rise:g} s, down "
+            f"{self.t_down:g}–{self.t_down + self.fall:g} s (front wheels, linear ramps), {self.tracks} tracks"
+        )
+
+    def track(self, tau: ArrayLike) -> NDArray[np.float64]:
+        """Height (m) at time tau (s) of the front wheels."""
+        knots = [self.t_up, self.t_up + self.rise, self.t_down, self.t_down + self.fall]
+        return np.interp(np.asarray(tau, dtype=float), knots, [0.0, self.height, self.height, 0.0], left=0.0, right=0.0)
+
+    def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        delay = wheelbase / check_positive("speed", speed, "m/s")
+        front, rear = self.track(t), self.track(t - delay)
+        if self.tracks == "left":
+            return _axles(front, 0 * front, rear, 0 * rear)
+        return _axles(front, front, rear, rear)
+
+    def default_duration(self, speed: float, wheelbase: float) -> float:
+        return 10.0
+
+
+@dataclass(frozen=True)
+class Sine:
+    """A sine road of ``frequency`` (Hz at the front wheels) and ``amplitude`` (m) from time ``start``
+    (s), flat before; both tracks in phase."""
+
+    frequency: float
+    amplitude: float = SINE_AMPLITUDE
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_positive("sine frequency", self.frequency, "Hz")
+        check_positive("sine amplitude", self.amplitude, "m")
+        check_nonnegative("sine start", self.start, "s")
+
+    @property
+    def description(self) -> str:
+        return f"sine {self.frequency:g} Hz, amplitude {self.amplitude * 1e3:g} mm from t = {self.start:g} s, both tracks"
+
+    def track(self, tau: ArrayLike) -> NDArray[np.float64]:
+        tau = np.asarray(tau, dtype=float) - self.start
+        return np.where(tau >= 0.0, self.amplitude * np.sin(2.0 * math.pi * self.frequency * tau), 0.0)
+
+    def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        delay = wheelbase / check_positive("speed", speed, "m/s")
+        front, rear = self.track(t), self.track(t - delay)
+        return _axles(front, front, rear, rear)
+
+    def default_duration(self, speed: float, wheelbase: float) -> float:
+        return 5.0
+
+
+@dataclass(frozen=True)
+class RandomRoad:
+    """A Gaussian ISO 8608 road realised as a periodic sum of sinusoids (seeded).
+
+    Spatial frequencies ``n_k = k/Lp`` (cycles/m) inside ``band`` with ``Lp`` the period (m), and
+    complex coefficients ``a_k = (g1 + i·g2)·√(Gd(n_k)·Δn)`` with g1, g2 independent standard normal,
+    so each component has variance Gd(n_k)·Δn: the profile variance is the spectrum's integral
+    over the band (midpoint rule) and the profile is Gaussian. Left and right tracks are
+    uncorrelated when ``coherence_cutoff`` is None, else they have coherence
+    ``γ(n) = exp(−n/coherence_cutoff)`` (a simple model of our choice: long waves are common to
+    both tracks). The rear wheels follow the front ones at a distance of one wheelbase.
+
+    ``period_samples`` (default: the number of samples) sets ``Lp = period_samples·speed·Δt``;
+    the realisation depends on the seed, the time grid and the speed.
+    """
+
+    gd_n0: float
+    waviness: float = 2.0
+    band: tuple[float, float] = ISO_BAND
+    seed: int = 0
+    coherence_cutoff: float | None = None
+    period_samples: int | None = None
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        RoadSpectrum(self.gd_n0, 1.0, self.waviness, self.band)  # validates gd_n0, waviness, band
+        if self.coherence_cutoff is not None:
+            check_positive("coherence cutoff", self.coherence_cutoff, "cycles/m")
+
+    @classmethod
+    def iso(cls, road_class: str, **kwargs: object) -> "RandomRoad":
+        """Class A…H at its geometric-mean Gd(n0)."""
+        if road_class not in ISO_CLASSES:
+            raise InputError("road class", road_class, "be one of " + ", ".join(ISO_CLASSES))
+        return cls(ISO_CLASSES[road_class], label=f"ISO {road_class}", **kwargs)  # type: ignore[arg-type]
+
+    def spectrum(self, speed: float) -> RoadSpectrum:
+        return RoadSpectrum(self.gd_n0, speed, self.waviness, self.band, self.label)
+
+    @property
+    def description(self) -> str:
+        coh = "uncorrelated tracks" if self.coherence_cutoff is None else f"coherence exp(−n/{self.coherence_cutoff:g})"
+        return (
+            f"{self.label or 'random road'}: Gd(n0) = {self.gd_n0 * 1e6:g}e-6 m³, w = {self.waviness:g}, "
+            f"band {self.band[0]:g}–{self.band[1]:g} cycles/m, seed {self.seed}, {coh}"
+        )
+
+    def components(self, samples: int, dt: float, speed: float) -> dict[str, NDArray[np.float64]]:
+        """Spatial frequencies n (cycles/m), spacing dn, and complex coefficients of both tracks (m)."""
+        period = self.period_samples or samples
+        ds = speed * dt
+        lp = period * ds
+        k = np.arange(1, (period + 1) // 2)
+        n = k / lp
+        inside = (n >= self.band[0]) & (n <= self.band[1])
+        if not np.any(inside):
+            raise InputError("random road period", lp, f"be long enough for the band {self.band} cycles/m")
+        if self.band[1] > 0.5 / ds:
+            raise InputError("random road band", self.band, f"be below the sampling limit {0.5 / ds:g} cycles/m")
+        dn = 1.0 / lp
+        scale = np.where(inside, np.sqrt(self.spectrum(speed).spatial_psd(n) * dn), 0.0)
+        rng = np.random.default_rng(self.seed)
+        g = rng.standard_normal((4, n.size))
+        left = scale * (g[0] + 1j * g[1])
+        other = scale * (g[2] + 1j * g[3])
+        if self.coherence_cutoff is None:
+            right = other
+        else:
+            gamma = np.exp(-n / self.coherence_cutoff)
+            right = gamma * left + np.sqrt(1.0 - gamma**2) * other
+        return {"n": n, "dn": np.asarray(dn), "k": k, "left": left, "right": right, "period": np.asarray(period)}
+
+    def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        t = np.asarray(t, dtype=float)
+        check_positive("speed", speed, "m/s")
+        dt = float(t[1] - t[0])
+        comp = self.components(t.size, dt, speed)
+        period = int(comp["period"])
+        delay = np.exp(-2j * math.pi * comp["n"] * wheelbase)
+        shift = np.exp(2j * math.pi * comp["n"] * speed * t[0])  # profile position of the first sample
+        rows = []
+        for coeffs in (comp["left"], comp["right"], comp["left"] * delay, comp["right"] * delay):
+            spec = np.zeros(period // 2 + 1, dtype=complex)
+            spec[comp["k"]] = coeffs * shift * (period / 2.0)  # irfft: h_j = Re Σ a_k e^{2πi k j/N}
+            one = np.fft.irfft(spec, n=period)
+            rows.append(np.resize(one, t.size))  # periodic continuation
+        return np.stack(rows)
+
+    def default_duration(self, speed: float, wheelbase: float) -> float:
+        return 20.0
+
+
+@dataclass(frozen=True)
+class MeasuredRoad:
+    """A measured profile: ``distance`` (m, strictly increasing) and heights (m) of both tracks.
+
+    The front wheels start one wheelbase into the profile so that both axles are on measured
+    road from t = 0; past the last point the height is held. ``source`` names the file.
+    """
+
+    distance: NDArray[np.float64]
+    left: NDArray[np.float64]
+    right: NDArray[np.float64]
+    source: str = ""
+    description: str = field(init=False)
+
+    def __post_init__(self) -> None:
+        d = np.asarray(self.distance, dtype=float)
+        for name, arr in (("distance", d), ("left height", self.left), ("right height", self.right)):
+            arr = np.asarray(arr, dtype=float)
+            if arr.ndim != 1 or arr.size < 2 or arr.size != d.size:
+                raise InputError(f"profile {name}", arr.shape, f"be a 1-D array of >= 2 values, as long as distance ({d.size})")
+            bad = np.flatnonzero(~np.isfinite(arr))
+            if bad.size:
+                raise InputError(f"profile {name}", f"{arr[bad[0]]} at row {bad[0] + 1}", "be finite (m)")
+        steps = np.diff(d)
+        if np.any(steps <= 0):
+            i = int(np.flatnonzero(steps <= 0)[0])
+            raise InputError("profile distance", f"{d[i + 1]} after {d[i]} at row {i + 2}", "be strictly increasing (m)")
+        object.__setattr__(self, "description", f"measured profile {self.source or ''} ({d[0]:g}–{d[-1]:g} m, {d.size} points)".replace("  ", " "))
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> "MeasuredRoad":
+        """Read ``distance,height`` or ``distance,left,right`` rows (m); one header line allowed."""
+        p = Path(path)
+        try:
+            text = p.read_text()
+        except FileNotFoundError:
+            raise InputError("road file", str(p), "exist") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InputError("road file", str(p), f"be a readable text file ({exc})") from None
+        rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+        values: list[list[float]] = []
+        for i, row in enumerate(rows):
+            try:
+                values.append([float(c) for c in row])
+            except ValueError:
+                if i == 0:
+                    continue  # header
+                raise InputError(f"{p.name} row {i + 1}", ",".join(row), "hold numbers: distance (m), height (m)") from None
+        if len(values) < 2:
+            raise InputError("road file", str(p), "hold at least 2 rows of distance (m), height (m)")
+        widths = {len(v) for v in values}
+        if widths not in ({2}, {3}):
+            raise InputError("road file", str(p), "have 2 columns (distance, height) or 3 (distance, left, right) in every row")
+        arr = np.array(values)
+        right = arr[:, 2] if arr.shape[1] == 3 else arr[:, 1]
+        return cls(arr[:, 0], arr[:, 1], right, source=str(p))
+
+    def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        check_positive("speed", speed, "m/s")
+        if self.distance[-1] - self.distance[0] < wheelbase:
+            raise InputError("profile length", float(self.distance[-1] - self.distance[0]), f"be at least the wheelbase {wheelbase:g} m")
+        s = self.distance[0] + wheelbase + speed * np.asarray(t, dtype=float)
+        at = lambda x, h: np.interp(x, self.distance, h)  # noqa: E731
+        return _axles(at(s, self.left), at(s, self.right), at(s - wheelbase, self.left), at(s - wheelbase, self.right))
+
+    def default_duration(self, speed: float, wheelbase: float) -> float:
+        return max((self.distance[-1] - self.distance[0] - wheelbase) / speed, 0.0)
+
+
+ROAD_CHOICES = "jump, jump-left, sine10, sine15, sine:<Hz>, iso:<A..H>[:seed], or a .csv file"
+
+
+def parse_road(text: str) -> RoadProfile:
+    """The road named on the command line (see :data:`ROAD_CHOICES`)."""
+    if text == "jump":
+        return Jump()
+    if text == "jump-left":
+        return Jump(tracks="left")
+    if text in ("sine10", "sine15"):
+        return Sine(float(text[4:]))
+    m = re.fullmatch(r"sine:([0-9.eE+-]+)", text)
+    if m:
+        try:
+            return Sine(float(m.group(1)))
+        except ValueError:
+            pass
+    m = re.fullmatch(r"iso:([A-Ha-h])(?::(\d+))?", text)
+    if m:
+        return RandomRoad.iso(m.group(1).upper(), seed=int(m.group(2) or 0))
+    if text.lower().endswith(".csv"):
+        return MeasuredRoad.from_csv(text)
+    raise InputError("--road", text, "be " + ROAD_CHOICES)

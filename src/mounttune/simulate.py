@@ -1,0 +1,497 @@
+"""Time-domain simulation of linear networks by exact discretisation, vectorised over designs.
+
+The state space of :meth:`mounttune.network.Network.state_space` has the road *velocity* u as input
+and states ``x = [q − G x0, q̇]`` (deviations from the quasi-static position G x0). A road
+displacement that is piecewise linear between samples (a first-order hold on x0) has a velocity
+that is piecewise constant, so the zero-order-hold discretisation
+
+    x[k+1] = Φ x[k] + Γ u[k],   Φ = e^{A Δt},   Γ = ∫₀^Δt e^{A s} ds · B,   u[k] = (x0[k+1] − x0[k])/Δt
+
+is **exact** (to rounding) for that input: no integration error at all. Φ and Γ come from one matrix
+exponential of the augmented matrix ``[[A, B], [0, 0]]·Δt`` per design (scipy's batched ``expm``).
+
+Outputs are ``y[k] = C x[k] + D u[k] + E x0[k]``: E restores absolute quantities (pitch, roll) from
+the deviation states via q = x + G x0, and is zero for relative outputs. Where an output has a
+road-velocity feedthrough (tyre damper c1 in the contact force and wheel acceleration), u jumps at
+the samples; we report the right limit (the velocity of the interval starting at t[k]), and for the
+last sample the left limit.
+
+Propagation is vectorised over designs and, within a design batch, over time blocks: the time axis
+is cut into ~√T blocks whose zero-initial responses run side by side, then the block start states
+are chained and each block's free response Φ^j x_block is added with one matrix product. That is
+the same recursion reordered (exact in exact arithmetic), with ~2√T Python-level steps instead of T.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InputError, check_nonnegative, check_positive
+from .network import Network, Output, StateSpace
+
+if TYPE_CHECKING:
+    from .profiles import RoadProfile
+    from .vehicle import VehicleSpec
+
+_ELEMENTS_PER_BATCH = 3_000_000  # designs × samples × states kept in memory at once (~24 MB)
+
+
+@dataclass(frozen=True)
+class OutputMap:
+    """``y = C x + D u + E x0`` for the states of :meth:`Network.state_space` (SI units).
+
+    Shapes: C (..., p, 2n), D and E (..., p, r).
+    """
+
+    C: NDArray[np.float64]
+    D: NDArray[np.float64]
+    E: NDArray[np.float64]
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+
+
+def output_map(net: Network, outputs: Sequence[Output], ss: StateSpace) -> OutputMap:
+    """Output matrices for any output, absolute ones (like pitch angle) included."""
+    n = len(net.coordinates)
+    shape = ss.A.shape[:-2]
+    r = len(net.inputs)
+    p = len(outputs)
+    g = -ss.B[..., :n, :]  # quasi-static gain G = K⁻¹ K_in (state_space stores B[:n] = −G)
+    c = np.zeros(shape + (p, 2 * n))
+    d = np.zeros(shape + (p, r))
+    e = np.zeros(shape + (p, r))
+    for row, out in enumerate(outputs):
+        for term in out.terms:
+            tq, te = net._vectors(term.point)
+            coef = np.asarray(term.coef, dtype=float)[..., None]
+            if term.order == 0:
+                c[..., row, :n] += coef * tq
+                e[..., row, :] += coef * (tq @ g + te)
+            elif term.order == 1:
+                c[..., row, n:] += coef * tq
+                d[..., row, :] += coef * te
+            elif term.order == 2:
+                if np.any(te != 0):
+                    raise ValueError(f"output {out.name!r}: road acceleration is not an output")
+                c[..., row, :] += coef * (tq @ ss.A[..., n:, :])
+                d[..., row, :] += coef * (tq @ ss.B[..., n:, :])
+            else:
+                raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
+    return OutputMap(c, d, e, tuple(o.name for o in outputs), tuple(o.unit for o in outputs))
+
+
+def displacement_response(ss: StateSpace, omap: OutputMap, freqs_hz: ArrayLike) -> NDArray[np.complex128]:
+    """Complex gain from road *displacement* to every output, shape (..., F, outputs, inputs).
+
+    ``H(jω) = (C (jωI − A)⁻¹ B + D)·jω + E`` (exact, batched solves). Unlike
+    :meth:`StateSpace.frequency_response` it covers outputs with a static part (pitch under a
+    pitch input, wheel loads under warp), whose velocity-input rows are NaN.
+    """
+    f = np.asarray(freqs_hz, dtype=float)
+    w = 2j * np.pi * f
+    n = ss.A.shape[-1]
+    lhs = w[:, None, None] * np.eye(n) - ss.A[..., None, :, :]
+    with np.errstate(all="ignore"):
+        x = np.linalg.solve(lhs, np.broadcast_to(ss.B[..., None, :, :], lhs.shape[:-1] + ss.B.shape[-1:]))
+    hv = omap.C[..., None, :, :] @ x + omap.D[..., None, :, :]
+    return hv * w[:, None, None] + omap.E[..., None, :, :]
+
+
+def discretise(a: NDArray[np.float64], b: NDArray[np.float64], dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact zero-order-hold pair (Φ, Γ) for step ``dt`` (s); batch shape in front.
+
+    Designs whose A or B is not finite (e.g. a singular mass matrix) get NaN matrices.
+    """
+    dt = check_positive("dt", dt, "s")
+    nx, r = a.shape[-1], b.shape[-1]
+    shape = a.shape[:-2]
+    aug = np.zeros(shape + (nx + r, nx + r))
+    aug[..., :nx, :nx] = a * dt
+    aug[..., :nx, nx:] = b * dt
+    ok = np.all(np.isfinite(aug), axis=(-2, -1))
+    aug = np.where(ok[..., None, None], aug, 0.0)
+    with np.errstate(all="ignore"):
+        ex = scipy.linalg.expm(aug)
+    ex = np.where(ok[..., None, None], ex, np.nan)
+    return ex[..., :nx, :nx], ex[..., :nx, nx:]
+
+
+def _propagate(phi: NDArray[np.float64], g: NDArray[np.float64]) -> NDArray[np.float64]:
+    """States x[0..S] of x[k+1] = Φ x[k] + g[k], x[0] = 0. phi (b, N, N), g (b, S, N) -> (b, S+1, N)."""
+    nb, steps, nx = g.shape
+    block = max(1, int(math.ceil(math.sqrt(steps))))
+    nblk = -(-steps // block)
+    gp = np.zeros((nb, nblk * block, nx))
+    gp[:, :steps] = g
+    gp = gp.reshape(nb, nblk, block, nx)
+    phit = np.swapaxes(phi, -1, -2)
+    # zero-initial responses of all blocks side by side: s[:, c, j] = state j steps into block c
+    s = np.zeros((nb, nblk, block + 1, nx))
+    for j in range(block):
+        s[:, :, j + 1] = s[:, :, j] @ phit + gp[:, :, j]
+    # chain the block start states: X[c+1] = Φ^block X[c] + s[:, c, block]
+    powers = np.empty((nb, block + 1, nx, nx))
+    powers[:, 0] = np.eye(nx)
+    for j in range(block):
+        powers[:, j + 1] = powers[:, j] @ phi
+    starts = np.zeros((nb, nblk, nx))
+    for c in range(1, nblk):
+        starts[:, c] = (powers[:, block] @ starts[:, c - 1, :, None])[..., 0] + s[:, c - 1, block]
+    # free responses Φ^j X[c], j < block, as one batched product
+    free = powers[:, :block].reshape(nb, block * nx, nx) @ np.swapaxes(starts, -1, -2)  # (b, block·N, nblk)
+    free = free.reshape(nb, block, nx, nblk).transpose(0, 3, 1, 2)
+    x = (free + s[:, :, :block]).reshape(nb, nblk * block, nx)
+    last = (powers[:, block] @ starts[:, -1, :, None])[..., 0] + s[:, -1, block]
+    x = np.concatenate([x, last[:, None]], axis=1)
+    return x[:, : steps + 1]
+
+
+_MODAL_COND_LIMIT = 1e8  # eigenvector condition number above which the real-matrix path is used
+
+
+def _modal(a: NDArray[np.float64], b: NDArray[np.float64], dt: float):  # type: ignore[no-untyped-def]
+    """Modal form of a batch: eigenvalues λ, V, V⁻¹B and the per-design eigenvector condition.
+
+    Returns ``(mu, beta, v, cond)`` with ``mu = e^{λΔt}`` and ``beta = V⁻¹Γ`` computed as
+    ``(e^{λΔt} − 1)/λ · V⁻¹B`` (Δt where λ = 0), i.e. the same exact Φ = V e^{ΛΔt} V⁻¹, Γ.
+    """
+    lam, v = np.linalg.eig(a)
+    cond = np.linalg.cond(v)
+    ok = np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)
+    vinv = np.zeros_like(v)
+    vinv[ok] = np.linalg.inv(v[ok])
+    ldt = lam * dt
+    mu = np.exp(ldt)
+    with np.errstate(all="ignore"):
+        factor = np.where(lam == 0, dt, np.expm1(ldt) / np.where(lam == 0, 1.0, lam))
+    beta = factor[..., :, None] * (vinv @ b)
+    return lam, mu, beta, v, ok
+
+
+def _modal_states(
+    mu: NDArray[np.complex128], beta: NDArray[np.complex128], u: NDArray[np.float64]
+) -> tuple[NDArray[np.complex128], int, int]:
+    """Modal states of z[k+1] = μ ⊙ z[k] + β u[k], z[0] = 0, for k = 1..S (S = u.shape[-1]).
+
+    mu (b, K), beta (b, K, r), u (r, S). The S steps are cut into ``nblk`` blocks of ``block``
+    steps (zero-padded at the end). Returns ``(zb, block, nblk)`` with
+    ``zb[j, :, :, c] = z[c·block + j + 1]`` of shape (block, b, K, nblk): the within-block index
+    comes first so that each step of the loops touches contiguous memory.
+    """
+    r, steps = u.shape
+    block = max(1, int(math.ceil(math.sqrt(steps))))
+    nblk = -(-steps // block)
+    up = np.zeros((r, nblk * block))
+    up[:, :steps] = u
+    ub = np.ascontiguousarray(up.reshape(r, nblk, block).transpose(2, 0, 1))  # (block, r, nblk), small
+    zb = beta[None] @ ub[:, None]  # inputs β u, (block, b, K, nblk)
+    m = mu[:, :, None]
+    for j in range(1, block):  # zero-initial responses of all blocks side by side, in place
+        zb[j] += m * zb[j - 1]
+    powers = mu[None] ** np.arange(1, block + 1)[:, None, None]  # μ^(j+1), (block, b, K)
+    starts = np.empty((nblk, mu.shape[0], mu.shape[1]), dtype=complex)  # z at each block start
+    starts[0] = 0.0
+    last = zb[block - 1].transpose(2, 0, 1)  # zero-initial state at each block end, (nblk, b, K)
+    for c in range(1, nblk):
+        starts[c] = powers[block - 1] * starts[c - 1] + last[c - 1]
+    zb += powers[..., None] * starts.transpose(1, 2, 0)[None]  # free responses μ^(j+1) z_c
+    return zb, block, nblk
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time traces and their statistics. SI units per ``units``.
+
+    ``peak`` (max |y|) and ``rms`` (√mean y²) have shape ``batch + (outputs,)`` and are taken over
+    the samples with ``t >= t_from``; they are exact for the sampled trace (no interpolation
+    between samples). ``traces`` is ``batch + (outputs, samples)`` or None when not kept.
+    ``stable`` is False for a design with a pole in the right half plane or non-finite matrices:
+    its values are NaN.
+    """
+
+    t: NDArray[np.float64]
+    road: NDArray[np.float64]
+    inputs: tuple[str, ...]
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    peak: NDArray[np.float64]
+    rms: NDArray[np.float64]
+    stable: NDArray[np.bool_]
+    t_from: float
+    traces: NDArray[np.float64] | None = field(default=None, repr=False)
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
+
+    def trace(self, name: str) -> NDArray[np.float64]:
+        """The trace of output ``name``, shape ``batch + (samples,)``."""
+        if self.traces is None:
+            raise ValueError("traces were not kept (keep_traces=False)")
+        return self.traces[..., self.index(name), :]
+
+
+def _unstable(a: NDArray[np.float64]) -> NDArray[np.bool_]:
+    lam = np.linalg.eigvals(a)
+    scale = np.maximum(np.max(np.abs(lam), axis=-1), 1.0)
+    return np.max(np.real(lam), axis=-1) > 1e-9 * scale
+
+
+def road_velocity(t: NDArray[np.float64], road: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Piecewise-constant road velocity (m/s) at each sample: right limits, last sample left limit."""
+    u = np.diff(road, axis=-1) / np.diff(t)
+    return np.concatenate([u, u[..., -1:]], axis=-1)
+
+
+def check_time_grid(t: ArrayLike) -> tuple[NDArray[np.float64], float]:
+    """The uniform sample times (s) and their step; InputError otherwise."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise InputError("t", t.shape, "be a 1-D array of at least 2 sample times (s)")
+    dt = float(t[1] - t[0])
+    if not np.all(np.isfinite(t)) or dt <= 0 or np.max(np.abs(np.diff(t) - dt)) > 1e-9 * max(dt, abs(t[-1])):
+        raise InputError("t", f"[{t[0]}, ..., {t[-1]}]", "be uniformly spaced, increasing and finite (s)")
+    return t, dt
+
+
+def simulate(
+    ss: StateSpace,
+    omap: OutputMap,
+    t: ArrayLike,
+    road: ArrayLike,
+    *,
+    t_from: float = 0.0,
+    keep_traces: bool = True,
+) -> SimulationResult:
+    """Exact response of a batch of linear systems to piecewise-linear road displacements.
+
+    Parameters
+    ----------
+    ss : state space from :meth:`Network.state_space` (road-velocity input), batch shape ``B``.
+    omap : output matrices from :func:`output_map`.
+    t : uniform sample times (s), shape (T,).
+    road : road displacement at each input (m), shape (r, T), shared by all designs; the system
+        starts at rest in its static position on ``road[:, 0]``.
+    t_from : start of the statistics window (s).
+    keep_traces : keep the traces (memory ``B × outputs × T`` floats) or only peak and RMS.
+
+    Designs go through the modal recursion (:func:`_outputs_modal`) unless their eigenvector
+    matrix is ill-conditioned (cond ≥ 1e8, e.g. a near-defective critically damped mode); those
+    use the real recursion with Φ, Γ from :func:`discretise`. Both are the same exact solution.
+    """
+    t, dt = check_time_grid(t)
+    road = np.asarray(road, dtype=float)
+    r = ss.B.shape[-1]
+    if road.shape != (r, t.size):
+        raise InputError("road", road.shape, f"have shape (inputs={r}, samples={t.size})")
+    if not np.all(np.isfinite(road)):
+        raise InputError("road", "non-finite values", "be finite (m)")
+    batch = ss.A.shape[:-2]
+    nx = ss.A.shape[-1]
+    nd = int(np.prod(batch)) if batch else 1
+    a = ss.A.reshape(nd, nx, nx)
+    bmat = ss.B.reshape(nd, nx, r)
+    p = omap.C.shape[-2]
+    c = np.broadcast_to(omap.C, batch + omap.C.shape[-2:]).reshape(nd, p, nx)
+    d = np.broadcast_to(omap.D, batch + omap.D.shape[-2:]).reshape(nd, p, r)
+    e = np.broadcast_to(omap.E, batch + omap.E.shape[-2:]).reshape(nd, p, r)
+    window = t >= t_from - 1e-12 * max(1.0, abs(t_from))
+    if not np.any(window):
+        raise InputError("t_from", t_from, f"be at most the last sample time {t[-1]:g} s")
+    finite = np.all(np.isfinite(a), axis=(-2, -1)) & np.all(np.isfinite(bmat), axis=(-2, -1))
+    finite &= np.all(np.isfinite(c), axis=(-2, -1)) & np.all(np.isfinite(d) & np.isfinite(e), axis=(-2, -1))
+    a_safe = np.where(finite[:, None, None], a, 0.0)
+    bad = ~finite | _unstable(a_safe)
+    u = road_velocity(t, road)  # (r, T)
+    peak = np.full((nd, p), np.nan)
+    rms = np.full((nd, p), np.nan)
+    traces = np.full((nd, p, t.size), np.nan) if keep_traces else None
+    per = max(1, _ELEMENTS_PER_BATCH // (t.size * max(nx, p)))
+    with np.errstate(all="ignore"):
+        lam, mu, beta, vec, modal_ok = _modal(a_safe, np.where(finite[:, None, None], bmat, 0.0), dt)
+        groups = (np.flatnonzero(~bad & modal_ok), np.flatnonzero(~bad & ~modal_ok))
+        for path, good in enumerate(groups):
+            for start in range(0, good.size, per):
+                idx = good[start : start + per]
+                if path == 0:
+                    y = _outputs_modal(lam[idx], mu[idx], beta[idx], vec[idx], c[idx], d[idx], e[idx], u, road)
+                else:
+                    phi, gam = discretise(a[idx], bmat[idx], dt)
+                    x = _propagate(phi, (gam @ u[:, :-1]).transpose(0, 2, 1))  # (b, T, N)
+                    y = c[idx] @ np.swapaxes(x, 1, 2) + d[idx] @ u + e[idx] @ road
+                yw = y[..., window]
+                peak[idx] = np.maximum(np.max(yw, axis=-1), -np.min(yw, axis=-1))
+                rms[idx] = np.sqrt(np.einsum("bpt,bpt->bp", yw, yw) / yw.shape[-1])
+                if traces is not None:
+                    traces[idx] = y
+    return SimulationResult(
+        t=t,
+        road=road,
+        inputs=ss.inputs,
+        names=omap.names,
+        units=omap.units,
+        peak=peak.reshape(batch + (p,)),
+        rms=rms.reshape(batch + (p,)),
+        stable=(~bad).reshape(batch),
+        t_from=float(t_from),
+        traces=None if traces is None else traces.reshape(batch + (p, t.size)),
+    )
+
+
+def _outputs_modal(lam, mu, beta, vec, c, d, e, u, road):  # type: ignore[no-untyped-def]
+    """Outputs y (b, p, T) via the modal recursion, one mode of each conjugate pair.
+
+    For a real system the modes come in conjugate pairs (LAPACK returns exact conjugates), so
+    C x = Σ_{Im λ=0} C v z + 2·Re Σ_{Im λ>0} C v z: half the work of the full complex sum. The
+    modal states, road velocity and road displacement are stacked so that the outputs (with their
+    feedthrough D u + E x0) come from one matrix product per design.
+    """
+    nb, nx = lam.shape
+    r, nt = u.shape
+    steps = nt - 1
+    order = np.argsort(np.imag(lam) < 0, axis=-1, kind="stable")  # Im λ >= 0 first
+    lam = np.take_along_axis(lam, order, axis=-1)
+    mu = np.take_along_axis(mu, order, axis=-1)
+    beta = np.take_along_axis(beta, order[..., None], axis=-2)
+    vec = np.take_along_axis(vec, order[:, None, :], axis=-1)
+    nk = int(np.max(np.sum(np.imag(lam) >= 0, axis=-1)))
+    weight = np.where(np.imag(lam) > 0, 2.0, np.where(np.imag(lam) == 0, 1.0, 0.0))[:, :nk]
+    w = (c @ vec[:, :, :nk]) * weight[:, None, :]  # (b, p, K)
+    zb, block, nblk = _modal_states(mu[:, :nk], beta[:, :nk], u[:, :steps])
+    stack = np.empty((nb, 2 * nk + 2 * r, nt))
+    stack[:, : 2 * nk, 0] = 0.0
+    for part, rows in ((zb.real, slice(0, nk)), (zb.imag, slice(nk, 2 * nk))):
+        stack[:, rows, 1:] = part.transpose(1, 2, 3, 0).reshape(nb, nk, nblk * block)[:, :, :steps]
+    stack[:, 2 * nk : 2 * nk + r] = u
+    stack[:, 2 * nk + r :] = road
+    weights = np.concatenate([w.real, -w.imag, d, e], axis=-1)  # (b, p, 2K + 2r)
+    return weights @ stack
+
+
+def simulate_network(
+    net: Network, outputs: Sequence[Output], t: ArrayLike, road: ArrayLike, **kwargs: object
+) -> SimulationResult:
+    """:func:`simulate` for a network and its outputs (builds state space and output map)."""
+    ss = net.state_space(outputs)
+    return simulate(ss, output_map(net, outputs, ss), t, road, **kwargs)  # type: ignore[arg-type]
+
+
+def solve_ivp_reference(
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    omap: OutputMap,
+    t: ArrayLike,
+    road: ArrayLike,
+    method: str = "RK45",
+    rtol: float = 1e-8,
+    atol: float = 1e-12,
+) -> NDArray[np.float64]:
+    """Independent reference: one design integrated by ``scipy.integrate.solve_ivp``.
+
+    The road velocity is piecewise constant, so the integration restarts at every sample where it
+    changes (otherwise the error control would straddle the kinks). Returns outputs (p, T) with the
+    same feedthrough convention as :func:`simulate`. ``a`` (N, N), ``b`` (N, r), ``omap`` unbatched.
+    """
+    from scipy.integrate import solve_ivp
+
+    t, _ = check_time_grid(t)
+    road = np.asarray(road, dtype=float)
+    u = road_velocity(t, road)
+    changes = np.flatnonzero(np.any(np.diff(u[:, :-1], axis=-1) != 0, axis=0)) + 1
+    breaks = np.concatenate([[0], changes, [t.size - 1]])
+    x = np.zeros((t.size, a.shape[0]))
+    state = np.zeros(a.shape[0])
+    for i0, i1 in zip(breaks[:-1], breaks[1:]):
+        if i1 <= i0:
+            continue
+        bu = b @ u[:, i0]
+        sol = solve_ivp(
+            lambda _s, y: a @ y + bu, (t[i0], t[i1]), state, method=method, rtol=rtol, atol=atol,
+            t_eval=t[i0 : i1 + 1],
+        )
+        x[i0 : i1 + 1] = sol.y.T
+        state = sol.y[:, -1]
+    return (x @ omap.C.T + (omap.D @ u).T + (omap.E @ road).T).T
+
+
+# ----- whole vehicle ----------------------------------------------------------------------------
+GROUPED = ("wheel_accel", "body_accel", "contact_force", "suspension_travel", "motor_rattle")
+SINGLE = ("cg_accel", "pitch", "roll", "pitch_accel", "roll_accel")
+
+
+@dataclass(frozen=True)
+class VehicleRun:
+    """One simulated configuration: the car, its motor position, the road and the result."""
+
+    spec: "VehicleSpec"
+    motor: str
+    road: "RoadProfile"
+    speed: float
+    result: SimulationResult
+
+
+def simulate_vehicle(
+    spec: "VehicleSpec",
+    motor: str,
+    road: "RoadProfile",
+    speed: float,
+    duration: float | None = None,
+    dt: float = 1e-3,
+    *,
+    t_from: float = 0.0,
+    keep_traces: bool = True,
+) -> VehicleRun:
+    """Drive ``spec`` with its motor at ``motor`` over ``road`` at ``speed`` (m/s) for ``duration`` (s).
+
+    Samples every ``dt`` (s, default 1 ms); ``duration`` defaults to the road's own. The response
+    is exact for the piecewise-linear interpolant of the sampled road (see the module docstring).
+    """
+    check_positive("speed", speed, "m/s")
+    dt = check_positive("dt", dt, "s")
+    if duration is None:
+        duration = road.default_duration(speed, spec.wheelbase)
+    duration = check_positive("duration", duration, "s")
+    steps = int(round(duration / dt))
+    if steps < 2:
+        raise InputError("duration", duration, f"be at least 2 time steps ({2 * dt:g} s)")
+    if steps > 5_000_000:
+        raise InputError("duration", duration, f"need at most 5e6 steps of {dt:g} s")
+    check_nonnegative("t_from", t_from, "s")
+    t = np.arange(steps + 1) * dt
+    heights = road.wheel_inputs(t, speed, spec.wheelbase)
+    net, outs, ss = spec.state_space(motor)
+    res = simulate(ss, output_map(net, outs, ss), t, heights, t_from=t_from, keep_traces=keep_traces)
+    return VehicleRun(spec, motor, road, float(speed), res)
+
+
+def summary(result: SimulationResult, design: tuple[int, ...] = ()) -> dict[str, object]:
+    """Peak and RMS (SI units, exact for the sampled traces) of one design, grouped for reports.
+
+    Per-wheel quantities give the worst wheel's peak and RMS and, under ``per_wheel``, each wheel.
+    """
+    from .vehicle import CORNERS
+
+    out: dict[str, object] = {}
+    peak, rms = result.peak[design], result.rms[design]
+    for name in SINGLE:
+        if name in result.names:
+            i = result.index(name)
+            out[name] = {"peak": peak[i], "rms": rms[i], "unit": result.units[i]}
+    per_wheel: dict[str, dict[str, object]] = {c: {} for c in CORNERS}
+    for group in GROUPED:
+        names = [f"{group}_{c}" for c in CORNERS]
+        if names[0] not in result.names:
+            continue
+        idx = [result.index(n) for n in names]
+        pk, rm = peak[idx], rms[idx]
+        worst = int(np.nanargmax(pk)) if np.any(np.isfinite(pk)) else 0
+        out[group] = {"peak": np.max(pk), "rms": np.max(rm), "worst_wheel": CORNERS[worst], "unit": result.units[idx[0]]}
+        for c, p_, r_ in zip(CORNERS, pk, rm):
+            per_wheel[c][group] = {"peak": p_, "rms": r_}
+    out["per_wheel"] = per_wheel
+    return out

@@ -1,0 +1,396 @@
+"""Whole-vehicle ride model: body heave, pitch and roll on four corners (seed §V, Figs. 16–17).
+
+The body is a rigid sprung mass with heave ``z`` (m, up), pitch ``theta`` (rad) and roll ``phi``
+(rad), axes of ISO 8855 (x forward, y left, z up): positive pitch is nose *down* and positive roll
+lifts the left side, so the body's corner above wheel ``c`` moves
+
+    front left  z − lf·θ + (t/2)·φ        front right  z − lf·θ − (t/2)·φ
+    rear left   z + lr·θ + (t/2)·φ        rear right   z + lr·θ − (t/2)·φ
+
+Each corner carries the quarter car of :mod:`mounttune.quarter`: a wheel on its tyre (k1, c1) and
+suspension (k2, c2) to the body corner, with the motor
+
+``integral``   in the wheel: the wheel coordinate carries wheel + motor mass (7 DOF);
+``detached``   on the body at the corner: the motor masses join the sprung body, which shifts the
+               sprung mass centre and adds to the pitch and roll inertia (7 DOF);
+``suspended``  on the hub through k3/c3 with its own heave coordinate (11 DOF).
+
+Road inputs are ``road_fl``, ``road_fr``, ``road_rl``, ``road_rr`` (m). The network is built with
+:class:`mounttune.network.Network`, the same builder as the quarter car, so every parameter may be an
+array over a batch of designs.
+
+The seed does not give the body (it cites its ref. 11); :data:`PRESET_NOTES` and ``docs/vehicle.md``
+state our choice. In the *decoupled* configuration (lf = lr, pitch inertia m·lf·lr, roll inertia
+m·(t/2)²) the body is dynamically four independent corner masses m/4 and each corner of the vehicle
+responds exactly as the quarter car to any road input without warp (x_fl + x_rr = x_fr + x_rl).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+from typing import Any, Mapping, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import InputError, check_choice, check_nonnegative, check_positive
+from .network import Network, Output, StateSpace, Term
+from .quarter import G, MOTOR_POSITIONS, PRESETS, CarSpec
+
+Value = Union[float, NDArray[np.float64]]
+CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
+ROAD_INPUTS: tuple[str, ...] = tuple(f"road_{c}" for c in CORNERS)
+
+# field -> (unit, zero allowed)
+FIELDS: dict[str, tuple[str, bool]] = {
+    "sprung_mass": ("kg", False),
+    "pitch_inertia": ("kg·m²", False),
+    "roll_inertia": ("kg·m²", False),
+    "lf": ("m", False),
+    "lr": ("m", False),
+    "track": ("m", False),
+    "m_wheel": ("kg", False),
+    "m_motor": ("kg", False),
+    "k1": ("N/m", False),
+    "c1": ("N·s/m", True),
+    "k2": ("N/m", False),
+    "c2": ("N·s/m", True),
+    "k3": ("N/m", False),
+    "c3": ("N·s/m", True),
+}
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """A four-wheeled car with the same corner at all four wheels. SI units.
+
+    Attributes
+    ----------
+    sprung_mass : body mass without the motors (kg).
+    pitch_inertia, roll_inertia : body inertia about its own mass centre, without motors (kg·m²).
+    lf, lr : distance from the body's mass centre to the front and rear axle (m).
+    track : lateral distance between left and right wheel centres (m).
+    m_wheel : unsprung mass of one corner without its motor (kg).
+    m_motor : mass of one motor (kg).
+    k1, c1 : tyre stiffness (N/m) and damping (N·s/m), per wheel.
+    k2, c2 : suspension stiffness (N/m) and damping (N·s/m), per corner.
+    k3, c3 : motor mount stiffness (N/m) and damping (N·s/m), suspended motor only.
+    name, source : display name and where the values come from.
+
+    Corner parameters may be arrays over a batch of designs (e.g. a k3 × c3 grid); the geometry
+    and body values are scalars.
+    """
+
+    sprung_mass: float
+    pitch_inertia: float
+    roll_inertia: float
+    lf: float
+    lr: float
+    track: float
+    m_wheel: Value
+    m_motor: Value
+    k1: Value
+    c1: Value
+    k2: Value
+    c2: Value
+    k3: Value = 32000.0
+    c3: Value = 1000.0
+    name: str = ""
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        for fname, (unit, zero_ok) in FIELDS.items():
+            value = getattr(self, fname)
+            if np.ndim(value) == 0:
+                (check_nonnegative if zero_ok else check_positive)(fname, value, unit)
+            else:
+                arr = np.asarray(value, dtype=float)
+                if fname in ("sprung_mass", "pitch_inertia", "roll_inertia", "lf", "lr", "track"):
+                    raise InputError(fname, value, "be a scalar (body and geometry are not batched)")
+                if not np.all(np.isfinite(arr)):
+                    raise InputError(fname, value, f"be finite for every design ({unit})")
+
+    # ----- construction -------------------------------------------------------------------
+    @classmethod
+    def from_corner(cls, corner: CarSpec, body: Mapping[str, float] | None = None, **changes: Any) -> "VehicleSpec":
+        """A car whose four corners are ``corner`` (a quarter-car :class:`CarSpec`).
+
+        ``body`` gives sprung_mass, pitch_inertia, roll_inertia, lf, lr, track; by default the
+        small-EV body of :func:`small_ev_body` scaled to ``4 × corner.m_body``.
+        """
+        b = dict(body) if body is not None else small_ev_body(4.0 * corner.m_body)
+        spec = cls(
+            m_wheel=corner.m_wheel, m_motor=corner.m_motor, k1=corner.k1, c1=corner.c1, k2=corner.k2,
+            c2=corner.c2, k3=corner.k3, c3=corner.c3, **b,
+        )
+        return replace(spec, **changes) if changes else spec
+
+    def with_(self, **changes: Any) -> "VehicleSpec":
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            raise InputError("vehicle field", sorted(unknown)[0], "be one of " + ", ".join(FIELDS))
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @property
+    def wheelbase(self) -> float:
+        """lf + lr (m)."""
+        return self.lf + self.lr
+
+    def batch_shape(self) -> tuple[int, ...]:
+        return np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in FIELDS))
+
+    # ----- the body as seen by the network ------------------------------------------------
+    def body(self, motor: str) -> dict[str, Value]:
+        """Mass (kg), inertias (kg·m²) and axle arms (m) of the sprung body for ``motor``.
+
+        With the detached motor the four motors sit on the body at the corners: the sprung mass
+        centre moves to ``x_c = 2·m_motor·(lf − lr)/(m + 4·m_motor)`` forward of the body's own
+        and the inertias follow by the parallel-axis theorem. Otherwise the body is as specified.
+        """
+        check_choice("motor", motor, MOTOR_POSITIONS)
+        m, iy, ix, lf, lr = self.sprung_mass, self.pitch_inertia, self.roll_inertia, self.lf, self.lr
+        if motor != "detached":
+            return {"mass": m, "pitch_inertia": iy, "roll_inertia": ix, "lf": lf, "lr": lr}
+        mm = np.asarray(self.m_motor, dtype=float)
+        total = m + 4.0 * mm
+        xc = 2.0 * mm * (lf - lr) / total
+        lf_c, lr_c = lf - xc, lr + xc
+        iy_c = iy + m * xc**2 + 2.0 * mm * (lf_c**2 + lr_c**2)
+        ix_c = ix + 4.0 * mm * (self.track / 2.0) ** 2
+        return {"mass": total, "pitch_inertia": iy_c, "roll_inertia": ix_c, "lf": lf_c, "lr": lr_c}
+
+    def body_corner(self, corner: str, motor: str) -> dict[str, Value]:
+        """The point of the body above wheel ``corner`` as coordinate → coefficient (m per unit)."""
+        return self._corner_point(corner, self.body(motor))
+
+    # ----- network ------------------------------------------------------------------------
+    def network(self, motor: str) -> Network:
+        """The mass–spring–damper network of the car with the motor at ``motor`` (7 or 11 DOF)."""
+        b = self.body(motor)
+        net = Network(inputs=ROAD_INPUTS)
+        net.coordinate("z", b["mass"]).coordinate("theta", b["pitch_inertia"]).coordinate("phi", b["roll_inertia"])
+        wheel_mass = np.add(self.m_wheel, self.m_motor) if motor == "integral" else self.m_wheel
+        for c in CORNERS:
+            net.coordinate(f"w_{c}", wheel_mass)
+        if motor == "suspended":
+            for c in CORNERS:
+                net.coordinate(f"m_{c}", self.m_motor)
+        for c in CORNERS:
+            w, road, top = f"w_{c}", f"road_{c}", self._corner_point(c, b)
+            net.spring(f"tyre_spring_{c}", w, road, self.k1)
+            net.damper(f"tyre_damper_{c}", w, road, self.c1)
+            net.spring(f"suspension_spring_{c}", w, top, self.k2)
+            net.damper(f"suspension_damper_{c}", w, top, self.c2)
+            if motor == "suspended":
+                net.spring(f"mount_spring_{c}", w, f"m_{c}", self.k3)
+                net.damper(f"mount_damper_{c}", w, f"m_{c}", self.c3)
+        return net
+
+    def _corner_point(self, corner: str, b: Mapping[str, Value]) -> dict[str, Any]:
+        arm = -b["lf"] if corner[0] == "f" else b["lr"]
+        side = self.track / 2.0 if corner[1] == "l" else -self.track / 2.0
+        return {"z": 1.0, "theta": arm, "phi": side}
+
+    def outputs(self, motor: str, net: Network | None = None) -> list[Output]:
+        """Named outputs (SI units); per-corner names end in ``_fl``, ``_fr``, ``_rl``, ``_rr``.
+
+        ``cg_accel`` (m/s²) is the vertical acceleration of the sprung mass centre; ``pitch``,
+        ``roll`` (rad) are absolute angles; ``contact_force_<c>`` is the seed's Ft, the dynamic tyre
+        force k1(x1 − x0) + c1(ẋ1 − ẋ0) (N, on top of the static load); ``suspension_travel_<c>`` is
+        body corner minus wheel (m); ``motor_rattle_<c>`` motor minus wheel (m, suspended only).
+        """
+        net = net or self.network(motor)
+        b = self.body(motor)
+        outs = [
+            Output("cg_accel", "m/s²", (Term({"z": 1.0}, 2),), "vertical acceleration of the sprung mass centre"),
+            Output("pitch", "rad", (Term({"theta": 1.0}, 0),), "pitch angle, positive nose down (ISO 8855)"),
+            Output("roll", "rad", (Term({"phi": 1.0}, 0),), "roll angle, positive left side up (ISO 8855)"),
+            Output("pitch_accel", "rad/s²", (Term({"theta": 1.0}, 2),), "pitch angular acceleration"),
+            Output("roll_accel", "rad/s²", (Term({"phi": 1.0}, 2),), "roll angular acceleration"),
+        ]
+        for c in CORNERS:
+            top = self._corner_point(c, b)
+            w = f"w_{c}"
+            ft = net.link_force(f"tyre_spring_{c}").terms + net.link_force(f"tyre_damper_{c}").terms
+            travel = dict(top)
+            travel[w] = -1.0
+            outs += [
+                Output(f"wheel_accel_{c}", "m/s²", (Term({w: 1.0}, 2),), f"wheel-centre vertical acceleration, {c}"),
+                Output(f"body_accel_{c}", "m/s²", (Term(top, 2),), f"body vertical acceleration above wheel {c}"),
+                Output(f"contact_force_{c}", "N", ft, f"dynamic tyre force Ft = k1(x1−x0)+c1(ẋ1−ẋ0), {c}"),
+                Output(f"suspension_travel_{c}", "m", (Term(travel, 0),), f"suspension travel body − wheel, {c}"),
+            ]
+            if motor == "suspended":
+                outs.append(
+                    Output(f"motor_rattle_{c}", "m", (Term({f"m_{c}": 1.0, w: -1.0}, 0),), f"motor − wheel travel, {c}")
+                )
+        return outs
+
+    def state_space(self, motor: str) -> tuple[Network, list[Output], StateSpace]:
+        """Network, outputs and road-velocity state space (see :meth:`Network.state_space`)."""
+        net = self.network(motor)
+        outs = self.outputs(motor, net)
+        return net, outs, net.state_space(outs)
+
+    # ----- statics and modes --------------------------------------------------------------
+    def static_wheel_loads(self, motor: str) -> dict[str, Value]:
+        """Static tyre load of each wheel (N), exact solution of K q = f_gravity on the network.
+
+        Four supports under a rigid body are statically indeterminate; the linear network resolves
+        it by the stiffnesses (with equal corners: the lever rule front/rear, equal left/right).
+        """
+        net = self.network(motor)
+        mats = net.matrices()
+        names = net.names
+        heave = np.array([1.0 if (n == "z" or n.startswith(("w_", "m_"))) else 0.0 for n in names])
+        masses = np.stack([np.broadcast_to(np.asarray(net.coordinates[n], dtype=float), net.batch_shape()) for n in names], -1)
+        f = -G * masses * heave
+        q = np.linalg.solve(mats["K"], f[..., None])[..., 0]
+        return {c: -np.asarray(self.k1) * q[..., names.index(f"w_{c}")] for c in CORNERS}
+
+    def modes(self, motor: str) -> list["Mode"]:
+        """Natural frequencies (Hz), damping ratios and labels of the modes of one design.
+
+        The eigenvalues λ of A (upper half plane) give f_n = |λ|/2π and ζ = −Re λ/|λ|. A mode is
+        labelled by the group (body, wheel, motor) holding most of its kinetic energy |v_i|²·m_i
+        and, for wheels and motors, by the corner pattern its shape projects on most: heave
+        (+ + + +), pitch (+ + − −), roll (+ − + −) or warp (+ − − +), in the order fl fr rl rr.
+        """
+        net = self.network(motor).first_design()
+        mats = net.matrices()
+        names = net.names
+        n = len(names)
+        lam, vec = np.linalg.eig(net.state_space([]).A)
+        keep = np.imag(lam) >= 0
+        lam, vec = lam[keep], vec[:, keep]
+        mdiag = np.diag(mats["M"])
+        patterns = {"heave": (1, 1, 1, 1), "pitch": (1, 1, -1, -1), "roll": (1, -1, 1, -1), "warp": (1, -1, -1, 1)}
+        body_names = {"z": "body heave", "theta": "body pitch", "phi": "body roll"}
+        out: list[Mode] = []
+        for i in np.argsort(np.abs(lam)):
+            v = vec[n:, i]  # velocity part of the eigenvector
+            energy = mdiag * np.abs(v) ** 2
+            groups = {"body": ("z", "theta", "phi"), "wheel": tuple(f"w_{c}" for c in CORNERS)}
+            if motor == "suspended":
+                groups["motor"] = tuple(f"m_{c}" for c in CORNERS)
+            share = {g: sum(energy[names.index(q)] for q in qs) / energy.sum() for g, qs in groups.items()}
+            group = max(share, key=share.__getitem__)
+            if group == "body":
+                j = max(groups["body"], key=lambda q: energy[names.index(q)])
+                label = body_names[j]
+            else:
+                shape = np.array([v[names.index(q)] for q in groups[group]])
+                proj = {k: abs(np.vdot(np.array(p, float), shape)) for k, p in patterns.items()}
+                label = f"{group} hop ({max(proj, key=proj.__getitem__)})" if group == "wheel" else f"motor ({max(proj, key=proj.__getitem__)})"
+            wn = abs(lam[i])
+            zeta = float(-np.real(lam[i]) / wn) if wn > 0 else math.nan
+            out.append(Mode(wn / (2 * math.pi), zeta, label, float(share[group])))
+        return out
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One natural mode: frequency (Hz), damping ratio (–), label and its group's kinetic-energy share."""
+
+    frequency_hz: float
+    damping_ratio: float
+    label: str
+    share: float
+
+
+# ----- presets ------------------------------------------------------------------------------
+# A representative small electric car (the seed cites its ref. 11 for the body, which we do not
+# have). Geometry: Nissan Leaf (ZE0, 2010), wheelbase 2.700 m, front track 1.540 m (manufacturer
+# data). We split the wheelbase equally (lf = lr = 1.35 m) so that every corner carries the seed's
+# 330 kg body share (Table I), which is the premise of the seed's quarter-car tables; the Leaf's
+# real split is nearer 57/43. Inertias: pitch from the dynamic index DI = k_y²/(lf·lr) = 0.9 (cars
+# lie near 1, Gillespie, Fundamentals of Vehicle Dynamics, SAE 1992, ch. 5), roll from
+# k_x² = 0.55·(t/2)² (k_x ≈ 0.57 m, a typical sedan value). Both are our engineering choices.
+SMALL_EV_GEOMETRY = dict(lf=1.35, lr=1.35, track=1.54)
+PITCH_DYNAMIC_INDEX = 0.9
+ROLL_INDEX = 0.55
+
+
+def small_ev_body(sprung_mass: float) -> dict[str, float]:
+    """Body values of the small-EV preset for a sprung mass (kg): inertias (kg·m²), geometry (m)."""
+    g = SMALL_EV_GEOMETRY
+    return {
+        "sprung_mass": sprung_mass,
+        "pitch_inertia": PITCH_DYNAMIC_INDEX * sprung_mass * g["lf"] * g["lr"],
+        "roll_inertia": ROLL_INDEX * sprung_mass * (g["track"] / 2.0) ** 2,
+        **g,
+    }
+
+
+def decoupled_body(sprung_mass: float, half_wheelbase: float = 1.35, track: float = 1.54) -> dict[str, float]:
+    """A body that is dynamically four independent corner masses m/4 (for checks against the quarter car)."""
+    return {
+        "sprung_mass": sprung_mass,
+        "pitch_inertia": sprung_mass * half_wheelbase**2,
+        "roll_inertia": sprung_mass * (track / 2.0) ** 2,
+        "lf": half_wheelbase,
+        "lr": half_wheelbase,
+        "track": track,
+    }
+
+
+PRESET_NOTES: dict[str, str] = {
+    "small-ev": "small electric car: sprung mass 4 × corner body mass (1320 kg with the seed presets), "
+    "wheelbase 2.70 m split 1.35/1.35, track 1.54 m (Nissan Leaf ZE0 geometry), pitch inertia "
+    "0.9·m·lf·lr, roll inertia 0.55·m·(t/2)²; corners from the quarter-car preset (--car)",
+    "decoupled": "as small-ev but pitch inertia m·lf·lr and roll inertia m·(t/2)²: each corner is its quarter car",
+}
+
+
+def vehicle_preset(name: str, car: str, motor: str, **changes: Any) -> VehicleSpec:
+    """Vehicle preset ``name`` (small-ev | decoupled) with corners from quarter-car preset ``car``."""
+    check_choice("vehicle", name, tuple(PRESET_NOTES))
+    check_choice("car", car, tuple(PRESETS))
+    check_choice("motor", motor, MOTOR_POSITIONS)
+    corner = PRESETS[car](motor)
+    m = 4.0 * corner.m_body
+    body = small_ev_body(m) if name == "small-ev" else decoupled_body(m)
+    source = f"{PRESET_NOTES[name]}; corner: quarter-car preset {car}"
+    return VehicleSpec.from_corner(corner, body, name=f"{name}/{car}", source=source, **changes)
+
+
+def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
+    """Read a vehicle file (TOML) and validate it.
+
+    Layout: a ``[vehicle]`` table with optional ``preset`` (small-ev | decoupled), ``car``
+    (a quarter-car preset for the corners, default seed-low) and any :data:`FIELDS` (SI units)
+    overriding the preset. Without ``preset`` every field must be given.
+    """
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError("vehicle file", str(p), "exist") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError("vehicle file", str(p), f"be valid TOML ({exc})") from None
+    table = data.get("vehicle")
+    if not isinstance(table, dict):
+        raise InputError("vehicle file", str(p), "have a [vehicle] table")
+    table = dict(table)
+    name = table.pop("preset", None)
+    car = table.pop("car", "seed-low")
+    unknown = set(table) - set(FIELDS) - {"name", "source"}
+    if unknown:
+        raise InputError("vehicle field", sorted(unknown)[0], "be one of " + ", ".join(FIELDS))
+    for k, v in table.items():
+        if k in FIELDS and (isinstance(v, bool) or not isinstance(v, (int, float))):
+            raise InputError(k, v, f"be a number ({FIELDS[k][0]})")
+    values = {k: float(v) if k in FIELDS else v for k, v in table.items()}
+    if name is not None:
+        return vehicle_preset(str(name), str(car), motor, **values)
+    missing = [f for f in FIELDS if f not in values and f not in ("k3", "c3")]
+    if missing:
+        raise InputError("vehicle file", str(p), "give every field or a preset; missing " + ", ".join(missing))
+    values.setdefault("source", str(p))
+    return VehicleSpec(**values)

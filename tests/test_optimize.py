@@ -248,3 +248,26 @@ def test_optuna_bad_storage_is_a_user_error() -> None:
     p = QuarterCarProblem(load_study(DEFAULT))
     with pytest.raises(InputError, match="--storage must be a reachable optuna storage"):
         optimize(p, "optuna", {"trials": 2}, storage="nosuchdb://x")
+
+
+# ----- scipy ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("method,rtol", [("differential_evolution", 1e-8), ("SLSQP", 1e-6), ("Nelder-Mead", 1e-5)])
+def test_scipy_single_objective_matches_ipopt_anchor(default_fronts: dict[str, Any], method: str, rtol: float) -> None:
+    """min RMS contact force: scipy equals IPOPT's exact anchor (DE converges to tol; local methods
+    stop at their own tolerances: SLSQP ~1e-6, the penalised Nelder–Mead ~1e-5 relative in f)."""
+    p, ip = default_fronts["problem"], default_fronts["ipopt"]
+    f = optimize(p, "scipy", {"method": method, "objective": "contact_force"}, seed=1)
+    assert len(f) == 1 and np.all(f.C <= p.limits)
+    assert f.F[0, 0] == pytest.approx(ip.F[0, 0], rel=rtol)
+    assert f.F[0, 0] >= ip.F[0, 0] * (1 - 1e-9)  # cannot beat the exact optimum
+
+
+def test_scipy_weighted_sum_lies_on_the_front(default_fronts: dict[str, Any]) -> None:
+    p, grid = default_fronts["problem"], default_fronts["grid"]
+    f = optimize(p, "scipy", {"weights": {"contact_force": 0.0015, "body_accel": 1.0}}, seed=1)
+    w = np.array([0.0015, 1.0])
+    # the weighted-sum optimum is at least as good as every grid front point in that sum
+    assert f.F[0] @ w <= (grid.F @ w).min() * (1 + 1e-9)
+    assert not np.any(np.all(grid.F < f.F[0] * (1 - 1e-9), axis=1))
+    again = optimize(p, "scipy", {"weights": {"contact_force": 0.0015, "body_accel": 1.0}}, seed=1)
+    assert np.array_equal(again.X, f.X)  # same seed, same result

@@ -306,9 +306,10 @@ def parse_road(text: str) -> RoadProfile:
     m = re.fullmatch(r"sine:([0-9.eE+-]+)", text)
     if m:
         try:
-            return Sine(float(m.group(1)))
+            freq = float(m.group(1))
         except ValueError:
-            pass
+            raise InputError("--road", text, "give the sine frequency as a number of Hz, e.g. sine:12") from None
+        return Sine(freq)
     m = re.fullmatch(r"iso:([A-Ha-h])(?::(\d+))?", text)
     if m:
         return RandomRoad.iso(m.group(1).upper(), seed=int(m.group(2) or 0))

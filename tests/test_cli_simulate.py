@@ -1,0 +1,83 @@
+"""``mounttune simulate`` through the installed command, parsing its JSON."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from mounttune.quarter import G
+
+
+def _run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "mounttune.cli", "simulate", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_json_suspended_jump() -> None:
+    out = _run("--car", "seed-low", "--motor", "suspended", "--road", "jump", "--speed", "20", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    for key in ("cg_accel", "wheel_accel", "contact_force", "motor_rattle", "suspension_travel", "pitch", "roll"):
+        assert {"peak", "rms"} <= set(data[key]), key
+    assert set(data["per_wheel"]) == {"fl", "fr", "rl", "rr"}
+    assert data["degrees_of_freedom"] == 11
+    # Static load of a seed-low suspended corner: (30 + 330 + 20) kg · g (quarter.static_load).
+    assert data["static_wheel_loads_N"]["fl"] == pytest.approx(380 * G, rel=1e-9)
+    assert data["duration_s"] == pytest.approx(10.0)
+    assert "exact" in data["method"]
+
+
+def test_json_integral_has_no_rattle_and_overrides_apply() -> None:
+    a = json.loads(_run("--motor", "integral", "--road", "sine15", "--duration", "1", "--json").stdout)
+    b = json.loads(_run("--motor", "integral", "--road", "sine15", "--duration", "1", "--c2", "3000", "--json").stdout)
+    assert "motor_rattle" not in a and a["degrees_of_freedom"] == 7
+    assert a["cg_accel"]["peak"] != b["cg_accel"]["peak"]
+
+
+def test_several_motors_and_plot(tmp_path) -> None:
+    png = tmp_path / "traces.png"
+    out = _run("--motor", "integral", "--motor", "detached", "--road", "sine10", "--duration", "1", "--json", "--plot", str(png))
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data["configurations"]) == {"integral", "detached"}
+    assert png.stat().st_size > 10_000
+
+
+def test_table_output_and_csv_road(tmp_path) -> None:
+    csv = tmp_path / "road.csv"
+    csv.write_text("distance,height\n" + "\n".join(f"{i * 0.5},{0.01 * (i % 2)}" for i in range(200)) + "\n")
+    out = _run("--motor", "detached", "--road", str(csv), "--speed", "10")
+    assert out.returncode == 0, out.stderr
+    assert "static wheel loads" in out.stdout and "cg_accel" in out.stdout and "body heave" in out.stdout
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--road", "cobbles"], "--road must be jump, jump-left, sine10"),
+        (["--speed", "-5"], "--speed must be a finite number > 0 m/s, got -5.0"),
+        (["--road", "iso:Q"], "--road must be"),
+        (["--motor", "hover"], "--motor must be one of"),
+        (["--k3", "-1"], "--k3 must be a finite number > 0 N/m"),
+        (["--m1", "40"], "--m1 must not be given to simulate"),
+        (["--duration", "0"], "--duration must be a finite number > 0 s"),
+    ],
+)
+def test_bad_input_exit_2(args: list[str], message: str) -> None:
+    out = _run(*args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], out.stderr
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [("0,0\n1,0\n0.5,0\n", "strictly increasing"), ("0,0\n1,nan\n2,0\n", "must be finite")],
+)
+def test_bad_csv_exit_2(tmp_path, text: str, message: str) -> None:
+    p = tmp_path / "bad.csv"
+    p.write_text(text)
+    out = _run("--road", str(p))
+    assert out.returncode == 2 and message in out.stderr and len(out.stderr.strip().splitlines()) == 1

@@ -1,0 +1,98 @@
+"""Benchmarks of `mounttune pareto` and its optimisers; prints JSON (``--json``) or a short table.
+
+* ``default_study_process_s``: ``mounttune pareto`` on the default study as a whole process
+  (interpreter start, imports, grid, baselines, files, figure); target ≤ 5 s on 2 cores.
+* ``grid_1e6_s``: the grid optimiser over 1000 × 1000 designs (target ≤ 2 s); baseline measured
+  in the same run: ``metrics.rms`` over the same designs, so the ratio shows the optimiser's own
+  overhead (non-dominated filtering, constraints).
+* ``ipopt_50_s``: a 50-point IPOPT front (target ≤ 3 s).
+* ``optuna_2000_s``: 2000 NSGA-II trials persisted in the journal file (target ≤ 10 s).
+* hypervolume ratios to the grid (1e6 designs) reference, with the reference point at the grid
+  front's nadir + 10 % of its range (the CLI default) and, for scale, at the integral-motor baseline.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    import optuna
+
+    from mounttune.metrics import rms
+    from mounttune.objectives import QuarterCarProblem
+    from mounttune.optimize import optimize
+    from mounttune.pareto import default_reference_point, hypervolume
+    from mounttune.study import load_study
+
+    out: dict[str, object] = {"cpus": os.cpu_count(), "optuna": optuna.__version__}
+    exe = Path(sys.executable).parent / "mounttune"
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        subprocess.run([str(exe), "pareto", "--out", tmp, "--json"], check=True, capture_output=True, cwd=ROOT)
+        out["default_study_process_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "pass"], check=True)
+    out["python_startup_s"] = time.perf_counter() - t
+
+    study = load_study(ROOT / "studies" / "default.toml")
+    p = QuarterCarProblem(study)
+    t = time.perf_counter()
+    grid = optimize(p, "grid", {"points": 1000})
+    out["grid_1e6_s"] = time.perf_counter() - t
+    X = grid.candidates.X
+    car = p.car_for(X)
+    t = time.perf_counter()
+    rms(car, p._spectrum, outputs=["contact_force", "body_accel", "motor_rattle", "suspension_travel"])
+    out["baseline_metrics_rms_1e6_s"] = time.perf_counter() - t
+    out["grid_over_rms_ratio"] = out["grid_1e6_s"] / out["baseline_metrics_rms_1e6_s"]  # type: ignore[operator]
+
+    t = time.perf_counter()
+    ip = optimize(p, "ipopt", {"points": 50})
+    out["ipopt_50_s"] = time.perf_counter() - t
+    ip200 = optimize(p, "ipopt", {"points": 200})
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        op = optimize(p, "optuna", {"trials": 2000, "population": 50, "batch": 50}, seed=1, results_dir=Path(tmp), study_name="bench")
+        out["optuna_2000_s"] = time.perf_counter() - t
+        out["optuna_journal_ms_per_trial"] = 1000 * out["optuna_2000_s"] / 2000  # type: ignore[operator]
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        optimize(p, "optuna", {"trials": 200, "population": 50, "batch": 50}, seed=1, storage=f"sqlite:///{tmp}/s.db", study_name="bench")
+        out["optuna_sqlite_ms_per_trial"] = 1000 * (time.perf_counter() - t) / 200
+    base = p.evaluate_baselines()
+    refs = {"nadir+10%": default_reference_point(grid.F), "integral": base["integral"].F[0]}
+    for label, ref in refs.items():
+        hg = hypervolume(grid.F, ref)
+        out[f"hv_ratio_ipopt50[{label}]"] = hypervolume(ip.F, ref) / hg
+        out[f"hv_ratio_ipopt200[{label}]"] = hypervolume(ip200.F, ref) / hg
+        out[f"hv_ratio_optuna2000[{label}]"] = hypervolume(op.F, ref) / hg
+    out["front_sizes"] = {"grid": len(grid), "ipopt50": len(ip), "optuna2000": len(op)}
+    targets = {"default_study_process_s": 5.0, "grid_1e6_s": 2.0, "ipopt_50_s": 3.0, "optuna_2000_s": 10.0}
+    out["targets_met"] = {k: bool(out[k] <= v) for k, v in targets.items()} | {  # type: ignore[operator]
+        "hv_ipopt50>=99.9%": bool(out["hv_ratio_ipopt50[nadir+10%]"] >= 0.999),  # type: ignore[operator]
+        "hv_optuna2000>=99%": bool(out["hv_ratio_optuna2000[nadir+10%]"] >= 0.99),  # type: ignore[operator]
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        for k, v in out.items():
+            print(f"{k:40s} {v}")
+
+
+if __name__ == "__main__":
+    main()

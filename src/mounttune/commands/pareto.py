@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
             str(out / "pareto.png"),
             front,
             {k: v.F[0] for k, v in base.items()},
-            title=f"{study.name}: {study.road[0].road_class} at {study.road[0].speed:g} m/s ({method})",
+            title=f"{study.name}: ISO {study.road[0].road_class} at {study.road[0].speed:g} m/s ({method})",
             knee=report["knee"]["index"] if report.get("knee") else None,
         )
     if args.json:

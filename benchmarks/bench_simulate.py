@@ -1,0 +1,100 @@
+"""Benchmark: exact-discretisation simulation of the 11-DOF vehicle vs scipy solve_ivp (RK45).
+
+Model: small-EV body with seed-low corners and the suspended motor (11 DOF, 22 states, 25
+outputs), 20 s at 1 kHz (20 001 samples). Two roads, because the baseline's cost depends on them:
+
+* ``iso`` (headline): ISO 8608 class C at 20 m/s, seed 1, uncorrelated tracks — a road given
+  sample by sample at 1 kHz, like a measured profile. Its velocity changes every sample, so
+  RK45 is restarted at every sample (the accurate way; one call across the kinks is ~10× slower
+  still and only ~1e-5 accurate).
+* ``jump``: the seed's jump on the left track only (heave, pitch, roll and warp all excited):
+  four kinks per wheel, so RK45 takes long steps between them — the baseline's best case.
+
+Per road (wall-clock best-of-N in this run, so ratios are like for like):
+  seconds_per_design     batch of 100 designs (k3 × c3 grid, statistics only) / 100
+  seconds_single_design  one design with its traces kept
+  batch_100_seconds      the whole batch of 100
+  solve_ivp_seconds      one design by RK45, rtol 1e-8, atol 1e-12, restarted at the road's kinks
+  speedup_vs_solve_ivp   solve_ivp_seconds / seconds_per_design
+  speedup_single_design  solve_ivp_seconds / seconds_single_design
+  max_rel_error          max over outputs of max|y − y_ivp| / max|y_ivp| (RK45's own error
+                         dominates it; it bounds the exact discretisation's error from above)
+Top-level keys repeat the headline (iso) figures. Usage: python benchmarks/bench_simulate.py [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from mounttune.profiles import Jump, RandomRoad
+from mounttune.simulate import output_map, simulate, solve_ivp_reference
+from mounttune.vehicle import vehicle_preset
+
+
+def _best(fn, repeat: int) -> tuple[float, object]:
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def _case(road_name: str, repeat_ivp: int) -> dict[str, object]:
+    motor = "suspended"
+    spec = vehicle_preset("small-ev", "seed-low", motor)
+    t = np.arange(20001) * 1e-3
+    profile = RandomRoad.iso("C", seed=1) if road_name == "iso" else Jump(tracks="left")
+    road = profile.wheel_inputs(t, 20.0, spec.wheelbase)
+    net, outs, ss = spec.state_space(motor)
+    om = output_map(net, outs, ss)
+
+    single_s, res = _best(lambda: simulate(ss, om, t, road), 5)
+    k3, c3 = np.meshgrid(np.geomspace(8e3, 1.28e5, 10), np.geomspace(250.0, 4000.0, 10))
+    bspec = spec.with_(k3=k3.ravel(), c3=c3.ravel())
+    bnet, bouts, bss = bspec.state_space(motor)
+    bom = output_map(bnet, bouts, bss)
+    batch_s, bres = _best(lambda: simulate(bss, bom, t, road, keep_traces=False), 3)
+    ivp_s, ref = _best(lambda: solve_ivp_reference(ss.A, ss.B, om, t, road, "RK45", 1e-8, 1e-12), repeat_ivp)
+    err = np.max(np.abs(res.traces - ref), axis=-1) / np.max(np.abs(ref), axis=-1)
+    per_design = batch_s / 100
+    return {
+        "road": profile.description,
+        "seconds_per_design": per_design,
+        "seconds_single_design": single_s,
+        "batch_100_seconds": batch_s,
+        "solve_ivp_seconds": ivp_s,
+        "speedup_vs_solve_ivp": ivp_s / per_design,
+        "speedup_single_design": ivp_s / single_s,
+        "max_rel_error": float(np.max(err)),
+        "worst_output": om.names[int(np.argmax(err))],
+        "batch_all_finite": bool(np.all(np.isfinite(bres.peak))),
+    }
+
+
+def main() -> dict[str, object]:
+    iso = _case("iso", 1)
+    jump = _case("jump", 3)
+    headline = {k: iso[k] for k in ("seconds_per_design", "speedup_vs_solve_ivp", "max_rel_error", "batch_100_seconds")}
+    return {
+        "case": "11-DOF small-ev/seed-low suspended motor, 25 outputs, 20 s at 1 kHz; headline: ISO C road",
+        **headline,
+        "max_rel_error_all_roads": max(iso["max_rel_error"], jump["max_rel_error"]),  # type: ignore[type-var]
+        "roads": {"iso": iso, "jump": jump},
+        "targets": {"speedup_vs_solve_ivp": ">= 20", "max_rel_error": "<= 1e-6", "batch_100_seconds": "<= 1"},
+    }
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true")
+    report = main()
+    if parser.parse_args().json:
+        print(json.dumps(report, indent=2))
+    else:
+        for k, v in report.items():
+            print(f"{k:24s} {v}")

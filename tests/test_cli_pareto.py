@@ -43,6 +43,8 @@ def test_json_fields(report: tuple[dict, Path]) -> None:
     first = r["front"][0]
     assert {"k3", "c3", "contact_force", "body_accel", "constraints"} <= set(first)
     assert len(r["reference_point"]) == 2 and r["hypervolume"] > 0
+    # the default study's reference point is the integral baseline (studies/default.toml)
+    assert r["reference_point"] == [r["baselines"]["integral"][o] for o in r["objectives"]]
     assert r["provenance"]["optimizer"] == "grid" and r["provenance"]["evaluations"] == 120**2
 
 

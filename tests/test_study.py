@@ -160,3 +160,13 @@ def test_files(tmp_path: Path) -> None:
     bad.write_text("name = [unclosed\n")
     with pytest.raises(InputError, match=r"study must be valid TOML"):
         load_study(bad)
+
+
+def test_reference_point_may_name_a_baseline() -> None:
+    base = {"car": {"preset": "seed-low", "motor": "suspended"}, "variables": {"k3": {"low": 1e4, "high": 1e5}}}
+    assert parse_study(base | {"reference_point": "integral"}).reference_point == "integral"
+    assert parse_study(base | {"reference_point": [700.0, 1.2]}).reference_point == (700.0, 1.2)
+    with pytest.raises(InputError, match="reference_point must name one of the study's baselines"):
+        parse_study(base | {"reference_point": "ideal"})
+    with pytest.raises(InputError, match="reference_point must be a list of 2 numbers"):
+        parse_study(base | {"reference_point": [1.0]})

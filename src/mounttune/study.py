@@ -167,7 +167,7 @@ class Study:
     settings: dict[str, dict[str, Any]]
     seed: int
     baselines: tuple[Baseline, ...]
-    reference_point: tuple[float, ...] | None = None
+    reference_point: tuple[float, ...] | str | None = None  # objective values, or a baseline's name
     path: Path | None = None
 
     @property
@@ -227,10 +227,15 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     optimizer, settings = _optimizer(_table("optimizer", data.get("optimizer", {})), objectives)
     baselines = _baselines(_table("baselines", data.get("baselines", {"include": ["integral", "detached"]})), variables)
     ref = data.get("reference_point")
-    reference: tuple[float, ...] | None = None
-    if ref is not None:
+    reference: tuple[float, ...] | str | None = None
+    if isinstance(ref, str):
+        names = [b.name for b in baselines]
+        if ref not in names:
+            raise InputError("reference_point", ref, "name one of the study's baselines (" + ", ".join(names) + ") or list one number per objective")
+        reference = ref
+    elif ref is not None:
         if not isinstance(ref, list) or len(ref) != len(objectives):
-            raise InputError("reference_point", ref, f"be a list of {len(objectives)} numbers, one per objective")
+            raise InputError("reference_point", ref, f"be a list of {len(objectives)} numbers, one per objective, or a baseline's name")
         reference = tuple(_float(f"reference_point[{i}]", v) for i, v in enumerate(ref))
     return Study(name, description, car, label, road, objectives, constraints, variables, optimizer, settings, seed, baselines, reference, path)
 

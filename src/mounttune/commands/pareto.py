@@ -143,7 +143,12 @@ def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarr
     }
     knee = knee_point(front.F) if not front.empty else -1
     if not front.empty:
-        ref = np.asarray(study.reference_point, dtype=float) if study.reference_point else default_reference_point(front.F)
+        if isinstance(study.reference_point, str):  # a baseline: the region of designs that beat it
+            ref = np.asarray(baselines[study.reference_point][0], dtype=float)
+        elif study.reference_point:
+            ref = np.asarray(study.reference_point, dtype=float)
+        else:
+            ref = default_reference_point(front.F)
         report["reference_point"] = ref.tolist()
         report["hypervolume"] = hypervolume(front.F, ref)
         report["knee"] = {"index": knee, **front.records()[knee]}

@@ -216,30 +216,48 @@ class Network:
             b = np.zeros(shape + (2 * n, r))
             b[..., :n, :] = -g
             b[..., n:, :] = minv @ mats["C_in"]
-            c = np.zeros(shape + (len(outputs), 2 * n))
-            d = np.zeros(shape + (len(outputs), r))
-            for row, (out, ok) in enumerate(zip(outputs, self.stationary_flags(outputs))):
+            c, d, _ = self.output_matrices(outputs, a, b)
+            for row, ok in enumerate(self.stationary_flags(outputs)):
                 if not ok:
                     c[..., row, :] = np.nan
                     d[..., row, :] = np.nan
-                    continue
-                for term in out.terms:
-                    t, e = self._vectors(term.point)
-                    coef = np.asarray(term.coef, dtype=float)[..., None]
-                    if term.order == 0:
-                        c[..., row, :n] += coef * t
-                    elif term.order == 1:
-                        c[..., row, n:] += coef * t
-                        d[..., row, :] += coef * e
-                    elif term.order == 2:
-                        if np.any(e != 0):
-                            raise ValueError(f"output {out.name!r}: road acceleration is not an output")
-                        c[..., row, :] += coef * (t @ a[..., n:, :])
-                        d[..., row, :] += coef * (t @ b[..., n:, :])
-                    else:
-                        raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
         states = [f"{q}-static" for q in self.coordinates] + [f"d{q}/dt" for q in self.coordinates]
         return StateSpace(a, b, c, d, tuple(states), tuple(self.inputs), tuple(o.name for o in outputs))
+
+    def output_matrices(
+        self, outputs: Sequence[Output], a: NDArray[np.float64], b: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """``y = C x + D u + E x0`` for the states of :meth:`state_space` with matrices ``a, b``.
+
+        ``E`` is the output's static part, ``Σ coef·(t·G + e)`` over its displacement terms: zero for
+        the relative (stationary) outputs, nonzero for absolute ones such as a body's pitch angle,
+        which a time simulation can still report because it knows the road displacement x0.
+        Shapes: C (..., p, 2n); D, E (..., p, r).
+        """
+        n, r, p = len(self.coordinates), len(self.inputs), len(outputs)
+        shape = a.shape[:-2]
+        g = -b[..., :n, :]  # the quasi-static gain G: state_space stores B[:n] = −G
+        c = np.zeros(shape + (p, 2 * n))
+        d = np.zeros(shape + (p, r))
+        e = np.zeros(shape + (p, r))
+        for row, out in enumerate(outputs):
+            for term in out.terms:
+                tq, te = self._vectors(term.point)
+                coef = np.asarray(term.coef, dtype=float)[..., None]
+                if term.order == 0:
+                    c[..., row, :n] += coef * tq
+                    e[..., row, :] += coef * (tq @ g + te)
+                elif term.order == 1:
+                    c[..., row, n:] += coef * tq
+                    d[..., row, :] += coef * te
+                elif term.order == 2:
+                    if np.any(te != 0):
+                        raise ValueError(f"output {out.name!r}: road acceleration is not an output")
+                    c[..., row, :] += coef * (tq @ a[..., n:, :])
+                    d[..., row, :] += coef * (tq @ b[..., n:, :])
+                else:
+                    raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
+        return c, d, e
 
     # ----- transfer polynomials -------------------------------------------------------------
     def transfer(self, outputs: Sequence[Output], road: str | None = None) -> "Transfer":

@@ -58,31 +58,7 @@ class OutputMap:
 
 def output_map(net: Network, outputs: Sequence[Output], ss: StateSpace) -> OutputMap:
     """Output matrices for any output, absolute ones (like pitch angle) included."""
-    n = len(net.coordinates)
-    shape = ss.A.shape[:-2]
-    r = len(net.inputs)
-    p = len(outputs)
-    g = -ss.B[..., :n, :]  # quasi-static gain G = K⁻¹ K_in (state_space stores B[:n] = −G)
-    c = np.zeros(shape + (p, 2 * n))
-    d = np.zeros(shape + (p, r))
-    e = np.zeros(shape + (p, r))
-    for row, out in enumerate(outputs):
-        for term in out.terms:
-            tq, te = net._vectors(term.point)
-            coef = np.asarray(term.coef, dtype=float)[..., None]
-            if term.order == 0:
-                c[..., row, :n] += coef * tq
-                e[..., row, :] += coef * (tq @ g + te)
-            elif term.order == 1:
-                c[..., row, n:] += coef * tq
-                d[..., row, :] += coef * te
-            elif term.order == 2:
-                if np.any(te != 0):
-                    raise ValueError(f"output {out.name!r}: road acceleration is not an output")
-                c[..., row, :] += coef * (tq @ ss.A[..., n:, :])
-                d[..., row, :] += coef * (tq @ ss.B[..., n:, :])
-            else:
-                raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
+    c, d, e = net.output_matrices(outputs, ss.A, ss.B)
     return OutputMap(c, d, e, tuple(o.name for o in outputs), tuple(o.unit for o in outputs))
 
 

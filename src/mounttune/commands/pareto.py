@@ -228,7 +228,12 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path) -> st
         tag = {0: f"best {objectives[0]}", len(front) - 1: f"best {objectives[-1]}"}.get(i, "")
         tag = "knee" if i == knee else tag
         rows.append([tag, *front.X[i], *front.F[i]])
-    lines.append(f"front: {len(front)} designs, hypervolume {report['hypervolume']:.5g}")
+    ref = ", ".join(f"{v:.5g}" for v in report["reference_point"])
+    where = f" (the {study.reference_point} baseline)" if isinstance(study.reference_point, str) else ""
+    lines.append(
+        f"front: {len(front)} designs, hypervolume {report['hypervolume']:.5g} (exact, product of the objectives' "
+        f"units) against reference point ({ref}){where}; all objectives exact H2 RMS values"
+    )
     lines.append(format_table(["design"] + list(front.variables) + objectives, rows))
     lines.append("")
     brow = []

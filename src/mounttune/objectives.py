@@ -109,7 +109,7 @@ class QuarterCarProblem:
         X = np.atleast_2d(np.asarray(X, dtype=float))
         return self.study.car.with_(**{v.name: X[:, j] for j, v in enumerate(self.variables)})
 
-    def evaluate(self, X: NDArray[np.float64], chunk: int = 4096) -> Evaluation:
+    def evaluate(self, X: NDArray[np.float64], chunk: int = 16384) -> Evaluation:
         """Objectives and constraint values of the designs X (n, v); inf where unstable."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         n = X.shape[0]

@@ -16,7 +16,7 @@ the integral is finite only when every Routh pivot is positive.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence, Union
+from typing import Any, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -191,26 +191,37 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
             if i >= 1:
                 b.append(num[..., n - i] * scale)
             scale = scale / w
-        total = np.zeros(batch)
+        total, pivots = astrom_recursion(a, b)
         stable = np.ones(batch, dtype=bool)
-        for k in range(n, 0, -1):
-            a1 = a[1]
-            stable &= a1 > 0
-            alpha = a[0] / a1
-            beta = b[1] / a1
-            total = total + beta * beta / (2.0 * alpha)
-            new_a = [
-                a[i + 1] if i % 2 == 0 or i + 2 > k else a[i + 1] - alpha * a[i + 2]
-                for i in range(k)
-            ]
-            new_b = [b[0]] + [
-                b[i + 1] if i % 2 == 1 else b[i + 1] - beta * a[i + 1] for i in range(1, k)
-            ]
-            a, b = new_a, new_b
-        stable &= a[0] > 0
+        for pivot in pivots:
+            stable &= pivot > 0
         result = np.where(stable & ~direct, total * w, np.inf)
         bad = np.isnan(den).any(axis=-1) | np.isnan(num).any(axis=-1)
         return np.where(bad, np.nan, result)
+
+
+def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:
+    """The core of Åström's recursion, for any arithmetic (numpy arrays or casadi expressions).
+
+    ``a`` = [a_0 … a_n] are the descending coefficients of A with a_0 > 0, ``b`` = [unused, b_1 … b_n]
+    those of B (degree ≤ n − 1). Returns ``(Σ β_k²/(2 α_k), pivots)``: the integral
+    (1/2π)∫|B/A|²dω if A is Hurwitz, which holds exactly when every Routh pivot is positive.
+    """
+    n = len(a) - 1
+    total: Any = 0.0
+    pivots: list[Any] = []
+    for k in range(n, 0, -1):
+        a1 = a[1]
+        pivots.append(a1)
+        alpha = a[0] / a1
+        beta = b[1] / a1
+        total = total + beta * beta / (2.0 * alpha)
+        a, b = (
+            [a[i + 1] if i % 2 == 0 or i + 2 > k else a[i + 1] - alpha * a[i + 2] for i in range(k)],
+            [b[0]] + [b[i + 1] if i % 2 == 1 else b[i + 1] - beta * a[i + 1] for i in range(1, k)],
+        )
+    pivots.append(a[0])
+    return total, pivots
 
 
 def adjugate_columns(z: list[list[Poly]], columns: Sequence[int]) -> list[dict[int, Poly]]:

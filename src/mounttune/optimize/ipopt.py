@@ -30,6 +30,7 @@ from ..errors import InputError
 from ..network import Network, Output
 from ..objectives import Problem
 from ..quarter import QuarterCar
+from ..polynomials import astrom_recursion
 from ..road import RoadSpectrum
 from .front import Candidates, Front, Provenance, violation
 from .grid import grid_designs
@@ -63,15 +64,7 @@ def h2_integral_casadi(num: Sequence[Any], den: Sequence[Any]) -> Any:
         if i >= 1:
             b.append(num[n - i] * scale)
         scale = scale / w
-    total: Any = 0.0
-    for k in range(n, 0, -1):
-        a1 = a[1]
-        alpha = a[0] / a1
-        beta = b[1] / a1
-        total = total + beta * beta / (2.0 * alpha)
-        new_a = [a[i + 1] if i % 2 == 0 or i + 2 > k else a[i + 1] - alpha * a[i + 2] for i in range(k)]
-        new_b = [b[0]] + [b[i + 1] if i % 2 == 1 else b[i + 1] - beta * a[i + 1] for i in range(1, k)]
-        a, b = new_a, new_b
+    total, _ = astrom_recursion(a, b)
     return total * w
 
 

@@ -8,10 +8,12 @@ from typing import Any
 from ..cli import format_table, print_json
 from ..errors import InputError
 from ..metrics import EXACT, WK_OUTPUT, RmsResult, rms
+from ..quarter import OUTPUT_DESCRIPTIONS
 from ..road import ISO_CLASSES, RoadSpectrum
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
 HELP = "RMS of every output over an ISO 8608 road spectrum (exact H2 for w = 2 without band limits)"
+WK_DESCRIPTION = "body acceleration weighted by ISO 2631-1 Wk (m/s²), the filter appended to the model"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -42,6 +44,7 @@ def _detail(res: RmsResult) -> dict[str, Any]:
     return {
         "rms": res.values,
         "units": res.units,
+        "definitions": {n: OUTPUT_DESCRIPTIONS.get(n, WK_DESCRIPTION) for n in res.values},
         "method": res.method,
         "rel_error_bound": res.rel_error,
         "road_holding": res.road_holding() | {"static_load": res.static_load},
@@ -92,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
     for key in ("dynamic_load_ratio", "lift_off_probability"):
         rows.append([key, "-"] + [float(results[m].road_holding()[key]) for m in motors] + ([] if exact else [""]))
     print(format_table(headers, rows))
+    print("contact_force is the tyre spring force k1·(x1−x0); contact_force_total is the seed's Ft = k1·(x1−x0) + c1·(ẋ1−ẋ0)")
     for m in motors:
         aw = float(results[m].values[WK_OUTPUT])
         print(f"ISO 2631-1 comfort ({m}): a_w = {aw:.3g} m/s² -> {results[m].comfort()}")

@@ -23,8 +23,9 @@ pareto: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# each benchmark prints JSON; the latest output is kept beside it (figures quoted in the README)
 bench: $(STAMP)
-	$(BIN)/python benchmarks/bench_rms.py --json
+	for b in rms pareto simulate; do $(BIN)/python benchmarks/bench_$$b.py --json > benchmarks/bench_$$b.json.tmp && mv benchmarks/bench_$$b.json.tmp benchmarks/bench_$$b.json && cat benchmarks/bench_$$b.json; done
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info

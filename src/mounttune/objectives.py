@@ -179,8 +179,8 @@ class QuarterCarProblem:
         names = set(car.output_names()) | {WK_OUTPUT}
         outs = [o for o in self._outputs if o in names]
         with np.errstate(all="ignore"):
-            var = exact_variance(car, self._spectrum, outs) if outs else {}
-            var = {k: float(np.ravel(v)[0]) for k, v in var.items()}
+            raw = exact_variance(car, self._spectrum, outs) if outs else {}
+            var = {k: float(np.ravel(v)[0]) for k, v in raw.items()}
 
         F = np.full((1, len(self.objectives)), np.nan)
         C = np.full((1, len(self.constraint_names)), np.nan)

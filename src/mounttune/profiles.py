@@ -40,7 +40,10 @@ SINE_AMPLITUDE = 0.005  # m, seed §III
 class RoadProfile(Protocol):
     """What the simulation needs from a road."""
 
-    description: str
+    @property
+    def description(self) -> str:
+        """One line naming the road and its parameters."""
+        ...
 
     def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
         """Road height (m) under fl, fr, rl, rr at times t (s): shape (4, T)."""
@@ -285,7 +288,10 @@ class MeasuredRoad:
         if self.distance[-1] - self.distance[0] < wheelbase:
             raise InputError("profile length", float(self.distance[-1] - self.distance[0]), f"be at least the wheelbase {wheelbase:g} m")
         s = self.distance[0] + wheelbase + speed * np.asarray(t, dtype=float)
-        at = lambda x, h: np.interp(x, self.distance, h)  # noqa: E731
+
+        def at(x: NDArray[np.float64], h: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.interp(x, self.distance, h)
+
         return _axles(at(s, self.left), at(s, self.right), at(s - wheelbase, self.left), at(s - wheelbase, self.right))
 
     def default_duration(self, speed: float, wheelbase: float) -> float:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 import scipy.linalg
@@ -393,9 +393,10 @@ def solve_ivp_reference(
     for i0, i1 in zip(breaks[:-1], breaks[1:]):
         if i1 <= i0:
             continue
+        rhs: Callable[[float, NDArray[np.float64]], NDArray[np.float64]]
         if restart:
-            bu = bu_all[i0]
-            rhs = lambda _s, y, bu=bu: a @ y + bu  # noqa: E731
+            bu = bu_all[i0]  # rhs reads bu only in this iteration's solve_ivp, before bu changes
+            rhs = lambda _s, y: a @ y + bu  # noqa: E731
         else:
             rhs = lambda s, y: a @ y + bu_all[min(int((s - t[0]) / dt), last)]  # noqa: E731
         sol = solve_ivp(rhs, (t[i0], t[i1]), state, method=method, rtol=rtol, atol=atol, t_eval=t[i0 : i1 + 1])
@@ -447,7 +448,7 @@ def simulate_vehicle(
     if steps > 5_000_000:
         raise InputError("duration", duration, f"need at most 5e6 steps of {dt:g} s")
     check_nonnegative("t_from", t_from, "s")
-    t = np.arange(steps + 1) * dt
+    t: NDArray[np.float64] = np.arange(steps + 1, dtype=np.float64) * dt
     heights = road.wheel_inputs(t, speed, spec.wheelbase)
     net, outs, ss = spec.state_space(motor)
     res = simulate(ss, output_map(net, outs, ss), t, heights, t_from=t_from, keep_traces=keep_traces)

@@ -390,6 +390,9 @@ def _variables(t: dict[str, Any], car: QuarterCar) -> tuple[Variable, ...]:
     return tuple(out)
 
 
+_SETTING_KINDS: dict[type | tuple[type, ...], str] = {int: "an integer", str: "a string", dict: "a table"}
+
+
 def _optimizer(t: dict[str, Any], objectives: tuple[str, ...]) -> tuple[str, dict[str, dict[str, Any]]]:
     _keys("optimizer", t, ("method",) + OPTIMIZERS)
     method = _str("optimizer.method", t.get("method", "grid"))
@@ -403,11 +406,12 @@ def _optimizer(t: dict[str, Any], objectives: tuple[str, ...]) -> tuple[str, dic
         for key, val in s.items():
             typ = allowed[key]
             if isinstance(val, bool) or not isinstance(val, typ):
-                kind = {int: "an integer", str: "a string", dict: "a table"}.get(typ, "a number")  # type: ignore[call-overload]
+                kind = _SETTING_KINDS.get(typ, "a number")
                 raise InputError(f"optimizer.{opt}.{key}", val, f"be {kind}")
-            if typ is int and val < 1:
+            # val is an instance of typ here; the isinstance checks only narrow it for the type checker
+            if typ is int and isinstance(val, int) and val < 1:
                 raise InputError(f"optimizer.{opt}.{key}", val, "be an integer >= 1")
-            if typ == (int, float) and not (math.isfinite(val) and val > 0):
+            if typ == (int, float) and isinstance(val, (int, float)) and not (math.isfinite(val) and val > 0):
                 raise InputError(f"optimizer.{opt}.{key}", val, "be a number > 0")
         settings[opt] = validate_settings(opt, s, objectives)
     return method, settings

@@ -121,7 +121,7 @@ class VehicleSpec:
         ``body`` gives sprung_mass, pitch_inertia, roll_inertia, lf, lr, track; by default the
         small-EV body of :func:`small_ev_body` scaled to ``4 × corner.m_body``.
         """
-        b = dict(body) if body is not None else small_ev_body(4.0 * corner.m_body)
+        b: dict[str, Any] = dict(body) if body is not None else small_ev_body(4.0 * corner.m_body)
         spec = cls(
             m_wheel=corner.m_wheel, m_motor=corner.m_motor, k1=corner.k1, c1=corner.c1, k2=corner.k2,
             c2=corner.c2, k3=corner.k3, c3=corner.c3, **b,
@@ -386,7 +386,7 @@ def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
     for k, v in table.items():
         if k in FIELDS and (isinstance(v, bool) or not isinstance(v, (int, float))):
             raise InputError(k, v, f"be a number ({FIELDS[k][0]})")
-    values = {k: float(v) if k in FIELDS else v for k, v in table.items()}
+    values: dict[str, Any] = {k: float(v) if k in FIELDS else v for k, v in table.items()}
     if name is not None:
         return vehicle_preset(str(name), str(car), motor, **values)
     missing = [f for f in FIELDS if f not in values and f not in ("k3", "c3")]

@@ -112,6 +112,8 @@ def symbolic_variances(car: QuarterCar, nominal: QuarterCar, spectrum: RoadSpect
             continue
         den = tr.den
         nnum = ntr.velocity_numerator(src)
+        if nnum is None:
+            raise RuntimeError(f"output {src!r}: the nominal car has no velocity numerator but the symbolic network has one (inconsistent stationarity flags)")
         deg = ntr.den.degree
         extra = [c for c in nnum.c[deg:] if c is not None]
         if any(abs(float(np.ravel(c)[0])) > 0 for c in extra):
@@ -156,7 +158,7 @@ def run_ipopt(
     scale = np.where(limits != 0, np.abs(limits), 1.0)
     gcons = [(C[i] - limits[i]) / scale[i] for i in range(len(C))]
     logf = [ca.log(f) for f in F]
-    opts = {
+    opts: dict[str, Any] = {
         "ipopt.print_level": 0,
         "print_time": False,
         "ipopt.sb": "yes",
@@ -219,7 +221,7 @@ def run_ipopt(
         seed,
         evaluations,
         time.perf_counter() - t0,
-        f"epsilon-constraint sweep, exact H2 derivatives (casadi {ca.__version__}); coarse grid {coarse}^{v} for anchors",
+        f"epsilon-constraint sweep, exact H2 derivatives (casadi {ca.__version__}); coarse grid {coarse}^{v} for anchors",  # type: ignore[attr-defined]
     )
     cand = Candidates(X, evf.F, evf.C, tuple(status))
     return Front.from_candidates([var.name for var in problem.variables], problem.objectives, problem.constraint_names, limits, cand, prov)

@@ -125,10 +125,10 @@ def run_optuna(
         raise InputError("--storage", storage, f"be a reachable optuna storage ({type(exc).__name__}: {exc})") from None
     existing = study.get_trials(deepcopy=False)
     # trials left RUNNING by an interrupted run were never evaluated: close them as FAIL
-    for t in existing:
-        if t.state == TrialState.RUNNING:
-            study.tell(t.number, state=TrialState.FAIL)
-    done = sum(t.state == TrialState.COMPLETE for t in existing)
+    for frozen in existing:
+        if frozen.state == TrialState.RUNNING:
+            study.tell(frozen.number, state=TrialState.FAIL)
+    done = sum(frozen.state == TrialState.COMPLETE for frozen in existing)
     resumed = done
     # a resumed study continues the random stream instead of replaying the first one
     study.sampler = _sampler(sampler_name, None if seed is None else seed + len(existing), population, limits)

@@ -73,6 +73,7 @@ def test_files_written(report: tuple[dict, Path]) -> None:
     assert float(rows[0]["k3"]) == pytest.approx(r["front"][0]["k3"], rel=1e-15)
     saved = json.loads((out / "front.json").read_text())
     assert saved["front"] == r["front"]
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")]  # written via temporary files, renamed
 
 
 def test_table_output(tmp_path: Path) -> None:

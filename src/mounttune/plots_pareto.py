@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
 from .optimize.front import Front  # noqa: E402
+from .plots import save  # noqa: E402
 
 __all__ = ["plot_front", "save_front_figure"]
 
@@ -96,5 +97,4 @@ def save_front_figure(path: str, front: Front, baselines: Mapping[str, NDArray[n
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    save(fig, path, dpi=150)

@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from .plots import save as save_figure  # noqa: E402
 from .simulate import VehicleRun  # noqa: E402
 
 COLOURS = {"integral": "C0", "detached": "C1", "suspended": "C2"}
@@ -73,8 +74,5 @@ def trace_figure(
 
 
 def save(fig: Figure, path: str | Path) -> Path:
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    return p
+    """Write ``fig`` to ``path`` (PNG, 120 dpi) atomically and close it."""
+    return save_figure(fig, path, dpi=120)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import sys
 import time
@@ -21,6 +22,7 @@ import numpy as np
 
 from ..cli import format_table, jsonable, print_json
 from ..errors import InputError, MounttuneError
+from ..files import atomic_write_text
 from ..objectives import QuarterCarProblem
 from ..optimize import optimize
 from ..optimize.front import Front, violation
@@ -107,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     base = {name: ev for name, ev in problem.evaluate_baselines().items()}
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall
-    (out / "front.json").write_text(json.dumps(jsonable(report), indent=2, allow_nan=False), encoding="utf-8")
+    atomic_write_text(out / "front.json", json.dumps(jsonable(report), indent=2, allow_nan=False))
     write_csv(out / "front.csv", front)
     if not args.no_plot and not front.empty:
         from ..plots_pareto import save_front_figure
@@ -195,11 +197,12 @@ def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarr
 
 def write_csv(path: Path, front: Front) -> None:
     """One row per front design: variables, objectives, constraint values (SI units), status."""
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(list(front.variables) + list(front.objectives) + list(front.constraints) + ["status"])
-        for i in range(len(front)):
-            w.writerow([repr(float(x)) for x in front.X[i]] + [repr(float(x)) for x in front.F[i]] + [repr(float(x)) for x in front.C[i]] + [front.status[i]])
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(list(front.variables) + list(front.objectives) + list(front.constraints) + ["status"])
+    for i in range(len(front)):
+        w.writerow([repr(float(x)) for x in front.X[i]] + [repr(float(x)) for x in front.F[i]] + [repr(float(x)) for x in front.C[i]] + [front.status[i]])
+    atomic_write_text(path, buf.getvalue())
 
 
 def summary(study: Study, front: Front, report: dict[str, Any], out: Path) -> str:

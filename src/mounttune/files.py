@@ -1,0 +1,21 @@
+"""Writing result files so that an interrupted run never leaves a half-written one."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+def atomic_write_text(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` through a temporary file renamed into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = temporary_path(path)
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+    return path
+
+
+def temporary_path(path: Path) -> Path:
+    """A hidden sibling of ``path`` with the same suffix (so writers that go by it still work)."""
+    return path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")

@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 
 from .errors import InputError, check_choice, check_nonnegative, check_positive
 from .network import Network, Output, StateSpace, Term
-from .quarter import G, MOTOR_POSITIONS, PRESETS, CarSpec
+from .quarter import G, MOTOR_POSITIONS, PARAMETERS, PRESETS, CarSpec
 
 Value = Union[float, NDArray[np.float64]]
 CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
@@ -54,13 +54,7 @@ FIELDS: dict[str, tuple[str, bool]] = {
     "track": ("m", False),
     "m_wheel": ("kg", False),
     "m_motor": ("kg", False),
-    "k1": ("N/m", False),
-    "c1": ("N·s/m", True),
-    "k2": ("N/m", False),
-    "c2": ("N·s/m", True),
-    "k3": ("N/m", False),
-    "c3": ("N·s/m", True),
-}
+} | {k: PARAMETERS[k] for k in ("k1", "c1", "k2", "c2", "k3", "c3")}  # corner: as the quarter car
 
 
 @dataclass(frozen=True)

@@ -131,7 +131,8 @@ class QuarterCarProblem:
 
     def _combine(self, car: QuarterCar, var0: dict[str, Any], ops: Any) -> dict[tuple[str, str], Any]:
         """Objectives (weighted RMS) and constraints (worst operating point) from the first point's
-        variances ``var0``; ``ops`` is numpy or casadi (sqrt, fmax)."""
+        variances ``var0``; ``ops`` is numpy or casadi (sqrt). A metric the car's structure lacks
+        (no ``var0`` entry; the mount sag of a 2-DOF car) is NaN."""
         sqrt = ops.sqrt
         wmean = float(np.sum(self._weights * self._ratios))
         worst = float(np.max(self._ratios))
@@ -139,10 +140,12 @@ class QuarterCarProblem:
 
         def metric(name: str, scale: float) -> Any:
             if name == "mount_sag":
-                return car.m3 * G / car.k3
-            if name == "dynamic_load_ratio":
-                return sqrt(var0["contact_force"] * scale) / static
-            return sqrt(var0[name] * scale)
+                return car.m3 * G / car.k3 if car.motor == "suspended" else float("nan")
+            source = "contact_force" if name == "dynamic_load_ratio" else name
+            if source not in var0:
+                return float("nan")
+            rms = sqrt(var0[source] * scale)
+            return rms / static if name == "dynamic_load_ratio" else rms
 
         out: dict[tuple[str, str], Any] = {}
         for o in self.objectives:
@@ -182,22 +185,9 @@ class QuarterCarProblem:
             raw = exact_variance(car, self._spectrum, outs) if outs else {}
             var = {k: float(np.ravel(v)[0]) for k, v in raw.items()}
 
-        F = np.full((1, len(self.objectives)), np.nan)
-        C = np.full((1, len(self.constraint_names)), np.nan)
-        wmean = float(np.sum(self._weights * self._ratios))
-        worst = float(np.max(self._ratios))
-
-        def metric(name: str, scale: float) -> float:
-            if name == "mount_sag":
-                return float(car.m3 * G / car.k3) if car.motor == "suspended" else float("nan")
-            if name == "dynamic_load_ratio":
-                return float(np.sqrt(var["contact_force"] * scale) / car.static_load) if "contact_force" in var else float("nan")
-            return float(np.sqrt(var[name] * scale)) if name in var else float("nan")
-
-        for j, o in enumerate(self.objectives):
-            F[0, j] = metric(o, wmean)
-        for j, c in enumerate(self.study.constraints):
-            C[0, j] = c.sigma * metric(c.metric, worst)
+        values = self._combine(car, var, np)
+        F = np.array([[float(values["objective", o]) for o in self.objectives]])
+        C = np.array([[float(values["constraint", c.name]) for c in self.study.constraints]])
         return Evaluation(F, C)
 
 

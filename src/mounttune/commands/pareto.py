@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         close()
     wall = time.perf_counter() - t0
-    base = {name: ev for name, ev in problem.evaluate_baselines().items()}
+    base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall
     atomic_write_text(out / "front.json", json.dumps(jsonable(report), indent=2, allow_nan=False))

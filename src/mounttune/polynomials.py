@@ -182,15 +182,7 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
         sign = np.where(lead < 0, -1.0, 1.0)
         w = np.abs(den[..., 0] / lead) ** (1.0 / n)
         w = np.where((w > 0) & np.isfinite(w), w, 1.0)
-        # descending coefficients of A(ω_s σ)/(lead ω_s^n) and B(ω_s σ)/(lead ω_s^n)
-        a: list[NDArray[np.float64]] = []
-        b: list[NDArray[np.float64]] = [np.zeros(batch)]  # placeholder for b_0 (unused)
-        scale = sign / lead
-        for i in range(n + 1):
-            a.append(den[..., n - i] * scale)
-            if i >= 1:
-                b.append(num[..., n - i] * scale)
-            scale = scale / w
+        a, b = rescaled_descending([den[..., i] for i in range(n + 1)], [num[..., i] for i in range(n)], sign / lead, w)
         total, pivots = astrom_recursion(a, b)
         stable = np.ones(batch, dtype=bool)
         for pivot in pivots:
@@ -198,6 +190,23 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
         result = np.where(stable & ~direct, total * w, np.inf)
         bad = np.isnan(den).any(axis=-1) | np.isnan(num).any(axis=-1)
         return np.where(bad, np.nan, result)
+
+
+def rescaled_descending(den: Sequence[Any], num: Sequence[Any], scale: Any, w: Any) -> tuple[list[Any], list[Any]]:
+    """Åström's coefficient lists for A(wσ)·scale/wⁿ and B(wσ)·scale/wⁿ (any arithmetic).
+
+    ``den`` (n+1) and ``num`` (n) are ascending coefficients; returns ``a`` = [a_0 … a_n] and
+    ``b`` = [0, b_1 … b_n] in descending powers, as :func:`astrom_recursion` takes them.
+    """
+    n = len(den) - 1
+    a: list[Any] = []
+    b: list[Any] = [0.0]  # placeholder for b_0 (unused)
+    for i in range(n + 1):
+        a.append(den[n - i] * scale)
+        if i >= 1:
+            b.append(num[n - i] * scale)
+        scale = scale / w
+    return a, b
 
 
 def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:

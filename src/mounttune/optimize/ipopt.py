@@ -30,7 +30,7 @@ from ..errors import InputError
 from ..network import Network, Output
 from ..objectives import Problem
 from ..quarter import QuarterCar
-from ..polynomials import astrom_recursion
+from ..polynomials import astrom_recursion, rescaled_descending
 from ..road import RoadSpectrum
 from .front import Candidates, Front, Provenance, violation
 from .grid import grid_designs
@@ -56,15 +56,7 @@ def h2_integral_casadi(num: Sequence[Any], den: Sequence[Any]) -> Any:
     num = num + [0.0] * (n - len(num))
     lead = den[n]
     w = ca.fabs(den[0] / lead) ** (1.0 / n)
-    a: list[Any] = []
-    b: list[Any] = [0.0]
-    scale = 1.0 / lead
-    for i in range(n + 1):
-        a.append(den[n - i] * scale)
-        if i >= 1:
-            b.append(num[n - i] * scale)
-        scale = scale / w
-    total, _ = astrom_recursion(a, b)
+    total, _ = astrom_recursion(*rescaled_descending(den, num, 1.0 / lead, w))
     return total * w
 
 

@@ -28,7 +28,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError, check_nonnegative, check_positive
+from .errors import InputError, check_choice, check_nonnegative, check_positive
 from .road import ISO_BAND, ISO_CLASSES, RoadSpectrum
 
 JUMP_HEIGHT = 0.1  # m, seed §V.C
@@ -166,8 +166,7 @@ class RandomRoad:
     @classmethod
     def iso(cls, road_class: str, **kwargs: object) -> "RandomRoad":
         """Class A…H at its geometric-mean Gd(n0)."""
-        if road_class not in ISO_CLASSES:
-            raise InputError("road class", road_class, "be one of " + ", ".join(ISO_CLASSES))
+        check_choice("road class", road_class, tuple(ISO_CLASSES))
         return cls(ISO_CLASSES[road_class], label=f"ISO {road_class}", **kwargs)  # type: ignore[arg-type]
 
     def spectrum(self, speed: float) -> RoadSpectrum:

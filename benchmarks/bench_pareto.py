@@ -24,8 +24,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -35,11 +33,11 @@ def main() -> None:
     args = ap.parse_args()
     import optuna
 
-    from mounttune.metrics import rms
-    from mounttune.objectives import QuarterCarProblem
+    from mounttune.design.problem import QuarterCarProblem
+    from mounttune.design.study import load_study
+    from mounttune.metrics.rms import rms
     from mounttune.optimize import optimize
-    from mounttune.pareto import default_reference_point, hypervolume
-    from mounttune.study import load_study
+    from mounttune.optimize.pareto import default_reference_point, hypervolume
 
     out: dict[str, object] = {"cpus": os.cpu_count(), "optuna": optuna.__version__}
     exe = Path(sys.executable).parent / "mounttune"

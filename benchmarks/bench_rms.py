@@ -29,9 +29,10 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy.linalg as la  # noqa: E402
 
-from mounttune.metrics import frequency_response, rms  # noqa: E402
-from mounttune.quarter import preset  # noqa: E402
-from mounttune.road import RoadSpectrum  # noqa: E402
+from mounttune.metrics.response import frequency_response
+from mounttune.metrics.rms import rms
+from mounttune.models.quarter import preset
+from mounttune.road.spectrum import RoadSpectrum
 
 OUTPUTS = ["contact_force", "body_accel"]
 ROAD = RoadSpectrum.iso("C", 20.0)

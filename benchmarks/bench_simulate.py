@@ -30,9 +30,9 @@ import time
 
 import numpy as np
 
-from mounttune.profiles import Jump, RandomRoad
-from mounttune.simulate import output_map, simulate, solve_ivp_reference
-from mounttune.vehicle import vehicle_preset
+from mounttune.models.vehicle import vehicle_preset
+from mounttune.road.profiles import Jump, RandomRoad
+from mounttune.simulate.engine import output_map, simulate, solve_ivp_reference
 
 
 def _best(fn, repeat: int) -> tuple[float, object]:

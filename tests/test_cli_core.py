@@ -6,9 +6,10 @@ import math
 
 import pytest
 
-from mounttune.metrics import frequency_response, rms
-from mounttune.quarter import preset
-from mounttune.road import RoadSpectrum
+from mounttune.metrics.response import frequency_response
+from mounttune.metrics.rms import rms
+from mounttune.models.quarter import preset
+from mounttune.road.spectrum import RoadSpectrum
 
 
 def test_response_json_acceptance_interface(cli) -> None:

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from mounttune.quarter import G
+from mounttune.models.quarter import G
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:

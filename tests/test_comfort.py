@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mounttune.comfort import comfort_reaction, wk_gain
+from mounttune.metrics.comfort import comfort_reaction, wk_gain
 
 # ISO 2631-1:1997 Table 3: weighting factors Wk ×1000 at the nominal one-third-octave frequencies
 # 0.1 Hz ... 400 Hz, as printed (three significant digits, "7.9" two).

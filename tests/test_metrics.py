@@ -12,9 +12,12 @@ from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 from scipy.stats import norm
 
-from mounttune.metrics import exact_variance, frequency_response, quadrature_variance, rms
-from mounttune.quarter import CarSpec, QuarterCar, preset
-from mounttune.road import RoadSpectrum
+from mounttune.metrics.exact import exact_variance
+from mounttune.metrics.quadrature import quadrature_variance
+from mounttune.metrics.response import frequency_response
+from mounttune.metrics.rms import rms
+from mounttune.models.quarter import CarSpec, QuarterCar, preset
+from mounttune.road.spectrum import RoadSpectrum
 
 ROAD = RoadSpectrum.iso("C", 20.0)
 H2_OUTPUTS = ["contact_force", "body_accel", "body_accel_wk", "body_force", "suspension_travel", "tyre_deflection"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mounttune.network import Network, Output, Term
-from mounttune.quarter import preset
+from mounttune.models.network import Network, Output, Term
+from mounttune.models.quarter import preset
 
 
 @pytest.mark.parametrize("motor", ["integral", "detached", "suspended"])

@@ -18,19 +18,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-from mounttune.network import Network, Output, Term
-from mounttune.objectives import Evaluation
+from mounttune.design.problem import QuarterCarProblem
+from mounttune.design.study import load_study
+from mounttune.metrics.exact import h2_integral, h2_integral_casadi, transfer_with_flags
+from mounttune.models.network import Network, Output, Term
 from mounttune.optimize import optimize
-from mounttune.optimize.ipopt import h2_integral_casadi, transfer_with_flags
-from mounttune.polynomials import h2_integral
-from mounttune.study import Variable, load_study
-from mounttune.objectives import QuarterCarProblem
-from pathlib import Path
+from mounttune.optimize.contract import Evaluation, Variable
 
 MU = 0.05
 F_OPT = math.sqrt(1 + MU / 2) / (1 + MU)
@@ -147,7 +146,7 @@ OPTUNA = {"trials": 120, "sampler": "nsga2", "population": 20, "batch": 20}
 
 
 def test_optuna_interrupted_and_rerun_keeps_earlier_trials(tmp_path: Path) -> None:
-    from mounttune.optimize.optuna_opt import run_optuna
+    from mounttune.optimize.optuna import run_optuna
 
     p = QuarterCarProblem(load_study(DEFAULT))
     first = run_optuna(p, OPTUNA, seed=5, results_dir=tmp_path, study_name="t", stop_after=60)  # "interrupted"
@@ -177,7 +176,7 @@ def test_optuna_same_seed_same_front(tmp_path: Path) -> None:
 
 def test_optuna_front_close_to_grid(tmp_path: Path, default_fronts: dict[str, Any]) -> None:
     """500 NSGA-II trials reach ≥ 95 % of the grid front's hypervolume (measured 97–98 %)."""
-    from mounttune.pareto import default_reference_point, hypervolume
+    from mounttune.optimize.pareto import default_reference_point, hypervolume
 
     p = default_fronts["problem"]
     grid = default_fronts["grid"]
@@ -231,7 +230,7 @@ def postgres_url(tmp_path_factory: pytest.TempPathFactory) -> Any:
 
 
 def test_optuna_postgres_storage_continues(postgres_url: str) -> None:
-    from mounttune.optimize.optuna_opt import run_optuna
+    from mounttune.optimize.optuna import run_optuna
 
     p = QuarterCarProblem(load_study(DEFAULT))
     settings = {"trials": 40, "population": 10, "batch": 10}

@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from mounttune.pareto import (
+from mounttune.optimize.pareto import (
     compare_baseline,
     default_reference_point,
     dominates,

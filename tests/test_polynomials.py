@@ -7,7 +7,8 @@ import pytest
 import scipy.linalg as la
 import scipy.signal as sg
 
-from mounttune.polynomials import Poly, determinant, h2_integral
+from mounttune.metrics.exact import h2_integral
+from mounttune.models.polynomials import Poly, determinant
 
 
 def _random_stable(rng: np.random.Generator, n: int) -> np.ndarray:

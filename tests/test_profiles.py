@@ -6,8 +6,16 @@ import numpy as np
 import pytest
 
 from mounttune.errors import InputError
-from mounttune.profiles import JUMP_RAMP, SINE_AMPLITUDE, Jump, MeasuredRoad, RandomRoad, Sine, parse_road
-from mounttune.road import ISO_CLASSES
+from mounttune.road.profiles import (
+    JUMP_RAMP,
+    SINE_AMPLITUDE,
+    Jump,
+    MeasuredRoad,
+    RandomRoad,
+    Sine,
+    parse_road,
+)
+from mounttune.road.spectrum import ISO_CLASSES
 
 L, V, DT = 2.7, 20.0, 1e-3  # wheelbase (m), speed (m/s), step (s): the delay L/V is 135 samples
 

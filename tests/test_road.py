@@ -9,7 +9,13 @@ import pytest
 from scipy.integrate import quad
 
 from mounttune.errors import InputError
-from mounttune.road import ISO_CLASSES, RoadSpectrum, SineRoad, class_bounds, stepped_sine
+from mounttune.road.spectrum import (
+    ISO_CLASSES,
+    RoadSpectrum,
+    SineRoad,
+    class_bounds,
+    stepped_sine,
+)
 
 
 def test_class_values_from_iso_8608() -> None:

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mounttune.metrics import frequency_response
-from mounttune.quarter import preset
+from mounttune.metrics.response import frequency_response
+from mounttune.models.quarter import preset
 
 OUTPUTS = ["contact_force", "body_accel", "body_force"]
 

@@ -8,21 +8,20 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-import mounttune.simulate as sim
+import mounttune.simulate.engine as sim
 from mounttune.errors import InputError
-from mounttune.profiles import Jump, RandomRoad, Sine
-from mounttune.quarter import preset
-from mounttune.simulate import (
+from mounttune.models.quarter import preset
+from mounttune.models.vehicle import CORNERS, vehicle_preset
+from mounttune.road.profiles import Jump, RandomRoad, Sine
+from mounttune.simulate.engine import (
     discretise,
     displacement_response,
     output_map,
     simulate,
     simulate_network,
-    simulate_vehicle,
     solve_ivp_reference,
-    summary,
 )
-from mounttune.vehicle import CORNERS, vehicle_preset
+from mounttune.simulate.vehicle_run import simulate_vehicle, summary
 
 
 def _vehicle(motor: str = "suspended", name: str = "small-ev", **changes):

@@ -9,12 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mounttune.design.baselines import baseline_cars
+from mounttune.design.problem import QuarterCarProblem
+from mounttune.design.study import load_study, parse_study
 from mounttune.errors import InputError
-from mounttune.metrics import rms
-from mounttune.objectives import QuarterCarProblem, baseline_cars
-from mounttune.quarter import G, preset
-from mounttune.road import RoadSpectrum
-from mounttune.study import load_study, parse_study
+from mounttune.metrics.rms import rms
+from mounttune.models.quarter import G, preset
+from mounttune.road.spectrum import RoadSpectrum
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "studies" / "default.toml"

@@ -9,10 +9,15 @@ import numpy as np
 import pytest
 
 from mounttune.errors import InputError
-from mounttune.metrics import modes as quarter_modes
-from mounttune.quarter import G, PRESETS, preset
-from mounttune.simulate import displacement_response, output_map
-from mounttune.vehicle import CORNERS, VehicleSpec, decoupled_body, load_vehicle, vehicle_preset
+from mounttune.metrics.response import modes as quarter_modes
+from mounttune.models.quarter import PRESETS, G, preset
+from mounttune.models.vehicle import (
+    CORNERS,
+    decoupled_body,
+    load_vehicle,
+    vehicle_preset,
+)
+from mounttune.simulate.engine import displacement_response, output_map
 
 MOTORS = ("integral", "detached", "suspended")
 

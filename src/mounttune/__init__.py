@@ -6,9 +6,10 @@ Pareto fronts. SI units everywhere inside.
 """
 
 from .errors import InputError, MounttuneError
-from .metrics import FrequencyResponse, RmsResult, frequency_response, rms
-from .quarter import MOTOR_POSITIONS, PRESETS, CarSpec, QuarterCar, preset
-from .road import ISO_CLASSES, RoadSpectrum
+from .metrics.response import FrequencyResponse, frequency_response
+from .metrics.rms import RmsResult, rms
+from .models.quarter import MOTOR_POSITIONS, PRESETS, CarSpec, QuarterCar, preset
+from .road.spectrum import ISO_CLASSES, RoadSpectrum
 
 __all__ = [
     "CarSpec",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError
-from ..quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, QuarterCar, preset
+from ..models.quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, QuarterCar, preset
 
 
 def finite_float(text: str) -> float:

@@ -6,10 +6,10 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ..cli import format_table, print_json
 from ..errors import InputError, check_positive
-from ..metrics import FrequencyResponse, frequency_response, modes
-from ..quarter import PRESET_NOTES
+from ..metrics.response import FrequencyResponse, frequency_response, modes
+from ..models.quarter import PRESET_NOTES
+from ..report.tables import format_table, print_json
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
 HELP = "steady-state amplitudes for a sine road swept in frequency (the seed's Figs. 6-15)"
@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     summaries = {m: _summary(fr) | {"car": args.car} for m, fr in responses.items()}
     plot_path = None
     if not args.no_plot:
-        from ..plots import response_figure, save
+        from ..report.plots_response import response_figure, save
 
         outputs = list(responses[motors[-1]].amplitude)
         ordered = [o for o in ("contact_force", "body_accel", "body_force", "suspension_travel", "wheel_accel", "motor_rattle") if any(o in fr.amplitude for fr in responses.values())]

@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..cli import format_table, print_json
 from ..errors import InputError
-from ..metrics import EXACT, WK_OUTPUT, RmsResult, rms
-from ..quarter import OUTPUT_DESCRIPTIONS
-from ..road import ISO_CLASSES, RoadSpectrum
+from ..metrics.comfort import WK_OUTPUT
+from ..metrics.exact import EXACT
+from ..metrics.rms import RmsResult, rms
+from ..models.quarter import OUTPUT_DESCRIPTIONS
+from ..report.tables import format_table, print_json
+from ..road.spectrum import ISO_CLASSES, RoadSpectrum
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
 HELP = "RMS of every output over an ISO 8608 road spectrum (exact H2 for w = 2 without band limits)"

@@ -9,12 +9,18 @@ from typing import Any
 
 import numpy as np
 
-from ..cli import format_table, print_json
 from ..errors import InputError, check_positive
-from ..profiles import ROAD_CHOICES, parse_road
-from ..quarter import PARAMETERS
-from ..simulate import GROUPED, SINGLE, VehicleRun, simulate_vehicle, summary
-from ..vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
+from ..models.quarter import PARAMETERS
+from ..models.vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
+from ..report.tables import format_table, print_json
+from ..road.profiles import ROAD_CHOICES, parse_road
+from ..simulate.vehicle_run import (
+    GROUPED,
+    SINGLE,
+    VehicleRun,
+    simulate_vehicle,
+    summary,
+)
 from ._car import add_car_arguments, finite_float, motors_from_args
 
 HELP = "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road"
@@ -83,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         runs.append(simulate_vehicle(spec, motor, road, speed, args.duration, args.dt, t_from=args.t_from))
     reports = {run_.motor: _report(run_) for run_ in runs}
     if args.plot:
-        from ..plots_vehicle import save, trace_figure
+        from ..report.plots_vehicle import save, trace_figure
 
         outs = ["cg_accel", "wheel_accel_fl", "contact_force_fl"]
         if any(r.motor == "suspended" for r in runs):

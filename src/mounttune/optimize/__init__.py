@@ -16,10 +16,8 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from ..errors import InputError
-from ..objectives import Problem
+from .contract import Problem
 from .front import Candidates, Front, Provenance
-
-__all__ = ["Candidates", "Front", "Provenance", "optimize"]
 
 Progress = Callable[[int, int], None]
 
@@ -42,11 +40,11 @@ def optimize(
 
         return run_ipopt(problem, settings, seed, progress)
     if method == "optuna":
-        from .optuna_opt import run_optuna
+        from .optuna import run_optuna
 
         return run_optuna(problem, settings, seed, progress, **kwargs)
     if method == "scipy":
-        from .scipy_opt import run_scipy
+        from .scipy import run_scipy
 
         return run_scipy(problem, settings, seed, progress)
     raise InputError("optimizer", method, "be one of grid, ipopt, optuna, scipy")

@@ -16,9 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..pareto import non_dominated
-
-__all__ = ["Candidates", "Front", "Provenance", "violation"]
+from .pareto import non_dominated
 
 
 def violation(C: NDArray[np.float64], limits: NDArray[np.float64]) -> NDArray[np.float64]:

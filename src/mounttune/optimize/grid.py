@@ -14,10 +14,8 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..objectives import Problem
+from .contract import Problem
 from .front import Candidates, Front, Provenance
-
-__all__ = ["grid_designs", "run_grid"]
 
 
 def grid_designs(problem: Problem, points: int | NDArray[np.int64]) -> NDArray[np.float64]:

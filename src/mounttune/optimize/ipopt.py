@@ -22,100 +22,16 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
 from ..errors import InputError
-from ..network import Network, Output
-from ..objectives import Problem
-from ..quarter import QuarterCar
-from ..polynomials import astrom_recursion, rescaled_descending
-from ..road import RoadSpectrum
+from .contract import Problem
 from .front import Candidates, Front, Provenance, violation
 from .grid import grid_designs
 
 BACKOFF = 1e-9  # normalised constraint back-off, (value − limit)/|limit|
-
-__all__ = ["h2_integral_casadi", "run_ipopt", "symbolic_variances", "transfer_with_flags"]
-
-
-# ----- symbolic H2 ---------------------------------------------------------------------------------
-def h2_integral_casadi(num: Sequence[Any], den: Sequence[Any]) -> Any:
-    """``(1/2π)∫|B(jω)/A(jω)|² dω`` for casadi coefficients (ascending powers; None = 0).
-
-    The same recursion and frequency rescaling as :func:`mounttune.polynomials.h2_integral`; the
-    caller guarantees a Hurwitz A (IPOPT stays inside the bounds, where the network is damped) and a
-    strictly proper B/A (higher numerator coefficients are dropped: check them first).
-    """
-    import casadi as ca
-
-    den = [0.0 if c is None else c for c in den]
-    n = len(den) - 1
-    num = [0.0 if c is None else c for c in num][:n]
-    num = num + [0.0] * (n - len(num))
-    lead = den[n]
-    w = ca.fabs(den[0] / lead) ** (1.0 / n)
-    total, _ = astrom_recursion(*rescaled_descending(den, num, 1.0 / lead, w))
-    return total * w
-
-
-class _FlaggedNetwork(Network):
-    """A network with symbolic parameter values whose output stationarity is given, not computed."""
-
-    flags: dict[str, bool] = {}
-
-    def stationary_flags(self, outputs: Sequence[Output]) -> list[bool]:  # noqa: D102
-        return [self.flags[o.name] for o in outputs]
-
-
-def transfer_with_flags(net: Network, outputs: Sequence[Output], flags: Mapping[str, bool]) -> Any:
-    """``net.transfer(outputs)`` for symbolic values, with stationarity flags from a numeric design."""
-    sym = _FlaggedNetwork(dict(net.coordinates), net.inputs, list(net.links))
-    sym.flags = dict(flags)
-    return sym.transfer(outputs)
-
-
-def symbolic_variances(car: QuarterCar, nominal: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str]) -> dict[str, Any]:
-    """Variances (SI units²) of outputs ``names`` of a car with casadi parameters, white road velocity.
-
-    ``nominal`` (numeric, same structure) supplies the stationarity of each output and the check
-    that no numerator has a direct term.
-    """
-    from ..comfort import wk_polynomials
-    from ..metrics import WK_OUTPUT, WK_SOURCE
-
-    wanted = sorted({WK_SOURCE if n == WK_OUTPUT else n for n in names})
-    nnet = nominal.network()
-    nouts = [o for o in nominal.outputs(nnet) if o.name in wanted]
-    flags = dict(zip((o.name for o in nouts), nnet.stationary_flags(nouts)))
-    ntr = nnet.transfer(nouts)
-    net = car.network()
-    outs = [o for o in car.outputs(net) if o.name in wanted]
-    tr = transfer_with_flags(net, outs, flags)
-    level = 0.5 * spectrum.white_velocity_psd
-    wn, wd = wk_polynomials()
-    out: dict[str, Any] = {}
-    for n in names:
-        src = WK_SOURCE if n == WK_OUTPUT else n
-        num = tr.velocity_numerator(src)
-        if num is None:
-            out[n] = math.inf
-            continue
-        den = tr.den
-        nnum = ntr.velocity_numerator(src)
-        if nnum is None:
-            raise RuntimeError(f"output {src!r}: the nominal car has no velocity numerator but the symbolic network has one (inconsistent stationarity flags)")
-        deg = ntr.den.degree
-        extra = [c for c in nnum.c[deg:] if c is not None]
-        if any(abs(float(np.ravel(c)[0])) > 0 for c in extra):
-            out[n] = math.inf
-            continue
-        num = type(num)(num.c[:deg])
-        if n == WK_OUTPUT:
-            num, den = num * wn, den * wd
-        out[n] = level * h2_integral_casadi(list(num.c), list(den.c))
-    return out
 
 
 # ----- the sweep -----------------------------------------------------------------------------------

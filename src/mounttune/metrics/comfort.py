@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .polynomials import Poly
+from ..models.polynomials import Poly
 
 _F1, _F2, _F3, _F4, _F5, _F6 = 0.4, 100.0, 12.5, 12.5, 2.37, 3.35
 _Q1, _Q4, _Q5, _Q6 = 1.0 / math.sqrt(2.0), 0.63, 0.91, 0.91
@@ -72,3 +72,6 @@ def comfort_reaction(aw: float) -> str:
         return "undefined"
     labels = [name for lo, hi, name in COMFORT_RANGES if lo <= aw < hi]
     return " / ".join(labels)
+
+WK_OUTPUT = "body_accel_wk"
+WK_SOURCE = "body_accel"

@@ -30,10 +30,8 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import InputError
-from ..objectives import Problem
+from .contract import Problem
 from .front import Candidates, Front, Provenance
-
-__all__ = ["run_optuna", "optuna_study_name"]
 
 CONSTRAINTS_ATTR = "constraints"
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError, check_choice, check_positive
+from ..errors import InputError, check_choice, check_positive
 
 N0 = 0.1  # reference spatial frequency, cycles/m (ISO 8608)
 ISO_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}

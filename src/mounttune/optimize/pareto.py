@@ -17,17 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = [
-    "BaselineComparison",
-    "compare_baseline",
-    "default_reference_point",
-    "dominates",
-    "hypervolume",
-    "knee_point",
-    "non_dominated",
-    "nondominated_sort",
-]
-
 
 def _as_matrix(F: ArrayLike) -> NDArray[np.float64]:
     a = np.asarray(F, dtype=float)

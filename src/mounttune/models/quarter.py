@@ -26,7 +26,7 @@ from typing import Any, Callable, Literal, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import InputError, check_choice, check_nonnegative, check_positive
+from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from .network import Network, Output, Term
 
 MotorPosition = Literal["integral", "detached", "suspended"]

@@ -9,14 +9,14 @@ from pathlib import Path
 from typing import Sequence
 
 import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from .plots import save as save_figure  # noqa: E402
-from .simulate import VehicleRun  # noqa: E402
+from ..simulate.vehicle_run import VehicleRun
+from .plots_response import save as save_figure
+
+matplotlib.use("Agg")
 
 COLOURS = {"integral": "C0", "detached": "C1", "suspended": "C2"}
 TITLES = {

@@ -32,12 +32,12 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError, check_nonnegative, check_positive
-from .network import Network, Output, StateSpace
+from ..errors import InputError, check_positive
+from ..models.network import Network, Output, StateSpace
 
 if TYPE_CHECKING:
-    from .profiles import RoadProfile
-    from .vehicle import VehicleSpec
+    pass
+
 
 _ELEMENTS_PER_BATCH = 3_000_000  # designs × samples × states kept in memory at once (~24 MB)
 
@@ -403,81 +403,3 @@ def solve_ivp_reference(
         x[i0 : i1 + 1] = sol.y.T
         state = sol.y[:, -1]
     return (x @ omap.C.T + (omap.D @ u).T + (omap.E @ road).T).T
-
-
-# ----- whole vehicle ----------------------------------------------------------------------------
-GROUPED = ("wheel_accel", "body_accel", "contact_force", "suspension_travel", "motor_rattle")
-SINGLE = ("cg_accel", "pitch", "roll", "pitch_accel", "roll_accel")
-
-
-@dataclass(frozen=True)
-class VehicleRun:
-    """One simulated configuration: the car, its motor position, the road and the result."""
-
-    spec: "VehicleSpec"
-    motor: str
-    road: "RoadProfile"
-    speed: float
-    result: SimulationResult
-
-
-def simulate_vehicle(
-    spec: "VehicleSpec",
-    motor: str,
-    road: "RoadProfile",
-    speed: float,
-    duration: float | None = None,
-    dt: float = 1e-3,
-    *,
-    t_from: float = 0.0,
-    keep_traces: bool = True,
-) -> VehicleRun:
-    """Drive ``spec`` with its motor at ``motor`` over ``road`` at ``speed`` (m/s) for ``duration`` (s).
-
-    Samples every ``dt`` (s, default 1 ms); ``duration`` defaults to the road's own. The response
-    is exact for the piecewise-linear interpolant of the sampled road (see the module docstring).
-    """
-    check_positive("speed", speed, "m/s")
-    dt = check_positive("dt", dt, "s")
-    if duration is None:
-        duration = road.default_duration(speed, spec.wheelbase)
-    duration = check_positive("duration", duration, "s")
-    steps = int(round(duration / dt))
-    if steps < 2:
-        raise InputError("duration", duration, f"be at least 2 time steps ({2 * dt:g} s)")
-    if steps > 5_000_000:
-        raise InputError("duration", duration, f"need at most 5e6 steps of {dt:g} s")
-    check_nonnegative("t_from", t_from, "s")
-    t: NDArray[np.float64] = np.arange(steps + 1, dtype=np.float64) * dt
-    heights = road.wheel_inputs(t, speed, spec.wheelbase)
-    net, outs, ss = spec.state_space(motor)
-    res = simulate(ss, output_map(net, outs, ss), t, heights, t_from=t_from, keep_traces=keep_traces)
-    return VehicleRun(spec, motor, road, float(speed), res)
-
-
-def summary(result: SimulationResult, design: tuple[int, ...] = ()) -> dict[str, object]:
-    """Peak and RMS (SI units, exact for the sampled traces) of one design, grouped for reports.
-
-    Per-wheel quantities give the worst wheel's peak and RMS and, under ``per_wheel``, each wheel.
-    """
-    from .vehicle import CORNERS
-
-    out: dict[str, object] = {}
-    peak, rms = result.peak[design], result.rms[design]
-    for name in SINGLE:
-        if name in result.names:
-            i = result.index(name)
-            out[name] = {"peak": peak[i], "rms": rms[i], "unit": result.units[i]}
-    per_wheel: dict[str, dict[str, object]] = {c: {} for c in CORNERS}
-    for group in GROUPED:
-        names = [f"{group}_{c}" for c in CORNERS]
-        if names[0] not in result.names:
-            continue
-        idx = [result.index(n) for n in names]
-        pk, rm = peak[idx], rms[idx]
-        worst = int(np.nanargmax(pk)) if np.any(np.isfinite(pk)) else 0
-        out[group] = {"peak": np.max(pk), "rms": np.max(rm), "worst_wheel": CORNERS[worst], "unit": result.units[idx[0]]}
-        for c, p_, r_ in zip(CORNERS, pk, rm):
-            per_wheel[c][group] = {"peak": p_, "rms": r_}
-    out["per_wheel"] = per_wheel
-    return out

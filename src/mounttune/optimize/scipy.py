@@ -22,11 +22,9 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..objectives import Problem
+from .contract import Problem
 from .front import Candidates, Front, Provenance, violation
 from .grid import grid_designs
-
-__all__ = ["run_scipy", "scalar_weights"]
 
 PENALTY = 1e6
 

@@ -17,64 +17,17 @@ number of operating points.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Any, Protocol, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .metrics import WK_OUTPUT, exact_variance
-from .quarter import G, QuarterCar
-from .study import Baseline, Study, Variable
-
-__all__ = ["Evaluation", "Problem", "QuarterCarProblem", "baseline_cars"]
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """Objectives ``F`` (n, m) and constraint values ``C`` (n, c) of n designs, SI units."""
-
-    F: NDArray[np.float64]
-    C: NDArray[np.float64]
-
-
-class Problem(Protocol):
-    """What an optimiser needs; see the module docstring."""
-
-    variables: tuple[Variable, ...]
-    objectives: tuple[str, ...]
-    constraint_names: tuple[str, ...]
-    limits: NDArray[np.float64]
-
-    def evaluate(self, X: NDArray[np.float64]) -> Evaluation: ...
-
-    def symbolic(self, x: Any) -> tuple[list[Any], list[Any]]: ...
-
-
-def baseline_cars(study: Study) -> dict[str, QuarterCar]:
-    """The baseline designs of a study as quarter cars, by baseline name.
-
-    ``integral`` and ``detached`` keep the study car's wheel, body and motor masses (m1 + m3 on the
-    wheel, or m2 + m3 on the body) and its tyre and suspension, so the comparison is like for like.
-    A listed design is the study car with the given design-variable values.
-    """
-    car = study.car
-    out: dict[str, QuarterCar] = {}
-    for b in study.baselines:
-        out[b.name] = _baseline_car(car, b)
-    return out
-
-
-def _baseline_car(car: QuarterCar, b: Baseline) -> QuarterCar:
-    if b.kind in ("integral", "detached") and car.motor == "suspended":
-        m1, m2, m3 = float(car.m1), float(car.m2), float(car.m3)
-        if b.kind == "integral":
-            return QuarterCar("integral", m1 + m3, m2, car.k1, car.c1, car.k2, car.c2)
-        return QuarterCar("detached", m1, m2 + m3, car.k1, car.c1, car.k2, car.c2)
-    if b.kind in ("integral", "detached"):
-        # a 2-DOF study car: its motor mass is unknown, so the other structure cannot be formed
-        return replace(car, motor=car.motor) if b.kind == car.motor else car
-    return car.with_(**b.values)
+from ..metrics.comfort import WK_OUTPUT
+from ..metrics.exact import exact_variance
+from ..models.quarter import G, QuarterCar
+from ..optimize.contract import Evaluation
+from .baselines import baseline_cars
+from .study import Study
 
 
 class QuarterCarProblem:
@@ -159,7 +112,7 @@ class QuarterCarProblem:
         """Objectives and constraint values as casadi expressions of x (v,) in SI units."""
         import casadi as ca
 
-        from .optimize.ipopt import symbolic_variances
+        from ..metrics.exact import symbolic_variances
 
         car = self.study.car.with_(**{v.name: x[j] for j, v in enumerate(self.variables)})
         nominal = self.study.car

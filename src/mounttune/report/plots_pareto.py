@@ -9,16 +9,14 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
-from .optimize.front import Front  # noqa: E402
-from .plots import save  # noqa: E402
+from ..optimize.front import Front
+from .plots_response import save
 
-__all__ = ["plot_front", "save_front_figure"]
+matplotlib.use("Agg")
 
 UNITS = {
     "contact_force": "N",

@@ -28,8 +28,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError, check_choice, check_nonnegative, check_positive
-from .road import ISO_BAND, ISO_CLASSES, RoadSpectrum
+from ..errors import InputError, check_choice, check_nonnegative, check_positive
+from .spectrum import ISO_BAND, ISO_CLASSES, RoadSpectrum
 
 JUMP_HEIGHT = 0.1  # m, seed §V.C
 JUMP_UP, JUMP_DOWN = 6.0, 6.5  # s, seed §V.C

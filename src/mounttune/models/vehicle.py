@@ -36,9 +36,9 @@ from typing import Any, Mapping, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import InputError, check_choice, check_nonnegative, check_positive
+from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from .network import Network, Output, StateSpace, Term
-from .quarter import G, MOTOR_POSITIONS, PARAMETERS, PRESETS, CarSpec
+from .quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, CarSpec, G
 
 Value = Union[float, NDArray[np.float64]]
 CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")

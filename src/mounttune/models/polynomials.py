@@ -16,7 +16,7 @@ the integral is finite only when every Routh pivot is positive.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Sequence, Union
+from typing import Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -140,97 +140,6 @@ def determinant(z: list[list[Poly]]) -> Poly:
         term = z[0][j] * determinant(minor)
         total = total + term if j % 2 == 0 else total - term
     return total
-
-
-def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Exact ``(1/2π)∫|B(jω)/A(jω)|² dω`` for batches of rational functions, by Åström's recursion.
-
-    Parameters
-    ----------
-    num : array (..., m+1)
-        Numerator coefficients, ascending powers of s.
-    den : array (..., n+1)
-        Denominator coefficients, ascending powers of s, leading coefficient nonzero.
-
-    Returns
-    -------
-    array (...)
-        The integral; ``inf`` where A is not Hurwitz (a Routh pivot <= 0) or where B/A is not
-        strictly proper with a nonzero direct term; NaN where the inputs are NaN.
-
-    The frequency axis is first rescaled per design by ``ω_s = |A(0)/a_lead|^(1/n)`` (the geometric mean
-    of the pole magnitudes) so that every coefficient is of order one; this keeps the recursion
-    accurate to ~1e-13 relative for the degree-14 systems of the Wk-weighted 3-DOF quarter car.
-    """
-    den = np.asarray(den, dtype=float)
-    num = np.asarray(num, dtype=float)
-    n = den.shape[-1] - 1
-    batch = np.broadcast_shapes(den.shape[:-1], num.shape[:-1])
-    den = np.broadcast_to(den, batch + (n + 1,))
-    num = np.broadcast_to(num, batch + (num.shape[-1],))
-    m = num.shape[-1] - 1
-    with np.errstate(all="ignore"):
-        if m >= n:
-            # a direct term makes the integral infinite unless it vanishes for that design
-            extra = num[..., n:]
-            direct = np.any(extra != 0.0, axis=-1)
-            num = num[..., :n]
-        else:
-            direct = np.zeros(batch, dtype=bool)
-            num = np.concatenate([num, np.zeros(batch + (n - 1 - m,))], axis=-1)
-        lead = den[..., n]
-        sign = np.where(lead < 0, -1.0, 1.0)
-        w = np.abs(den[..., 0] / lead) ** (1.0 / n)
-        w = np.where((w > 0) & np.isfinite(w), w, 1.0)
-        a, b = rescaled_descending([den[..., i] for i in range(n + 1)], [num[..., i] for i in range(n)], sign / lead, w)
-        total, pivots = astrom_recursion(a, b)
-        stable = np.ones(batch, dtype=bool)
-        for pivot in pivots:
-            stable &= pivot > 0
-        result = np.where(stable & ~direct, total * w, np.inf)
-        bad = np.isnan(den).any(axis=-1) | np.isnan(num).any(axis=-1)
-        return np.where(bad, np.nan, result)
-
-
-def rescaled_descending(den: Sequence[Any], num: Sequence[Any], scale: Any, w: Any) -> tuple[list[Any], list[Any]]:
-    """Åström's coefficient lists for A(wσ)·scale/wⁿ and B(wσ)·scale/wⁿ (any arithmetic).
-
-    ``den`` (n+1) and ``num`` (n) are ascending coefficients; returns ``a`` = [a_0 … a_n] and
-    ``b`` = [0, b_1 … b_n] in descending powers, as :func:`astrom_recursion` takes them.
-    """
-    n = len(den) - 1
-    a: list[Any] = []
-    b: list[Any] = [0.0]  # placeholder for b_0 (unused)
-    for i in range(n + 1):
-        a.append(den[n - i] * scale)
-        if i >= 1:
-            b.append(num[n - i] * scale)
-        scale = scale / w
-    return a, b
-
-
-def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:
-    """The core of Åström's recursion, for any arithmetic (numpy arrays or casadi expressions).
-
-    ``a`` = [a_0 … a_n] are the descending coefficients of A with a_0 > 0, ``b`` = [unused, b_1 … b_n]
-    those of B (degree ≤ n − 1). Returns ``(Σ β_k²/(2 α_k), pivots)``: the integral
-    (1/2π)∫|B/A|²dω if A is Hurwitz, which holds exactly when every Routh pivot is positive.
-    """
-    n = len(a) - 1
-    total: Any = 0.0
-    pivots: list[Any] = []
-    for k in range(n, 0, -1):
-        a1 = a[1]
-        pivots.append(a1)
-        alpha = a[0] / a1
-        beta = b[1] / a1
-        total = total + beta * beta / (2.0 * alpha)
-        a, b = (
-            [a[i + 1] if i % 2 == 0 or i + 2 > k else a[i + 1] - alpha * a[i + 2] for i in range(k)],
-            [b[0]] + [b[i + 1] if i % 2 == 1 else b[i + 1] - beta * a[i + 1] for i in range(1, k)],
-        )
-    pivots.append(a[0])
-    return total, pivots
 
 
 def adjugate_columns(z: list[list[Poly]], columns: Sequence[int]) -> list[dict[int, Poly]]:

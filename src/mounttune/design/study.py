@@ -30,23 +30,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from .errors import InputError
-from .quarter import MOTOR_POSITIONS, OUTPUT_DESCRIPTIONS, PARAMETERS, PRESETS, QuarterCar, preset
-from .road import ISO_CLASSES, RoadSpectrum
-
-__all__ = [
-    "DERIVED_METRICS",
-    "DESIGN_VARIABLES",
-    "OPTIMIZERS",
-    "Baseline",
-    "Constraint",
-    "OperatingPoint",
-    "Study",
-    "Variable",
-    "load_study",
-    "metric_names",
-    "parse_study",
-]
+from ..errors import InputError
+from ..models.quarter import (
+    MOTOR_POSITIONS,
+    OUTPUT_DESCRIPTIONS,
+    PARAMETERS,
+    PRESETS,
+    QuarterCar,
+    preset,
+)
+from ..optimize.contract import Variable
+from ..road.spectrum import ISO_CLASSES, RoadSpectrum
 
 DESIGN_VARIABLES: tuple[str, ...] = ("k3", "c3", "k1", "k2", "c2", "m3")
 DERIVED_METRICS: dict[str, str] = {
@@ -80,37 +74,6 @@ def metric_names(motor: str) -> list[str]:
     if motor == "suspended":
         names.append("mount_sag")
     return names
-
-
-# ----- the parts of a study ------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Variable:
-    """A design variable by its seed name, with bounds (SI units) and search scale."""
-
-    name: str
-    low: float
-    high: float
-    scale: str = "log"
-
-    @property
-    def log(self) -> bool:
-        return self.scale == "log"
-
-    def from_unit(self, u: Any) -> Any:
-        """Map u ∈ [0, 1] to the variable's value (geometric for log scale)."""
-        if self.log:
-            return self.low * (self.high / self.low) ** u
-        return self.low + (self.high - self.low) * u
-
-    def to_unit(self, x: Any) -> Any:
-        import numpy as np
-
-        if self.log:
-            return np.log(np.asarray(x, dtype=float) / self.low) / math.log(self.high / self.low)
-        return (np.asarray(x, dtype=float) - self.low) / (self.high - self.low)
-
-    def as_dict(self) -> dict[str, Any]:
-        return {"low": self.low, "high": self.high, "scale": self.scale, "unit": PARAMETERS[self.name][0]}
 
 
 @dataclass(frozen=True)

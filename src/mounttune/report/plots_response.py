@@ -10,14 +10,14 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from .files import temporary_path  # noqa: E402
-from .metrics import FrequencyResponse  # noqa: E402
+from ..metrics.response import FrequencyResponse
+from .files import temporary_path
+
+matplotlib.use("Agg")
 
 TITLES = {
     "contact_force": "Contact-force fluctuation (tyre spring)",

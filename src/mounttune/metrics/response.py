@@ -1,0 +1,127 @@
+"""Sine-road frequency responses of quarter cars, their peaks and the natural modes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import InputError, check_positive
+from ..models.network import Transfer
+from ..models.quarter import QuarterCar
+from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
+from .selection import _batch_shape, _expanded, _select
+
+
+# ----- frequency response -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Peak:
+    """Largest steady-state amplitude in the swept band and the frequency where it occurs."""
+
+    value: NDArray[np.float64]
+    frequency_hz: NDArray[np.float64]
+    at_band_edge: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Steady-state amplitudes for a sine road of amplitude ``road_amplitude`` (m).
+
+    ``amplitude[name]`` has shape ``batch + (F,)``, SI units given by ``units[name]``.
+    """
+
+    freqs_hz: NDArray[np.float64]
+    road_amplitude: float
+    amplitude: dict[str, NDArray[np.float64]]
+    units: dict[str, str]
+    car: QuarterCar
+    transfer: Transfer = field(repr=False)
+
+    def gain(self, name: str, freqs_hz: ArrayLike) -> NDArray[np.float64]:
+        """Amplitude of ``name`` at arbitrary frequencies; freqs broadcast against ``batch + (F,)``."""
+        s = 2j * np.pi * np.asarray(freqs_hz, dtype=float)
+        src = WK_SOURCE if name == WK_OUTPUT else name
+        with np.errstate(all="ignore"):
+            g = np.abs(self.transfer.num[src](s) / self.transfer.den(s)) * self.road_amplitude
+        if name == WK_OUTPUT:
+            wn, wd = wk_polynomials()
+            g = g * np.abs(wn(s) / wd(s))
+        return g
+
+    def peaks(self, rounds: int = 4, points: int = 33) -> dict[str, Peak]:
+        """Peak amplitude and its frequency for every output, refined around the grid maximum."""
+        f = self.freqs_hz
+        out: dict[str, Peak] = {}
+        for name, amp in self.amplitude.items():
+            i = np.argmax(np.where(np.isnan(amp), -np.inf, amp), axis=-1)
+            edge = (i == 0) | (i == f.size - 1)
+            lo = f[np.maximum(i - 1, 0)]
+            hi = f[np.minimum(i + 1, f.size - 1)]
+            best_f = f[i]
+            best_v = np.take_along_axis(amp, i[..., None], axis=-1)[..., 0]
+            u = np.linspace(0.0, 1.0, points)
+            for _ in range(rounds):
+                grid = lo[..., None] * (hi / lo)[..., None] ** u  # log-spaced bracket
+                vals = self.gain(name, grid)
+                j = np.argmax(np.where(np.isnan(vals), -np.inf, vals), axis=-1)
+                best_f = np.take_along_axis(grid, j[..., None], axis=-1)[..., 0]
+                best_v = np.take_along_axis(vals, j[..., None], axis=-1)[..., 0]
+                lo = np.take_along_axis(grid, np.maximum(j - 1, 0)[..., None], axis=-1)[..., 0]
+                hi = np.take_along_axis(grid, np.minimum(j + 1, points - 1)[..., None], axis=-1)[..., 0]
+            shape = _batch_shape(self.car)
+            out[name] = Peak(best_v.reshape(shape), best_f.reshape(shape), edge.reshape(shape))
+        return out
+
+
+def frequency_response(
+    car: QuarterCar,
+    freqs_hz: ArrayLike | None = None,
+    amplitude: float = 0.005,
+    outputs: Sequence[str] | None = None,
+    fmin: float = 0.5,
+    fmax: float = 30.0,
+    points: int = 2000,
+) -> FrequencyResponse:
+    """Steady-state output amplitudes for a sine road of ``amplitude`` (m), the seed's 5 mm default.
+
+    Frequencies are ``freqs_hz`` (Hz) or ``points`` log-spaced values in [fmin, fmax]. Returns
+    amplitudes of shape ``batch + (F,)``; an unstable design gives its (meaningless but finite)
+    forced response, so use :func:`is_stable` to filter.
+    """
+    check_positive("amplitude", amplitude, "m")
+    if freqs_hz is None:
+        fmin = check_positive("fmin", fmin, "Hz")
+        fmax = check_positive("fmax", fmax, "Hz")
+        if not fmin < fmax:
+            raise InputError("fmin", fmin, f"be < fmax ({fmax} Hz)")
+        freqs = np.geomspace(fmin, fmax, int(points))
+    else:
+        freqs = np.asarray(freqs_hz, dtype=float)
+    names = [n for n in outputs] if outputs is not None else None
+    outs, tr = _select(_expanded(car), names)
+    s = 2j * np.pi * freqs
+    with np.errstate(all="ignore"):
+        den = tr.den(s)
+        amp = {o.name: np.abs(tr.num[o.name](s) / den) * amplitude for o in outs}
+    if names is None or WK_OUTPUT in names:
+        wn, wd = wk_polynomials()
+        amp[WK_OUTPUT] = amp[WK_SOURCE] * np.abs(wn(s) / wd(s))
+    if names is not None:
+        amp = {n: amp[n] for n in names}
+    shape = _batch_shape(car) + freqs.shape
+    amp = {n: np.broadcast_to(a, shape) for n, a in amp.items()}
+    units = {o.name: o.unit for o in outs} | {WK_OUTPUT: "m/s²"}
+    return FrequencyResponse(freqs, amplitude, amp, {n: units[n] for n in amp}, car, tr)
+
+
+def modes(car: QuarterCar) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Natural frequencies (Hz) and damping ratios of a single design, sorted by frequency."""
+    net = car.network()
+    ss = net.state_space(car.outputs(net)[:1])
+    lam = np.linalg.eigvals(ss.A)
+    lam = lam[np.imag(lam) >= 0]
+    wn = np.abs(lam)
+    order = np.argsort(wn)
+    return wn[order] / (2 * np.pi), -np.real(lam[order]) / wn[order]

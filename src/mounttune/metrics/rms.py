@@ -1,0 +1,109 @@
+"""Response metrics of quarter cars: sine-road frequency responses, peaks, RMS over a road spectrum.
+
+Every function takes a :class:`~mounttune.quarter.QuarterCar` whose parameters may be arrays over a
+batch of designs, and returns arrays over that batch: no Python loop per design or per frequency.
+
+How each number is obtained, and how accurate it is:
+
+* frequency responses: the transfer polynomials evaluated at s = j2πf (exact to rounding);
+* peaks: the maximum over a log-spaced grid, refined by four rounds of bracketed grid search on
+  the same exact response (frequency resolution ≈ 1e-8 relative; the value is exact to rounding
+  at that frequency);
+* RMS under white road velocity (ISO 8608, w = 2, no band): **exact** H2 integrals
+  (:func:`mounttune.polynomials.h2_integral`), agreeing with scipy's Lyapunov solution to ~1e-12;
+* RMS under band-limited or w ≠ 2 spectra: **approximate**, Gauss–Legendre quadrature on
+  log-frequency panels, doubled until two successive estimates agree; the stated relative error
+  bound is that difference plus any power-law tail estimate beyond the integration range.
+
+The tyre damper c1 passes road velocity straight into the total tyre force and the wheel
+acceleration, so under *white* road velocity their variance is infinite. mounttune never
+truncates that silently: ``contact_force`` is the tyre *spring* force k1·(x1 − x0), the dynamic tyre
+load of the classic quarter-car literature (finite, exact); ``contact_force_total`` (the seed's Ft)
+and ``wheel_accel`` are reported as ``inf`` under a white spectrum and are finite (quadrature)
+under a band-limited one. With the seed's c1 = 50 N·s/m the damper part is ~1 % of the variance in
+the ISO band at 20 m/s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..models.quarter import PARAMETERS, QuarterCar
+from ..road.spectrum import RoadSpectrum
+from .comfort import WK_OUTPUT, comfort_reaction
+from .exact import EXACT, _exact_variance
+from .quadrature import QUADRATURE, quadrature_variance
+from .selection import _batch_shape, _chunks, _select
+
+
+# ----- RMS over a road spectrum -----------------------------------------------------------------
+@dataclass(frozen=True)
+class RmsResult:
+    """RMS values (SI units) of outputs over a road spectrum, with how each was obtained.
+
+    ``method[name]`` is ``"exact H2"`` or ``"quadrature"``; ``rel_error[name]`` bounds the relative
+    error of quadrature values (0 for exact ones, which are accurate to ~1e-12).
+    """
+
+    values: dict[str, NDArray[np.float64]]
+    units: dict[str, str]
+    method: dict[str, str]
+    rel_error: dict[str, float]
+    spectrum: RoadSpectrum
+    static_load: NDArray[np.float64]
+
+    def road_holding(self) -> dict[str, NDArray[np.float64]]:
+        """RMS dynamic tyre load over the static load and the Gaussian probability of lift-off.
+
+        Lift-off happens when the dynamic load falls below −(static load); for a zero-mean
+        Gaussian dynamic load of standard deviation σ that has probability Φ(−F_static/σ).
+        Uses ``contact_force`` (the tyre spring force; see the module docstring).
+        """
+        sigma = self.values["contact_force"]
+        ratio = sigma / self.static_load
+        with np.errstate(divide="ignore"):
+            p = 0.5 * np.vectorize(math.erfc)(1.0 / (ratio * math.sqrt(2.0)))
+        return {"dynamic_load_ratio": ratio, "lift_off_probability": p}
+
+    def comfort(self) -> str | list[str]:
+        """ISO 2631-1 comfort reaction for ``body_accel_wk`` (one label or one per design)."""
+        aw = np.asarray(self.values[WK_OUTPUT])
+        if aw.ndim == 0:
+            return comfort_reaction(float(aw))
+        return [comfort_reaction(float(a)) for a in aw.ravel()]
+
+
+def rms(
+    car: QuarterCar,
+    spectrum: RoadSpectrum,
+    outputs: Sequence[str] | None = None,
+    chunk: int = 16384,
+    rtol: float = 1e-9,
+) -> RmsResult:
+    """RMS of the outputs of ``car`` (any batch shape) over ``spectrum``; see the module docstring.
+
+    ``outputs`` defaults to every output of the structure plus ``body_accel_wk``.
+    """
+    names = list(outputs) if outputs is not None else car.output_names() + [WK_OUTPUT]
+    outs, _ = _select(car.with_(**{k: float(np.ravel(getattr(car, k))[0]) for k in PARAMETERS}), names)
+    units = {o.name: o.unit for o in outs} | {WK_OUTPUT: "m/s²"}
+    shape = _batch_shape(car)
+    values = {n: np.empty(int(np.prod(shape)) if shape else 1) for n in names}
+    rel_error = {n: 0.0 for n in names}
+    for sl, sub in _chunks(car, chunk):
+        if spectrum.is_white_velocity:
+            part = _exact_variance(sub, spectrum, names)
+        else:
+            part, err = quadrature_variance(sub, spectrum, names, rtol)
+            for n in names:
+                rel_error[n] = max(rel_error[n], err[n])
+        for n in names:
+            values[n][sl] = np.sqrt(np.ravel(part[n]))
+    method = {n: EXACT if spectrum.is_white_velocity else QUADRATURE for n in names}
+    out = {n: v.reshape(shape) if shape else v[0] for n, v in values.items()}
+    return RmsResult(out, {n: units[n] for n in names}, method, rel_error, spectrum, np.asarray(car.static_load))

@@ -1,0 +1,54 @@
+"""Selecting a quarter car's outputs and cutting batches of designs into cache-sized chunks."""
+
+from __future__ import annotations
+
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from ..errors import InputError
+from ..models.network import Output, Transfer
+from ..models.quarter import PARAMETERS, QuarterCar
+from .comfort import WK_OUTPUT, WK_SOURCE
+
+
+# ----- helpers ----------------------------------------------------------------------------------
+def _batch_shape(car: QuarterCar) -> tuple[int, ...]:
+    return np.broadcast_shapes(*(np.shape(getattr(car, k)) for k in PARAMETERS))
+
+
+def _expanded(car: QuarterCar, axes: int = 1) -> QuarterCar:
+    """The car with a trailing broadcast axis on every parameter (for a frequency axis)."""
+    return car.with_(**{k: np.asarray(getattr(car, k), dtype=float)[(...,) + (None,) * axes] for k in PARAMETERS})
+
+
+def _select(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[Output], Transfer]:
+    net = car.network()
+    outs = car.outputs(net)
+    if names is not None:
+        known = {o.name for o in outs}
+        wanted = [n for n in names if n != WK_OUTPUT]
+        if WK_OUTPUT in names and WK_SOURCE not in wanted:
+            wanted.append(WK_SOURCE)
+        for n in wanted:
+            if n not in known:
+                raise InputError("output", n, f"be one of {', '.join(sorted(known | {WK_OUTPUT}))} for the {car.motor} motor")
+        outs = [o for o in outs if o.name in wanted]
+    return outs, net.transfer(outs)
+
+
+def _chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:
+    """Split a 1-D batch of designs into chunks small enough to stay in cache."""
+    shape = _batch_shape(car)
+    n = int(np.prod(shape)) if shape else 1
+    if len(shape) > 1:
+        flat = car.with_(**{k: np.broadcast_to(getattr(car, k), shape).ravel() for k in PARAMETERS})
+        yield from _chunks(flat, size)
+        return
+    if n <= size or not shape:
+        yield slice(None), car
+        return
+    arrays = {k: np.broadcast_to(np.asarray(getattr(car, k), dtype=float), shape) for k in PARAMETERS}
+    for start in range(0, n, size):
+        sl = slice(start, min(n, start + size))
+        yield sl, car.with_(**{k: v[sl] for k, v in arrays.items()})

@@ -1,0 +1,137 @@
+"""The result set of a Pareto run: the JSON report, the CSV of the front and the terminal summary."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..design.study import Study
+from ..optimize.front import Front, violation
+from ..optimize.pareto import (
+    compare_baseline,
+    default_reference_point,
+    hypervolume,
+    knee_point,
+)
+from .files import atomic_write_text
+from .tables import format_table
+
+
+def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, Any]:
+    """The JSON report of a run (see ``docs/optimisation.md`` for the fields)."""
+    objectives = list(front.objectives)
+    report: dict[str, Any] = {
+        "study": study.name,
+        "description": study.description,
+        "objectives": objectives,
+        "feasible": not front.empty,
+        "front": front.records(),
+    }
+    knee = knee_point(front.F) if not front.empty else -1
+    if not front.empty:
+        if isinstance(study.reference_point, str):  # a baseline: the region of designs that beat it
+            ref = np.asarray(baselines[study.reference_point][0], dtype=float)
+        elif study.reference_point:
+            ref = np.asarray(study.reference_point, dtype=float)
+        else:
+            ref = default_reference_point(front.F)
+        report["reference_point"] = ref.tolist()
+        report["hypervolume"] = hypervolume(front.F, ref)
+        report["knee"] = {"index": knee, **front.records()[knee]}
+    else:
+        report["reference_point"] = None
+        report["hypervolume"] = 0.0
+        report["knee"] = None
+    rows = []
+    for name, (F, C) in baselines.items():
+        entry: dict[str, Any] = {o: float(F[j]) for j, o in enumerate(objectives)}
+        entry["constraints"] = {c: float(C[j]) for j, c in enumerate(front.constraints)}
+        if not front.empty:
+            cmp = compare_baseline(front.F, F, knee)
+            entry["dominated_by"] = int(cmp.dominating.size)
+            entry["dominating_designs"] = cmp.dominating.tolist()
+            entry["improvement_pct"] = {o: float(cmp.improvement_pct[j]) for j, o in enumerate(objectives)}
+            entry["knee_improvement_pct"] = {o: float(cmp.knee_improvement_pct[j]) for j, o in enumerate(objectives)}
+        rows.append((name, entry))
+    report["baselines"] = dict(rows)
+    report["params"] = study.fixed_params
+    report["motor"] = study.car.motor
+    report["car"] = study.car_label
+    report["road"] = study.road_dict()
+    report["variables"] = {v.name: v.as_dict() for v in study.variables}
+    report["constraints"] = {c.name: c.as_dict() for c in study.constraints}
+    cand = front.candidates
+    feas = front.feasible_candidates
+    report["candidates"] = {"evaluated": len(cand), "feasible": int(feas.sum()), "infeasible": int((~feas).sum())}
+    if front.empty:
+        idx = front.least_infeasible(5)
+        v = violation(cand.C[idx], front.limits)
+        report["least_infeasible"] = [
+            {
+                **{n: float(cand.X[i, j]) for j, n in enumerate(front.variables)},
+                **{o: float(cand.F[i, j]) for j, o in enumerate(objectives)},
+                "constraints": {c: float(cand.C[i, j]) for j, c in enumerate(front.constraints)},
+                "violation": float(vi),
+            }
+            for i, vi in zip(idx, v)
+        ]
+    report["provenance"] = front.provenance.as_dict()
+    return report
+
+
+def write_csv(path: Path, front: Front) -> None:
+    """One row per front design: variables, objectives, constraint values (SI units), status."""
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(list(front.variables) + list(front.objectives) + list(front.constraints) + ["status"])
+    for i in range(len(front)):
+        w.writerow([repr(float(x)) for x in front.X[i]] + [repr(float(x)) for x in front.F[i]] + [repr(float(x)) for x in front.C[i]] + [front.status[i]])
+    atomic_write_text(path, buf.getvalue())
+
+
+def summary(study: Study, front: Front, report: dict[str, Any], out: Path) -> str:
+    """The human-readable summary: front extremes and knee, baselines, improvement, files."""
+    objectives = list(front.objectives)
+    prov = front.provenance
+    lines = [
+        f"study {study.name}: {study.car.motor} motor, {study.car_label}; road "
+        + ", ".join(f"ISO {p.road_class} at {p.speed:g} m/s" + (f" (w={p.weight:g})" if len(study.road) > 1 else "") for p in study.road),
+        f"optimizer {prov.optimizer}: {prov.evaluations} evaluations in {prov.wall_time:.2f} s; seed {prov.seed}",
+        "",
+    ]
+    if front.empty:
+        lines.append("NO FEASIBLE DESIGN. Least-infeasible candidates:")
+        rows = [
+            [*(r[v] for v in front.variables), *(r[o] for o in objectives), r["violation"]] for r in report["least_infeasible"]
+        ]
+        lines.append(format_table(list(front.variables) + objectives + ["violation"], rows))
+        lines.append("")
+        lines.append(f"constraints: " + "; ".join(f"{c.name}: {c.sigma:g}×{c.metric} ≤ {c.limit:g}" for c in study.constraints))
+        return "\n".join(lines)
+    knee = report["knee"]["index"]
+    picks = sorted({0, knee, len(front) - 1})
+    rows = []
+    for i in picks:
+        tag = {0: f"best {objectives[0]}", len(front) - 1: f"best {objectives[-1]}"}.get(i, "")
+        tag = "knee" if i == knee else tag
+        rows.append([tag, *front.X[i], *front.F[i]])
+    ref = ", ".join(f"{v:.5g}" for v in report["reference_point"])
+    where = f" (the {study.reference_point} baseline)" if isinstance(study.reference_point, str) else ""
+    lines.append(
+        f"front: {len(front)} designs, hypervolume {report['hypervolume']:.5g} (exact, product of the objectives' "
+        f"units) against reference point ({ref}){where}; all objectives exact H2 RMS values"
+    )
+    lines.append(format_table(["design"] + list(front.variables) + objectives, rows))
+    lines.append("")
+    brow = []
+    for name, b in report["baselines"].items():
+        imp = b.get("improvement_pct", {})
+        brow.append([name, *(b[o] for o in objectives), b.get("dominated_by", 0), *(imp.get(o, float("nan")) for o in objectives)])
+    lines.append(format_table(["baseline"] + objectives + ["dominated by"] + [f"best gain {o} %" for o in objectives], brow))
+    lines.append("")
+    lines.append(f"wrote {out / 'front.csv'}, {out / 'front.json'}, {out / 'pareto.png'}")
+    return "\n".join(lines)

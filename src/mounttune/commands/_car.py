@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError
-from ..models.quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, QuarterCar, preset
+from ..models.quarter import MOTOR_POSITIONS, PRESETS, QuarterCar, preset
+from ..units import PARAMETERS
 
 
 def finite_float(text: str) -> float:
@@ -26,7 +27,8 @@ def add_car_arguments(parser: argparse.ArgumentParser, multiple_motors: bool = F
         )
     else:
         parser.add_argument("--motor", default="suspended", help="motor position: " + ", ".join(MOTOR_POSITIONS))
-    for name, (unit, _) in PARAMETERS.items():
+    for name, par in PARAMETERS.items():
+        unit = par.unit
         parser.add_argument(f"--{name}", type=finite_float, metavar=unit.replace("·", ""), help=f"override {name} ({unit})")
 
 

@@ -71,13 +71,14 @@ def run(args: argparse.Namespace) -> int:
     summaries = {m: _summary(fr) | {"car": args.car} for m, fr in responses.items()}
     plot_path = None
     if not args.no_plot:
-        from ..report.plots_response import response_figure, save
+        from ..report.files import save_figure
+        from ..report.plots_response import response_figure
 
         outputs = list(responses[motors[-1]].amplitude)
         ordered = [o for o in ("contact_force", "body_accel", "body_force", "suspension_travel", "wheel_accel", "motor_rattle") if any(o in fr.amplitude for fr in responses.values())]
         ordered += [o for o in outputs if o not in ordered]
         title = f"{args.car}: sine road {args.amplitude * 1000:g} mm, {args.fmin:g}-{args.fmax:g} Hz"
-        plot_path = save(response_figure(responses, ordered, title), args.plot or Path("results") / f"response-{args.car}.png")
+        plot_path = save_figure(response_figure(responses, ordered, title), args.plot or Path("results") / f"response-{args.car}.png")
     common = {
         "road_amplitude": args.amplitude,
         "band_hz": [args.fmin, args.fmax],

@@ -9,13 +9,12 @@ from ..errors import InputError
 from ..metrics.comfort import WK_OUTPUT
 from ..metrics.exact import EXACT
 from ..metrics.rms import RmsResult, rms
-from ..models.quarter import OUTPUT_DESCRIPTIONS
 from ..report.tables import format_table, print_json
 from ..road.spectrum import ISO_CLASSES, RoadSpectrum
+from ..units import describe
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
 HELP = "RMS of every output over an ISO 8608 road spectrum (exact H2 for w = 2 without band limits)"
-WK_DESCRIPTION = "body acceleration weighted by ISO 2631-1 Wk (m/s²), the filter appended to the model"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -46,7 +45,7 @@ def _detail(res: RmsResult) -> dict[str, Any]:
     return {
         "rms": res.values,
         "units": res.units,
-        "definitions": {n: OUTPUT_DESCRIPTIONS.get(n, WK_DESCRIPTION) for n in res.values},
+        "definitions": {n: describe(n) for n in res.values},
         "method": res.method,
         "rel_error_bound": res.rel_error,
         "road_holding": res.road_holding() | {"static_load": res.static_load},

@@ -10,7 +10,6 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, check_positive
-from ..models.quarter import PARAMETERS
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
 from ..report.tables import format_table, print_json
 from ..road.profiles import ROAD_CHOICES, parse_road
@@ -21,6 +20,7 @@ from ..simulate.vehicle_run import (
     simulate_vehicle,
     summary,
 )
+from ..units import PARAMETERS
 from ._car import add_car_arguments, finite_float, motors_from_args
 
 HELP = "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road"
@@ -62,8 +62,8 @@ def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
         return vehicle_preset(args.vehicle, args.car, motor, **overrides)
     except InputError as exc:
         if exc.field in PARAMETERS:
-            unit = PARAMETERS[exc.field][0]
-            raise InputError(f"--{exc.field}", exc.value, f"be a finite number{' >= 0' if PARAMETERS[exc.field][1] else ' > 0'} {unit}") from None
+            unit = PARAMETERS[exc.field].unit
+            raise InputError(f"--{exc.field}", exc.value, f"be a finite number{' >= 0' if PARAMETERS[exc.field].zero_allowed else ' > 0'} {unit}") from None
         raise
 
 

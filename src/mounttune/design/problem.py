@@ -23,8 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..metrics.comfort import WK_OUTPUT
+from ..metrics.derived import DERIVED
 from ..metrics.exact import exact_variance
-from ..models.quarter import G, QuarterCar
+from ..models.quarter import QuarterCar
 from ..optimize.contract import Evaluation
 from .baselines import baseline_cars
 from .study import Study
@@ -46,9 +47,9 @@ class QuarterCarProblem:
         self._weights = w / w.sum()
         self._spectrum = spectra[0]
         needed = set(self.objectives) | {c.metric for c in study.constraints}
-        if "dynamic_load_ratio" in needed:
-            needed.add("contact_force")
-        self._outputs = sorted(n for n in needed if n not in ("dynamic_load_ratio", "mount_sag"))
+        for name in needed & set(DERIVED):
+            needed |= set(DERIVED[name].sources)
+        self._outputs = sorted(needed - set(DERIVED))
         self.evaluations = 0
 
     def fingerprint(self) -> str:
@@ -89,16 +90,14 @@ class QuarterCarProblem:
         sqrt = ops.sqrt
         wmean = float(np.sum(self._weights * self._ratios))
         worst = float(np.max(self._ratios))
-        static = car.static_load
 
         def metric(name: str, scale: float) -> Any:
-            if name == "mount_sag":
-                return car.m3 * G / car.k3 if car.motor == "suspended" else float("nan")
-            source = "contact_force" if name == "dynamic_load_ratio" else name
-            if source not in var0:
+            derived = DERIVED.get(name)
+            sources = derived.sources if derived else (name,)
+            if any(s not in var0 for s in sources) or (derived and car.motor not in derived.motors):
                 return float("nan")
-            rms = sqrt(var0[source] * scale)
-            return rms / static if name == "dynamic_load_ratio" else rms
+            rms = {s: sqrt(var0[s] * scale) for s in sources}
+            return derived.value(car, rms) if derived else rms[name]
 
         out: dict[tuple[str, str], Any] = {}
         for o in self.objectives:

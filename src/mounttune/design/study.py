@@ -31,23 +31,19 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import InputError
+from ..metrics.comfort import WK_OUTPUT
+from ..metrics.derived import DERIVED
 from ..models.quarter import (
     MOTOR_POSITIONS,
-    OUTPUT_DESCRIPTIONS,
-    PARAMETERS,
     PRESETS,
     QuarterCar,
     preset,
 )
 from ..optimize.contract import Variable
 from ..road.spectrum import ISO_CLASSES, RoadSpectrum
+from ..units import PARAMETERS
 
 DESIGN_VARIABLES: tuple[str, ...] = ("k3", "c3", "k1", "k2", "c2", "m3")
-DERIVED_METRICS: dict[str, str] = {
-    "dynamic_load_ratio": "RMS dynamic tyre load over the static wheel load (dimensionless)",
-    "mount_sag": "static deflection of the motor mount m3·g/k3 (m), suspended motor only",
-}
-RMS_WK = "body_accel_wk"
 OPTIMIZERS: tuple[str, ...] = ("grid", "ipopt", "optuna", "scipy")
 
 OPTIMIZER_SETTINGS: dict[str, dict[str, type | tuple[type, ...]]] = {
@@ -70,10 +66,7 @@ BASELINE_KINDS: tuple[str, ...] = ("integral", "detached", "nominal")
 def metric_names(motor: str) -> list[str]:
     """Every metric name a study on the ``motor`` structure may use."""
     car = QuarterCar(motor, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
-    names = car.output_names() + [RMS_WK, "dynamic_load_ratio"]
-    if motor == "suspended":
-        names.append("mount_sag")
-    return names
+    return car.output_names() + [WK_OUTPUT] + [d.name for d in DERIVED.values() if motor in d.motors]
 
 
 @dataclass(frozen=True)
@@ -250,7 +243,7 @@ def _car(t: dict[str, Any]) -> tuple[QuarterCar, str]:
     overrides = {}
     for k in PARAMETERS:
         if k in t:
-            zero_ok = PARAMETERS[k][1]
+            zero_ok = PARAMETERS[k].zero_allowed
             overrides[k] = _float(f"car.{k}", t[k], positive=not zero_ok, nonnegative=zero_ok)
     if "preset" in t or not overrides:
         name = _str("car.preset", t.get("preset", "seed-low"))
@@ -339,7 +332,7 @@ def _variables(t: dict[str, Any], car: QuarterCar) -> tuple[Variable, ...]:
         _keys(f"variables.{name}", v, ("low", "high", "scale"))
         if "low" not in v or "high" not in v:
             raise InputError(f"variables.{name}", v, "give both low and high")
-        zero_ok = PARAMETERS[name][1]
+        zero_ok = PARAMETERS[name].zero_allowed
         lo = _float(f"variables.{name}.low", v["low"], positive=not zero_ok, nonnegative=zero_ok)
         hi = _float(f"variables.{name}.high", v["high"], positive=True)
         if not lo < hi:
@@ -433,4 +426,3 @@ def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Base
     return tuple(out)
 
 
-_ = OUTPUT_DESCRIPTIONS  # re-exported names documented in quarter.py

@@ -26,16 +26,17 @@ the ISO band at 20 m/s.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..models.quarter import PARAMETERS, QuarterCar
+from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
+from ..units import PARAMETERS
 from .comfort import WK_OUTPUT, comfort_reaction
+from .derived import dynamic_load_ratio, lift_off_probability
 from .exact import EXACT, _exact_variance
 from .quadrature import QUADRATURE, quadrature_variance
 from .selection import _batch_shape, _chunks, _select
@@ -65,10 +66,10 @@ class RmsResult:
         Uses ``contact_force`` (the tyre spring force; see the module docstring).
         """
         sigma = self.values["contact_force"]
-        ratio = sigma / self.static_load
-        with np.errstate(divide="ignore"):
-            p = 0.5 * np.vectorize(math.erfc)(1.0 / (ratio * math.sqrt(2.0)))
-        return {"dynamic_load_ratio": ratio, "lift_off_probability": p}
+        return {
+            "dynamic_load_ratio": dynamic_load_ratio(sigma, self.static_load),
+            "lift_off_probability": lift_off_probability(sigma, self.static_load),
+        }
 
     def comfort(self) -> str | list[str]:
         """ISO 2631-1 comfort reaction for ``body_accel_wk`` (one label or one per design)."""

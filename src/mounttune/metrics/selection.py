@@ -8,7 +8,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..models.network import Output, Transfer
-from ..models.quarter import PARAMETERS, QuarterCar
+from ..models.quarter import QuarterCar
+from ..units import PARAMETERS
 from .comfort import WK_OUTPUT, WK_SOURCE
 
 

@@ -27,39 +27,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
+from ..units import PARAMETERS, QUANTITIES
 from .network import Network, Output, Term
 
 MotorPosition = Literal["integral", "detached", "suspended"]
 MOTOR_POSITIONS: tuple[str, ...] = ("integral", "detached", "suspended")
 Value = Union[float, NDArray[np.float64]]
 G = 9.80665  # standard gravity, m/s² (ISO 80000-3)
-
-# Parameters by the seed's names, with their unit and whether zero is allowed.
-PARAMETERS: dict[str, tuple[str, bool]] = {
-    "m1": ("kg", False),
-    "m2": ("kg", False),
-    "m3": ("kg", False),
-    "k1": ("N/m", False),
-    "c1": ("N·s/m", True),
-    "k2": ("N/m", False),
-    "c2": ("N·s/m", True),
-    "k3": ("N/m", False),
-    "c3": ("N·s/m", True),
-}
-
-OUTPUT_DESCRIPTIONS: dict[str, str] = {
-    "contact_force": "tyre spring force k1·(x1−x0): the dynamic tyre load (N); see docs on c1",
-    "contact_force_total": "total tyre force k1·(x1−x0)+c1·(ẋ1−ẋ0) (N), the seed's Ft",
-    "body_accel": "body (sprung mass) vertical acceleration ẍ2 (m/s²)",
-    "body_force": "suspension force on the body Fn = k2(x1−x2)+c2(ẋ1−ẋ2) (N)",
-    "suspension_travel": "suspension travel x2−x1 (m)",
-    "motor_rattle": "motor travel on the hub x3−x1 (m), suspended motor only",
-    "mount_force": "mount force on the motor Fd = k3(x1−x3)+c3(ẋ1−ẋ3) (N), suspended motor only",
-    "wheel_accel": "wheel (unsprung) vertical acceleration ẍ1 (m/s²)",
-    "motor_accel": "motor vertical acceleration (m/s²): ẍ1 integral, ẍ2 detached, ẍ3 suspended",
-    "tyre_deflection": "tyre deflection x1−x0 (m), positive when the tyre extends",
-}
-
 
 @dataclass(frozen=True)
 class QuarterCar:
@@ -85,7 +59,7 @@ class QuarterCar:
         check_choice("motor", self.motor, MOTOR_POSITIONS)
         used = self.parameter_names()
         for name in used:
-            unit, zero_ok = PARAMETERS[name]
+            unit, zero_ok = PARAMETERS[name].unit, PARAMETERS[name].zero_allowed
             value = getattr(self, name)
             if np.ndim(value) == 0:
                 (check_nonnegative if zero_ok else check_positive)(name, value, unit)
@@ -128,9 +102,9 @@ class QuarterCar:
         return net
 
     def outputs(self, net: Network | None = None) -> list[Output]:
-        """The quarter car's named outputs (see :data:`OUTPUT_DESCRIPTIONS`)."""
+        """The quarter car's named outputs (descriptions from :data:`mounttune.units.QUANTITIES`)."""
         net = net or self.network()
-        d = OUTPUT_DESCRIPTIONS
+        d = {name: q.description for name, q in QUANTITIES.items()}
         ft = net.link_force("tyre_spring")
         fc = net.link_force("tyre_damper")
         fs = net.link_force("suspension_spring")

@@ -37,8 +37,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
+from ..units import PARAMETERS
 from .network import Network, Output, StateSpace, Term
-from .quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, CarSpec, G
+from .quarter import MOTOR_POSITIONS, PRESETS, CarSpec, G
 
 Value = Union[float, NDArray[np.float64]]
 CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
@@ -54,7 +55,7 @@ FIELDS: dict[str, tuple[str, bool]] = {
     "track": ("m", False),
     "m_wheel": ("kg", False),
     "m_motor": ("kg", False),
-} | {k: PARAMETERS[k] for k in ("k1", "c1", "k2", "c2", "k3", "c3")}  # corner: as the quarter car
+} | {k: (PARAMETERS[k].unit, PARAMETERS[k].zero_allowed) for k in ("k1", "c1", "k2", "c2", "k3", "c3")}  # corner: as the quarter car
 
 
 @dataclass(frozen=True)

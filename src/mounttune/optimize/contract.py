@@ -9,7 +9,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from ..models.quarter import PARAMETERS
+from ..units import unit_of
 
 
 # ----- the parts of a study ------------------------------------------------------------------------
@@ -40,7 +40,7 @@ class Variable:
         return (np.asarray(x, dtype=float) - self.low) / (self.high - self.low)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"low": self.low, "high": self.high, "scale": self.scale, "unit": PARAMETERS[self.name][0]}
+        return {"low": self.low, "high": self.high, "scale": self.scale, "unit": unit_of(self.name)}
 
 
 @dataclass(frozen=True)

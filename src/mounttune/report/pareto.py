@@ -110,7 +110,7 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path) -> st
         ]
         lines.append(format_table(list(front.variables) + objectives + ["violation"], rows))
         lines.append("")
-        lines.append(f"constraints: " + "; ".join(f"{c.name}: {c.sigma:g}×{c.metric} ≤ {c.limit:g}" for c in study.constraints))
+        lines.append("constraints: " + "; ".join(f"{c.name}: {c.sigma:g}×{c.metric} ≤ {c.limit:g}" for c in study.constraints))
         return "\n".join(lines)
     knee = report["knee"]["index"]
     picks = sorted({0, knee, len(front) - 1})

@@ -1,4 +1,4 @@
-"""Figures of Pareto fronts (matplotlib, Agg backend). Functions take ``ax=None`` and return the axes.
+"""Figures of Pareto fronts (matplotlib's object API, no pyplot). Functions take ``ax=None`` and return the axes.
 
 Plotting only consumes results: a :class:`~mounttune.optimize.front.Front` and baseline objective
 values. Objectives are shown in SI units.
@@ -8,35 +8,20 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-import matplotlib
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
+import numpy as np
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
+from ..metrics.derived import DERIVED
 from ..optimize.front import Front
-from .plots_response import save
-
-matplotlib.use("Agg")
-
-UNITS = {
-    "contact_force": "N",
-    "contact_force_total": "N",
-    "body_accel": "m/s²",
-    "body_accel_wk": "m/s²",
-    "body_force": "N",
-    "suspension_travel": "m",
-    "motor_rattle": "m",
-    "mount_force": "N",
-    "wheel_accel": "m/s²",
-    "motor_accel": "m/s²",
-    "tyre_deflection": "m",
-    "dynamic_load_ratio": "–",
-    "mount_sag": "m",
-}
+from ..units import unit_of
+from .files import save_figure
 
 
 def _label(name: str) -> str:
-    return f"RMS {name} ({UNITS.get(name, '')})" if name not in ("dynamic_load_ratio", "mount_sag") else f"{name} ({UNITS[name]})"
+    """Axis label: RMS outputs are labelled as such, derived metrics by their name (unit from the table)."""
+    prefix = "" if name in DERIVED else "RMS "
+    return f"{prefix}{name} ({unit_of(name)})"
 
 
 def plot_front(
@@ -52,7 +37,7 @@ def plot_front(
     With one objective the front is a single point drawn against the first design variable.
     """
     if ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 4.8))
+        ax = Figure(figsize=(6.4, 4.8)).subplots()
     i, j = axes
     cand = front.candidates
     rng = np.random.default_rng(0)
@@ -90,9 +75,10 @@ def plot_front(
 
 def save_front_figure(path: str, front: Front, baselines: Mapping[str, NDArray[np.float64]] | None = None, title: str = "", knee: int | None = None) -> None:
     """Write ``plot_front`` to ``path`` (PNG, 150 dpi)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig = Figure(figsize=(6.4, 4.8))
+    ax = fig.subplots()
     plot_front(front, baselines, ax=ax, knee=knee)
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    save(fig, path, dpi=150)
+    save_figure(fig, path, dpi=150)

@@ -1,4 +1,4 @@
-"""Figures of quarter-car results. The only core module that imports matplotlib (Agg backend).
+"""Figures of quarter-car frequency responses (matplotlib's object API: no pyplot, no backend switch).
 
 Functions take already-computed results and an optional ``ax``/``fig`` and return the handles;
 no computation happens here.
@@ -6,33 +6,13 @@ no computation happens here.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Mapping, Sequence
 
-import matplotlib
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
 from ..metrics.response import FrequencyResponse
-from .files import temporary_path
-
-matplotlib.use("Agg")
-
-TITLES = {
-    "contact_force": "Contact-force fluctuation (tyre spring)",
-    "contact_force_total": "Contact-force fluctuation Ft (incl. c1)",
-    "body_accel": "Body acceleration",
-    "body_accel_wk": "Body acceleration, Wk-weighted",
-    "body_force": "Body vertical force Fn",
-    "suspension_travel": "Suspension travel",
-    "motor_rattle": "Motor rattle",
-    "mount_force": "Mount force",
-    "wheel_accel": "Wheel acceleration",
-    "motor_accel": "Motor acceleration",
-    "tyre_deflection": "Tyre deflection",
-}
-
+from ..units import title as title_of
 
 COLOURS = {"integral": "C0", "detached": "C1", "suspended": "C2"}
 
@@ -42,12 +22,12 @@ def response_panel(
 ) -> Axes:
     """One output's amplitude against frequency, one line per configuration (the seed's Figs. 6–15)."""
     if ax is None:
-        _, ax = plt.subplots()
+        ax = Figure().subplots()
     for label, fr in responses.items():
         if output in fr.amplitude:
             ax.plot(fr.freqs_hz, fr.amplitude[output], label=label, color=COLOURS.get(label))
             unit = fr.units[output]
-    ax.set_title(TITLES.get(output, output), fontsize=9)
+    ax.set_title(title_of(output), fontsize=9)
     ax.set_xlabel("road frequency (Hz)")
     ax.set_ylabel(f"amplitude ({unit})")
     ax.grid(True, alpha=0.3)
@@ -62,7 +42,8 @@ def response_figure(
     n = len(outputs)
     cols = min(3, n)
     rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    fig = Figure(figsize=(4.2 * cols, 3.2 * rows))
+    axes = fig.subplots(rows, cols, squeeze=False)
     for ax, name in zip(axes.ravel(), outputs):
         response_panel(responses, name, ax)
     for ax in axes.ravel()[n:]:
@@ -71,14 +52,3 @@ def response_figure(
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
-
-
-def save(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
-    """Write ``fig`` to ``path`` atomically (a temporary file renamed into place) and close it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = temporary_path(path)
-    fig.savefig(tmp, dpi=dpi)
-    plt.close(fig)
-    tmp.replace(path)
-    return path

@@ -1,0 +1,77 @@
+"""Metrics derived from RMS values and static quantities: road holding and mount sag.
+
+Every derived metric is defined once here and used by the ``rms`` command, the study parser (which
+names a study may use) and the problem (objectives and constraints, numpy or casadi arithmetic).
+
+* ``dynamic_load_ratio`` = RMS ``contact_force`` / static wheel load (dimensionless; exact when the
+  RMS is exact);
+* ``lift_off_probability`` = Φ(−F_static/σ): a zero-mean Gaussian dynamic tyre load of standard
+  deviation σ falls below −F_static, the tyre leaves the road (dimensionless). Gaussian because the
+  model is linear and the road Gaussian; it says nothing about what happens after lift-off;
+* ``mount_sag`` = m3·g/k3, the static deflection of the motor mount (m, suspended motor only).
+
+Examples
+--------
+>>> float(lift_off_probability(1.0, 3.0))  # σ = F_static/3: Φ(−3)
+0.0013498980316300933
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.special import erfc
+
+from ..models.quarter import G, QuarterCar
+
+__all__ = ["DERIVED", "DerivedMetric", "dynamic_load_ratio", "lift_off_probability", "mount_sag"]
+
+
+def dynamic_load_ratio(sigma: Any, static_load: Any) -> Any:
+    """RMS dynamic tyre load σ (N) over the static wheel load (N); any arithmetic (numpy, casadi)."""
+    return sigma / static_load
+
+
+def lift_off_probability(sigma: ArrayLike, static_load: ArrayLike) -> NDArray[np.float64]:
+    """Φ(−F_static/σ) = ½·erfc(F_static/(σ√2)) for σ (N) and F_static (N), elementwise.
+
+    σ = 0 gives 0; σ = inf gives ½ (the limit of a load with unbounded spread); NaN stays NaN.
+    """
+    s = np.asarray(sigma, dtype=float)
+    f = np.asarray(static_load, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.asarray(0.5 * erfc(f / (s * math.sqrt(2.0))), dtype=np.float64)
+
+
+def mount_sag(car: QuarterCar) -> Any:
+    """Static deflection of the motor mount m3·g/k3 (m); NaN for a car without a suspended motor."""
+    if car.motor != "suspended":
+        return float("nan")
+    return car.m3 * G / car.k3
+
+
+@dataclass(frozen=True)
+class DerivedMetric:
+    """A study metric computed from RMS outputs (``sources``) and the car's static quantities.
+
+    ``value(car, rms)`` takes the RMS values of ``sources`` by name (numpy or casadi) and returns
+    the metric; ``motors`` lists the structures it applies to.
+    """
+
+    name: str
+    sources: tuple[str, ...]
+    motors: tuple[str, ...]
+    value: Callable[[QuarterCar, Mapping[str, Any]], Any]
+
+
+DERIVED: dict[str, DerivedMetric] = {
+    "dynamic_load_ratio": DerivedMetric(
+        "dynamic_load_ratio", ("contact_force",), ("integral", "detached", "suspended"),
+        lambda car, rms: dynamic_load_ratio(rms["contact_force"], car.static_load),
+    ),
+    "mount_sag": DerivedMetric("mount_sag", (), ("suspended",), lambda car, rms: mount_sag(car)),
+}

@@ -1,0 +1,150 @@
+"""The one table of what mounttune's names mean: parameters, outputs and metrics, with their units.
+
+Every module that shows a unit, a title or a description looks it up here, so a name has one
+meaning everywhere (quarter car, whole vehicle, studies, reports). SI units throughout; the unit
+strings are for display only.
+
+Names follow the seed paper (Yu et al.): m1 wheel (unsprung), m2 body (sprung), m3 motor; k1/c1
+tyre, k2/c2 suspension, k3/c3 motor mount. Whole-vehicle outputs that exist once per wheel carry a
+corner suffix (``_fl``, ``_fr``, ``_rl``, ``_rr``) on the quantity's name and mean the same thing at
+that corner: ``contact_force_fl`` is the front-left tyre's *spring* force, exactly as
+``contact_force`` is in the quarter car.
+
+Examples
+--------
+>>> unit_of("k3")
+'N/m'
+>>> quantity("contact_force_fl").name
+'contact_force'
+>>> quantity("body_accel_wk").white_finite
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["CORNERS", "PARAMETERS", "QUANTITIES", "Parameter", "Quantity", "describe", "quantity", "title", "unit_of"]
+
+CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A model parameter by its seed name: SI unit, description, and whether zero is allowed."""
+
+    name: str
+    unit: str
+    description: str
+    zero_allowed: bool = False
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """An output or metric: SI unit, short title (figures), description (tables, ``--detail``).
+
+    ``white_finite`` says whether its RMS is finite under white road velocity (ISO 8608, w = 2,
+    no band): False for quantities with a direct road-velocity path through the tyre damper c1,
+    None where the question does not apply (static quantities, absolute angles).
+    """
+
+    name: str
+    unit: str
+    title: str
+    description: str
+    white_finite: bool | None = True
+
+
+PARAMETERS: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        Parameter("m1", "kg", "unsprung (wheel) mass; includes the motor for the integral motor"),
+        Parameter("m2", "kg", "sprung (body) mass of the corner; includes the motor for the detached motor"),
+        Parameter("m3", "kg", "motor mass, suspended motor only"),
+        Parameter("k1", "N/m", "tyre vertical stiffness"),
+        Parameter("c1", "N·s/m", "tyre vertical damping", zero_allowed=True),
+        Parameter("k2", "N/m", "suspension stiffness"),
+        Parameter("c2", "N·s/m", "suspension damping", zero_allowed=True),
+        Parameter("k3", "N/m", "motor mount stiffness, suspended motor only"),
+        Parameter("c3", "N·s/m", "motor mount damping, suspended motor only", zero_allowed=True),
+    )
+}
+
+QUANTITIES: dict[str, Quantity] = {
+    q.name: q
+    for q in (
+        # quarter-car outputs (and per-corner vehicle outputs of the same meaning)
+        Quantity("contact_force", "N", "Contact-force fluctuation (tyre spring)",
+                 "tyre spring force k1·(x1−x0): the dynamic tyre load (N); see docs on c1"),
+        Quantity("contact_force_total", "N", "Contact-force fluctuation Ft (incl. c1)",
+                 "total tyre force k1·(x1−x0)+c1·(ẋ1−ẋ0) (N), the seed's Ft", white_finite=False),
+        Quantity("body_accel", "m/s²", "Body acceleration", "body (sprung mass) vertical acceleration ẍ2 (m/s²)"),
+        Quantity("body_accel_wk", "m/s²", "Body acceleration, Wk-weighted",
+                 "body acceleration weighted by ISO 2631-1 Wk (m/s²), the filter appended to the model"),
+        Quantity("body_force", "N", "Body vertical force Fn", "suspension force on the body Fn = k2(x1−x2)+c2(ẋ1−ẋ2) (N)"),
+        Quantity("suspension_travel", "m", "Suspension travel", "suspension travel x2−x1 (m)"),
+        Quantity("motor_rattle", "m", "Motor rattle", "motor travel on the hub x3−x1 (m), suspended motor only"),
+        Quantity("mount_force", "N", "Mount force", "mount force on the motor Fd = k3(x1−x3)+c3(ẋ1−ẋ3) (N), suspended motor only"),
+        Quantity("wheel_accel", "m/s²", "Wheel acceleration", "wheel (unsprung) vertical acceleration ẍ1 (m/s²)", white_finite=False),
+        Quantity("motor_accel", "m/s²", "Motor acceleration",
+                 "motor vertical acceleration (m/s²): ẍ1 integral, ẍ2 detached, ẍ3 suspended"),
+        Quantity("tyre_deflection", "m", "Tyre deflection", "tyre deflection x1−x0 (m), positive when the tyre extends"),
+        # whole-vehicle body outputs
+        Quantity("cg_accel", "m/s²", "Body acceleration at the mass centre", "vertical acceleration of the sprung mass centre (m/s²)"),
+        Quantity("pitch", "rad", "Pitch angle", "pitch angle, positive nose down (ISO 8855) (rad)", white_finite=None),
+        Quantity("roll", "rad", "Roll angle", "roll angle, positive left side up (ISO 8855) (rad)", white_finite=None),
+        Quantity("pitch_accel", "rad/s²", "Pitch acceleration", "pitch angular acceleration (rad/s²)"),
+        Quantity("roll_accel", "rad/s²", "Roll acceleration", "roll angular acceleration (rad/s²)"),
+        # derived metrics
+        Quantity("dynamic_load_ratio", "–", "Dynamic load ratio", "RMS contact_force over the static wheel load (dimensionless)"),
+        Quantity("lift_off_probability", "–", "Lift-off probability",
+                 "Gaussian probability that the dynamic tyre load falls below minus the static load, Φ(−F_static/σ)"),
+        Quantity("mount_sag", "m", "Mount sag", "static deflection of the motor mount m3·g/k3 (m), suspended motor only", white_finite=None),
+    )
+}
+
+
+def quantity(name: str) -> Quantity:
+    """The :class:`Quantity` of an output or metric name; a corner suffix (``_fl`` …) is stripped.
+
+    Raises KeyError for an unknown name.
+    """
+    if name in QUANTITIES:
+        return QUANTITIES[name]
+    base, _, corner = name.rpartition("_")
+    if corner in CORNERS and base in QUANTITIES:
+        return QUANTITIES[base]
+    raise KeyError(name)
+
+
+def unit_of(name: str) -> str:
+    """Display unit of a parameter, output or metric name ('' if unknown)."""
+    if name in PARAMETERS:
+        return PARAMETERS[name].unit
+    try:
+        return quantity(name).unit
+    except KeyError:
+        return ""
+
+
+def title(name: str) -> str:
+    """Short title for figures (the name itself if unknown); corner outputs get their corner."""
+    try:
+        q = quantity(name)
+    except KeyError:
+        return name
+    corner = name[len(q.name) + 1 :]
+    return f"{q.title}, {corner}" if corner else q.title
+
+
+def describe(name: str) -> str:
+    """Description with unit for tables and ``--detail`` (the name itself if unknown)."""
+    if name in PARAMETERS:
+        p = PARAMETERS[name]
+        return f"{p.description} ({p.unit})"
+    try:
+        q = quantity(name)
+    except KeyError:
+        return name
+    corner = name[len(q.name) + 1 :]
+    return f"{q.description}, {corner}" if corner else q.description

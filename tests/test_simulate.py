@@ -83,7 +83,7 @@ def test_decoupled_vehicle_equals_quarter_car_in_time(motor: str) -> None:
     veh = simulate(ss, om, t, road)
     q = preset("seed-low", motor)
     qnet = q.network()
-    pairs = {"contact_force": "contact_force_total", "body_accel": "body_accel", "wheel_accel": "wheel_accel",
+    pairs = {"contact_force": "contact_force", "contact_force_total": "contact_force_total", "body_accel": "body_accel", "wheel_accel": "wheel_accel",
              "suspension_travel": "suspension_travel"}
     if motor == "suspended":
         pairs["motor_rattle"] = "motor_rattle"

@@ -92,7 +92,7 @@ def test_decoupled_corners_equal_quarter_car(motor: str, pattern: tuple[int, ...
     spec, q = _quarter_equivalent(motor)
     hv, vnames, hq, qnames = _responses(spec, q, motor, np.geomspace(0.3, 40.0, 300))
     hv = hv @ np.array(pattern, float)  # (F, outputs)
-    pairs = {"contact_force": "contact_force_total", "body_accel": "body_accel", "wheel_accel": "wheel_accel",
+    pairs = {"contact_force": "contact_force", "contact_force_total": "contact_force_total", "body_accel": "body_accel", "wheel_accel": "wheel_accel",
              "suspension_travel": "suspension_travel"}
     if motor == "suspended":
         pairs["motor_rattle"] = "motor_rattle"

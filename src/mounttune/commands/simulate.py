@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from ..report.plots_vehicle import save, trace_figure
 
-        outs = ["cg_accel", "wheel_accel_fl", "contact_force_fl"]
+        outs = ["cg_accel", "wheel_accel_fl", "contact_force_total_fl"]
         if any(r.motor == "suspended" for r in runs):
             outs.append("motor_rattle_fl")
         save(trace_figure(runs, outs), args.plot)

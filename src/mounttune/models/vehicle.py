@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
-from ..units import PARAMETERS
+from ..units import PARAMETERS, describe
 from .network import Network, Output, StateSpace, Term
 from .quarter import MOTOR_POSITIONS, PRESETS, CarSpec, G
 
@@ -196,8 +196,9 @@ class VehicleSpec:
         """Named outputs (SI units); per-corner names end in ``_fl``, ``_fr``, ``_rl``, ``_rr``.
 
         ``cg_accel`` (m/s²) is the vertical acceleration of the sprung mass centre; ``pitch``,
-        ``roll`` (rad) are absolute angles; ``contact_force_<c>`` is the seed's Ft, the dynamic tyre
-        force k1(x1 − x0) + c1(ẋ1 − ẋ0) (N, on top of the static load); ``suspension_travel_<c>`` is
+        ``roll`` (rad) are absolute angles; ``contact_force_<c>`` is the tyre spring force k1(x1 − x0) and
+        ``contact_force_total_<c>`` the seed's Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0) (N, on top of the static
+        load), with the same meaning as in the quarter car (:mod:`mounttune.units`); ``suspension_travel_<c>`` is
         body corner minus wheel (m); ``motor_rattle_<c>`` motor minus wheel (m, suspended only).
         """
         net = net or self.network(motor)
@@ -212,13 +213,15 @@ class VehicleSpec:
         for c in CORNERS:
             top = self._corner_point(c, b)
             w = f"w_{c}"
-            ft = net.link_force(f"tyre_spring_{c}").terms + net.link_force(f"tyre_damper_{c}").terms
+            spring = net.link_force(f"tyre_spring_{c}").terms
+            ft = spring + net.link_force(f"tyre_damper_{c}").terms
             travel = dict(top)
             travel[w] = -1.0
             outs += [
                 Output(f"wheel_accel_{c}", "m/s²", (Term({w: 1.0}, 2),), f"wheel-centre vertical acceleration, {c}"),
                 Output(f"body_accel_{c}", "m/s²", (Term(top, 2),), f"body vertical acceleration above wheel {c}"),
-                Output(f"contact_force_{c}", "N", ft, f"dynamic tyre force Ft = k1(x1−x0)+c1(ẋ1−ẋ0), {c}"),
+                Output(f"contact_force_{c}", "N", spring, describe(f"contact_force_{c}")),
+                Output(f"contact_force_total_{c}", "N", ft, describe(f"contact_force_total_{c}")),
                 Output(f"suspension_travel_{c}", "m", (Term(travel, 0),), f"suspension travel body − wheel, {c}"),
             ]
             if motor == "suspended":

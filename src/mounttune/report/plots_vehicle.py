@@ -48,7 +48,7 @@ def road_panel(run: VehicleRun, ax: Axes | None = None) -> Axes:
 
 
 def trace_figure(
-    runs: Sequence[VehicleRun], outputs: Sequence[str] = ("cg_accel", "wheel_accel_fl", "contact_force_fl"), fig: Figure | None = None
+    runs: Sequence[VehicleRun], outputs: Sequence[str] = ("cg_accel", "wheel_accel_fl", "contact_force_total_fl"), fig: Figure | None = None
 ) -> Figure:
     """The road and ``outputs`` stacked, configurations overlaid (seed Figs. 18–26 layout)."""
     if fig is None:

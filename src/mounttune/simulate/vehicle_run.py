@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 
 
 # ----- whole vehicle ----------------------------------------------------------------------------
-GROUPED = ("wheel_accel", "body_accel", "contact_force", "suspension_travel", "motor_rattle")
+GROUPED = ("wheel_accel", "body_accel", "contact_force", "contact_force_total", "suspension_travel", "motor_rattle")
 SINGLE = ("cg_accel", "pitch", "roll", "pitch_accel", "roll_accel")
 
 

@@ -26,7 +26,7 @@ import pytest
 
 from mounttune.design.problem import QuarterCarProblem
 from mounttune.design.study import load_study
-from mounttune.metrics.exact import h2_integral, h2_integral_casadi, transfer_with_flags
+from mounttune.metrics.exact import h2_integral, h2_integral_casadi
 from mounttune.models.network import Network, Output, Term
 from mounttune.optimize import optimize
 from mounttune.optimize.contract import Evaluation, Variable
@@ -70,7 +70,7 @@ class TMDProblem:
 
     def symbolic(self, x: Any) -> tuple[list[Any], list[Any]]:
         net, outs = tmd_network(x[0], x[1])
-        tr = transfer_with_flags(net, outs, {"x1": True})
+        tr = net.transfer(outs, stationary={"x1": True})
         num = tr.velocity_numerator("x1")
         return [h2_integral_casadi(list(num.c), list(tr.den.c)) ** 0.5], []
 

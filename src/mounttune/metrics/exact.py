@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..models.network import Network, Output
+from ..models.polynomials import Poly
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
@@ -116,22 +116,39 @@ def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[st
 
 
 def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str]) -> dict[str, NDArray[np.float64]]:
-    outs, tr = _select(car, names)
+    _, tr = _select(car, names)
+    shape = tr.den.dense().shape[:-1]
+    # h2_integral itself returns inf for a design whose numerator keeps a direct term
+    return _variances(tr.velocity_numerator, tr.den, names, spectrum, lambda num, den: h2_integral(num.dense(), den.dense()), np.full(shape, np.inf))
+
+
+def _variances(
+    numerator: Callable[[str], Poly | None],
+    den: Poly,
+    names: Sequence[str],
+    spectrum: RoadSpectrum,
+    integral: Callable[[Poly, Poly], Any],
+    infinite: Any,
+) -> dict[str, Any]:
+    """The one loop behind the numeric and the casadi variances: ``(S_u/2)·‖H‖₂²`` per output.
+
+    ``numerator(name)`` is the output's numerator over road velocity, or None where its variance
+    under white road velocity is infinite (then ``infinite`` is returned); ``integral(num, den)`` is
+    the H2 integral in the caller's arithmetic. ``body_accel_wk`` is the body acceleration with the
+    ISO 2631-1 Wk filter appended (numerator and denominator multiplied by the filter's).
+    """
     level = 0.5 * spectrum.white_velocity_psd  # two-sided density of the road velocity
-    den = tr.den.dense()
-    result: dict[str, NDArray[np.float64]] = {}
+    wn, wd = wk_polynomials()
+    out: dict[str, Any] = {}
     for n in names:
-        src = WK_SOURCE if n == WK_OUTPUT else n
-        num = tr.velocity_numerator(src)
+        num = numerator(WK_SOURCE if n == WK_OUTPUT else n)
         if num is None:
-            result[n] = np.full(den.shape[:-1], np.inf)
-            continue
-        if n == WK_OUTPUT:
-            wn, wd = wk_polynomials()
-            result[n] = level * h2_integral((num * wn).dense(), (tr.den * wd).dense())
+            out[n] = infinite
+        elif n == WK_OUTPUT:
+            out[n] = level * integral(num * wn, den * wd)
         else:
-            result[n] = level * h2_integral(num.dense(), den)
-    return result
+            out[n] = level * integral(num, den)
+    return out
 
 
 # ----- symbolic H2 ---------------------------------------------------------------------------------
@@ -154,22 +171,6 @@ def h2_integral_casadi(num: Sequence[Any], den: Sequence[Any]) -> Any:
     return total * w
 
 
-class _FlaggedNetwork(Network):
-    """A network with symbolic parameter values whose output stationarity is given, not computed."""
-
-    flags: dict[str, bool] = {}
-
-    def stationary_flags(self, outputs: Sequence[Output]) -> list[bool]:  # noqa: D102
-        return [self.flags[o.name] for o in outputs]
-
-
-def transfer_with_flags(net: Network, outputs: Sequence[Output], flags: Mapping[str, bool]) -> Any:
-    """``net.transfer(outputs)`` for symbolic values, with stationarity flags from a numeric design."""
-    sym = _FlaggedNetwork(dict(net.coordinates), net.inputs, list(net.links))
-    sym.flags = dict(flags)
-    return sym.transfer(outputs)
-
-
 def symbolic_variances(car: QuarterCar, nominal: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str]) -> dict[str, Any]:
     """Variances (SI units²) of outputs ``names`` of a car with casadi parameters, white road velocity.
 
@@ -178,32 +179,19 @@ def symbolic_variances(car: QuarterCar, nominal: QuarterCar, spectrum: RoadSpect
     """
     wanted = sorted({WK_SOURCE if n == WK_OUTPUT else n for n in names})
     nnet = nominal.network()
-    nouts = [o for o in nominal.outputs(nnet) if o.name in wanted]
-    flags = dict(zip((o.name for o in nouts), nnet.stationary_flags(nouts)))
-    ntr = nnet.transfer(nouts)
+    ntr = nnet.transfer([o for o in nominal.outputs(nnet) if o.name in wanted])
     net = car.network()
-    outs = [o for o in car.outputs(net) if o.name in wanted]
-    tr = transfer_with_flags(net, outs, flags)
-    level = 0.5 * spectrum.white_velocity_psd
-    wn, wd = wk_polynomials()
-    out: dict[str, Any] = {}
-    for n in names:
-        src = WK_SOURCE if n == WK_OUTPUT else n
-        num = tr.velocity_numerator(src)
-        if num is None:
-            out[n] = math.inf
-            continue
-        den = tr.den
-        nnum = ntr.velocity_numerator(src)
-        if nnum is None:
-            raise RuntimeError(f"output {src!r}: the nominal car has no velocity numerator but the symbolic network has one (inconsistent stationarity flags)")
-        deg = ntr.den.degree
-        extra = [c for c in nnum.c[deg:] if c is not None]
-        if any(abs(float(np.ravel(c)[0])) > 0 for c in extra):
-            out[n] = math.inf
-            continue
-        num = type(num)(num.c[:deg])
-        if n == WK_OUTPUT:
-            num, den = num * wn, den * wd
-        out[n] = level * h2_integral_casadi(list(num.c), list(den.c))
-    return out
+    tr = net.transfer([o for o in car.outputs(net) if o.name in wanted], stationary=ntr.stationary)
+    deg = ntr.den.degree
+
+    def numerator(src: str) -> Poly | None:
+        num, nominal_num = tr.velocity_numerator(src), ntr.velocity_numerator(src)
+        if num is None or nominal_num is None:
+            return None
+        if any(c is not None and abs(float(np.ravel(c)[0])) > 0 for c in nominal_num.c[deg:]):
+            return None  # a direct road-velocity term: infinite variance
+        # coefficients at and above the denominator's degree are structurally present but zero for
+        # this topology (checked on the nominal design): drop them before the recursion
+        return Poly(num.c[:deg])
+
+    return _variances(numerator, tr.den, names, spectrum, lambda num, den: h2_integral_casadi(list(num.c), list(den.c)), math.inf)

@@ -260,8 +260,19 @@ class Network:
         return c, d, e
 
     # ----- transfer polynomials -------------------------------------------------------------
-    def transfer(self, outputs: Sequence[Output], road: str | None = None) -> "Transfer":
-        """Outputs over road displacement as polynomial ratios ``P_y(s)/Δ(s)`` (single road input)."""
+    def transfer(
+        self, outputs: Sequence[Output], road: str | None = None, stationary: Mapping[str, bool] | None = None
+    ) -> "Transfer":
+        """Outputs over road displacement as polynomial ratios ``P_y(s)/Δ(s)`` (single road input).
+
+        Parameters
+        ----------
+        outputs : the outputs to form.
+        road : the road input (default the first).
+        stationary : per output name, whether it has finite variance under white road velocity;
+            by default computed by :meth:`stationary_flags`. Give it when the parameter values are
+            symbolic (casadi), taken from a numeric design of the same topology.
+        """
         road = road or self.inputs[0]
         col = self.inputs.index(road)
         names = self.names
@@ -295,7 +306,10 @@ class Network:
             for j in forced:
                 response[i] = response[i] + adj[i][j] * f[j]
         nums: dict[str, Poly] = {}
-        stationary = dict(zip((o.name for o in outputs), self.stationary_flags(outputs)))
+        if stationary is None:
+            stationary = dict(zip((o.name for o in outputs), self.stationary_flags(outputs)))
+        else:
+            stationary = {o.name: bool(stationary[o.name]) for o in outputs}
         for out in outputs:
             p = Poly.zero()
             for term in out.terms:

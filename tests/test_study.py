@@ -171,3 +171,12 @@ def test_reference_point_may_name_a_baseline() -> None:
         parse_study(base | {"reference_point": "ideal"})
     with pytest.raises(InputError, match="reference_point must be a list of 2 numbers"):
         parse_study(base | {"reference_point": [1.0]})
+
+
+def test_two_dof_study_cannot_name_the_other_structure_as_baseline() -> None:
+    # a detached car lumps the motor into m2: the integral motor (m1 + motor) cannot be formed
+    base = {"car": {"preset": "seed-low", "motor": "detached"}, "variables": {"k2": {"low": 1e4, "high": 4e4}}}
+    with pytest.raises(InputError, match=r"baselines.include must be detached or nominal .*got 'integral'"):
+        parse_study(base | {"baselines": {"include": ["integral"]}})
+    study = parse_study(base)  # default baselines: the car's own structure only
+    assert [b.kind for b in study.baselines] == ["detached"]

@@ -26,4 +26,4 @@ __all__ = [
     "preset",
     "rms",
 ]
-__version__ = "0.1.0"
+

@@ -17,6 +17,8 @@ from typing import NoReturn, Sequence
 
 from .errors import MounttuneError
 
+__all__ = ["build_parser", "COMMANDS", "main", "UsageError"]
+
 COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate")
 
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+__all__ = ["check_choice", "check_nonnegative", "check_positive", "InputError", "MounttuneError"]
+
 
 class MounttuneError(Exception):
     """Base class of every error mounttune raises on purpose."""

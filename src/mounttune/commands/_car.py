@@ -8,6 +8,8 @@ from ..errors import InputError
 from ..models.quarter import MOTOR_POSITIONS, PRESETS, QuarterCar, preset
 from ..units import PARAMETERS
 
+__all__ = ["add_car_arguments", "as_flag_error", "car_from_args", "finite_float", "motors_from_args"]
+
 
 def finite_float(text: str) -> float:
     """argparse type: a float (NaN and inf are caught later by the parameter rules)."""
@@ -50,5 +52,18 @@ def motors_from_args(args: argparse.Namespace) -> list[str]:
 def car_from_args(args: argparse.Namespace, motor: str | None = None) -> QuarterCar:
     """The validated quarter car named by ``--car``/``--motor`` with any parameter overrides."""
     overrides = {name: getattr(args, name) for name in PARAMETERS if getattr(args, name, None) is not None}
-    car = preset(args.car, motor or args.motor, **overrides)
-    return car.validated()
+    try:
+        return preset(args.car, motor or args.motor, **overrides).validated()
+    except InputError as exc:
+        raise as_flag_error(exc, args) from None
+
+
+def as_flag_error(exc: InputError, args: argparse.Namespace) -> InputError:
+    """A parameter error from a model, renamed to the flag (``--k3``) when the user gave that flag.
+
+    A bad value that came from a preset or a file keeps its own name, so the message points at
+    where the user wrote it.
+    """
+    if exc.field in PARAMETERS and getattr(args, exc.field, None) is not None:
+        return InputError(f"--{exc.field}", exc.value, exc.rule)
+    return exc

@@ -24,6 +24,8 @@ from ..report.files import atomic_write_text
 from ..report.pareto import build_report, summary, write_csv
 from ..report.tables import jsonable, print_json
 
+__all__ = ["add_arguments", "default_study_path", "HELP", "InfeasibleStudy", "run"]
+
 HELP = "optimise the motor mount of a study and write its Pareto front (default: studies/default.toml)"
 
 

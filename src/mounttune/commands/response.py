@@ -12,6 +12,8 @@ from ..models.quarter import PRESET_NOTES
 from ..report.tables import format_table, print_json
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
+__all__ = ["add_arguments", "HELP", "METHOD", "run"]
+
 HELP = "steady-state amplitudes for a sine road swept in frequency (the seed's Figs. 6-15)"
 METHOD = (
     "exact steady-state amplitude |Y(j2πf)/X0(j2πf)|·amplitude from the transfer polynomials; "

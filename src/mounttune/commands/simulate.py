@@ -20,8 +20,9 @@ from ..simulate.vehicle_run import (
     simulate_vehicle,
     summary,
 )
-from ..units import PARAMETERS
-from ._car import add_car_arguments, finite_float, motors_from_args
+from ._car import add_car_arguments, as_flag_error, finite_float, motors_from_args
+
+__all__ = ["add_arguments", "CORNER_OVERRIDES", "HELP", "METHOD", "run", "vehicle_from_args"]
 
 HELP = "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road"
 METHOD = "exact discretisation (first-order hold on the sampled road); statistics exact for the sampled traces"
@@ -61,10 +62,7 @@ def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
             return spec.with_(**overrides) if overrides else spec
         return vehicle_preset(args.vehicle, args.car, motor, **overrides)
     except InputError as exc:
-        if exc.field in PARAMETERS:
-            unit = PARAMETERS[exc.field].unit
-            raise InputError(f"--{exc.field}", exc.value, f"be a finite number{' >= 0' if PARAMETERS[exc.field].zero_allowed else ' > 0'} {unit}") from None
-        raise
+        raise as_flag_error(exc, args) from None
 
 
 def _modes(spec: VehicleSpec, motor: str) -> list[dict[str, Any]]:

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from ..models.quarter import QuarterCar
 from .study import Baseline, Study
+
+__all__ = ["baseline_cars"]
 
 
 def baseline_cars(study: Study) -> dict[str, QuarterCar]:
@@ -29,6 +29,8 @@ def _baseline_car(car: QuarterCar, b: Baseline) -> QuarterCar:
             return QuarterCar("integral", m1 + m3, m2, car.k1, car.c1, car.k2, car.c2)
         return QuarterCar("detached", m1, m2 + m3, car.k1, car.c1, car.k2, car.c2)
     if b.kind in ("integral", "detached"):
-        # a 2-DOF study car: its motor mass is unknown, so the other structure cannot be formed
-        return replace(car, motor=car.motor) if b.kind == car.motor else car
+        # a 2-DOF study car: only its own structure can be formed (the study parser rejects the other)
+        if b.kind != car.motor:
+            raise ValueError(f"baseline {b.name!r}: a {car.motor} study car cannot form the {b.kind} motor")
+        return car
     return car.with_(**b.values)

@@ -17,7 +17,7 @@ number of operating points.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,6 +29,8 @@ from ..models.quarter import QuarterCar
 from ..optimize.contract import Evaluation
 from .baselines import baseline_cars
 from .study import Study
+
+__all__ = ["QuarterCarProblem"]
 
 
 class QuarterCarProblem:
@@ -141,8 +143,3 @@ class QuarterCarProblem:
         F = np.array([[float(values["objective", o]) for o in self.objectives]])
         C = np.array([[float(values["constraint", c.name]) for c in self.study.constraints]])
         return Evaluation(F, C)
-
-
-def stack(evals: Sequence[Evaluation]) -> Evaluation:
-    """Concatenate evaluations row-wise."""
-    return Evaluation(np.vstack([e.F for e in evals]), np.vstack([e.C for e in evals]))

@@ -181,7 +181,7 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     constraints = _constraints(_table("constraints", data.get("constraints", {})), metrics)
     variables = _variables(_table("variables", data.get("variables", {})), car)
     optimizer, settings = _optimizer(_table("optimizer", data.get("optimizer", {})), objectives)
-    baselines = _baselines(_table("baselines", data.get("baselines", {"include": ["integral", "detached"]})), variables)
+    baselines = _baselines(_table("baselines", data.get("baselines", {})), variables, car)
     ref = data.get("reference_point")
     reference: tuple[float, ...] | str | None = None
     if isinstance(ref, str):
@@ -397,9 +397,9 @@ def validate_settings(opt: str, s: dict[str, Any], objectives: tuple[str, ...]) 
     return s
 
 
-def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Baseline, ...]:
+def _baselines(t: dict[str, Any], variables: tuple[Variable, ...], car: QuarterCar) -> tuple[Baseline, ...]:
     _keys("baselines", t, ("include", "designs"))
-    inc = t.get("include", ["integral", "detached"])
+    inc = t.get("include", ["integral", "detached"] if car.motor == "suspended" else [car.motor])
     if not isinstance(inc, list):
         raise InputError("baselines.include", inc, "be a list of " + ", ".join(BASELINE_KINDS))
     out = []
@@ -407,6 +407,9 @@ def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Base
         k = _str("baselines.include", k)
         if k not in BASELINE_KINDS:
             raise InputError("baselines.include", k, "be one of " + ", ".join(BASELINE_KINDS))
+        if k in MOTOR_POSITIONS and car.motor != "suspended" and k != car.motor:
+            # the motor mass of a 2-DOF car is lumped into m1 or m2: the other structure is unknown
+            raise InputError("baselines.include", k, f"be {car.motor} or nominal for a {car.motor}-motor study car (use a suspended-motor car to compare structures)")
         out.append(Baseline(k, k if k != "nominal" else "design", {}))
     designs = t.get("designs", [])
     if not isinstance(designs, list):

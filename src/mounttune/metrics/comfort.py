@@ -21,6 +21,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..models.polynomials import Poly
 
+__all__ = ["COMFORT_RANGES", "comfort_reaction", "wk_gain", "WK_OUTPUT", "wk_polynomials", "WK_SOURCE"]
+
 _F1, _F2, _F3, _F4, _F5, _F6 = 0.4, 100.0, 12.5, 12.5, 2.37, 3.35
 _Q1, _Q4, _Q5, _Q6 = 1.0 / math.sqrt(2.0), 0.63, 0.91, 0.91
 

@@ -13,7 +13,9 @@ from ..models.polynomials import Poly
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
-from .selection import _select
+from .selection import select_outputs
+
+__all__ = ["astrom_recursion", "EXACT", "exact_variance", "h2_integral", "h2_integral_casadi", "rescaled_descending", "symbolic_variances"]
 
 
 def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -116,7 +118,7 @@ def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[st
 
 
 def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str]) -> dict[str, NDArray[np.float64]]:
-    _, tr = _select(car, names)
+    _, tr = select_outputs(car, names)
     shape = tr.den.dense().shape[:-1]
     # h2_integral itself returns inf for a design whose numerator keeps a direct term
     return _variances(tr.velocity_numerator, tr.den, names, spectrum, lambda num, den: h2_integral(num.dense(), den.dense()), np.full(shape, np.inf))

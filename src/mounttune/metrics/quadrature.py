@@ -11,7 +11,9 @@ from numpy.typing import NDArray
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
-from .selection import _expanded, _select
+from .selection import with_frequency_axis, select_outputs
+
+__all__ = ["QUADRATURE", "quadrature_variance"]
 
 QUADRATURE = "quadrature"
 
@@ -24,8 +26,8 @@ def quadrature_variance(
     tails = not math.isfinite(f_hi)
     if tails:
         f_lo, f_hi = 1e-3, 1e3
-    big = _expanded(car)
-    outs, tr = _select(big, names)
+    big = with_frequency_axis(car)
+    outs, tr = select_outputs(big, names)
     wn, wd = wk_polynomials()
     x_nodes, w_nodes = np.polynomial.legendre.leggauss(16)
 

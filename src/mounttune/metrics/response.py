@@ -12,7 +12,9 @@ from ..errors import InputError, check_positive
 from ..models.network import Transfer
 from ..models.quarter import QuarterCar
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
-from .selection import _batch_shape, _expanded, _select
+from .selection import batch_shape, with_frequency_axis, select_outputs
+
+__all__ = ["frequency_response", "FrequencyResponse", "modes", "Peak"]
 
 
 # ----- frequency response -----------------------------------------------------------------------
@@ -70,7 +72,7 @@ class FrequencyResponse:
                 best_v = np.take_along_axis(vals, j[..., None], axis=-1)[..., 0]
                 lo = np.take_along_axis(grid, np.maximum(j - 1, 0)[..., None], axis=-1)[..., 0]
                 hi = np.take_along_axis(grid, np.minimum(j + 1, points - 1)[..., None], axis=-1)[..., 0]
-            shape = _batch_shape(self.car)
+            shape = batch_shape(self.car)
             out[name] = Peak(best_v.reshape(shape), best_f.reshape(shape), edge.reshape(shape))
         return out
 
@@ -88,7 +90,7 @@ def frequency_response(
 
     Frequencies are ``freqs_hz`` (Hz) or ``points`` log-spaced values in [fmin, fmax]. Returns
     amplitudes of shape ``batch + (F,)``; an unstable design gives its (meaningless but finite)
-    forced response, so use :func:`is_stable` to filter.
+    forced response.
     """
     check_positive("amplitude", amplitude, "m")
     if freqs_hz is None:
@@ -100,7 +102,7 @@ def frequency_response(
     else:
         freqs = np.asarray(freqs_hz, dtype=float)
     names = [n for n in outputs] if outputs is not None else None
-    outs, tr = _select(_expanded(car), names)
+    outs, tr = select_outputs(with_frequency_axis(car), names)
     s = 2j * np.pi * freqs
     with np.errstate(all="ignore"):
         den = tr.den(s)
@@ -110,7 +112,7 @@ def frequency_response(
         amp[WK_OUTPUT] = amp[WK_SOURCE] * np.abs(wn(s) / wd(s))
     if names is not None:
         amp = {n: amp[n] for n in names}
-    shape = _batch_shape(car) + freqs.shape
+    shape = batch_shape(car) + freqs.shape
     amp = {n: np.broadcast_to(a, shape) for n, a in amp.items()}
     units = {o.name: o.unit for o in outs} | {WK_OUTPUT: "m/s²"}
     return FrequencyResponse(freqs, amplitude, amp, {n: units[n] for n in amp}, car, tr)

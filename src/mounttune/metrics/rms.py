@@ -37,9 +37,11 @@ from ..road.spectrum import RoadSpectrum
 from ..units import PARAMETERS
 from .comfort import WK_OUTPUT, comfort_reaction
 from .derived import dynamic_load_ratio, lift_off_probability
-from .exact import EXACT, _exact_variance
+from .exact import EXACT, exact_variance
 from .quadrature import QUADRATURE, quadrature_variance
-from .selection import _batch_shape, _chunks, _select
+from .selection import batch_shape, design_chunks, select_outputs
+
+__all__ = ["rms", "RmsResult"]
 
 
 # ----- RMS over a road spectrum -----------------------------------------------------------------
@@ -91,14 +93,14 @@ def rms(
     ``outputs`` defaults to every output of the structure plus ``body_accel_wk``.
     """
     names = list(outputs) if outputs is not None else car.output_names() + [WK_OUTPUT]
-    outs, _ = _select(car.with_(**{k: float(np.ravel(getattr(car, k))[0]) for k in PARAMETERS}), names)
+    outs, _ = select_outputs(car.with_(**{k: float(np.ravel(getattr(car, k))[0]) for k in PARAMETERS}), names)
     units = {o.name: o.unit for o in outs} | {WK_OUTPUT: "m/s²"}
-    shape = _batch_shape(car)
+    shape = batch_shape(car)
     values = {n: np.empty(int(np.prod(shape)) if shape else 1) for n in names}
     rel_error = {n: 0.0 for n in names}
-    for sl, sub in _chunks(car, chunk):
+    for sl, sub in design_chunks(car, chunk):
         if spectrum.is_white_velocity:
-            part = _exact_variance(sub, spectrum, names)
+            part = exact_variance(sub, spectrum, names)
         else:
             part, err = quadrature_variance(sub, spectrum, names, rtol)
             for n in names:

@@ -12,18 +12,20 @@ from ..models.quarter import QuarterCar
 from ..units import PARAMETERS
 from .comfort import WK_OUTPUT, WK_SOURCE
 
+__all__ = ["batch_shape", "design_chunks", "select_outputs", "with_frequency_axis"]
+
 
 # ----- helpers ----------------------------------------------------------------------------------
-def _batch_shape(car: QuarterCar) -> tuple[int, ...]:
+def batch_shape(car: QuarterCar) -> tuple[int, ...]:
     return np.broadcast_shapes(*(np.shape(getattr(car, k)) for k in PARAMETERS))
 
 
-def _expanded(car: QuarterCar, axes: int = 1) -> QuarterCar:
+def with_frequency_axis(car: QuarterCar, axes: int = 1) -> QuarterCar:
     """The car with a trailing broadcast axis on every parameter (for a frequency axis)."""
     return car.with_(**{k: np.asarray(getattr(car, k), dtype=float)[(...,) + (None,) * axes] for k in PARAMETERS})
 
 
-def _select(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[Output], Transfer]:
+def select_outputs(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[Output], Transfer]:
     net = car.network()
     outs = car.outputs(net)
     if names is not None:
@@ -38,13 +40,13 @@ def _select(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[Output],
     return outs, net.transfer(outs)
 
 
-def _chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:
+def design_chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:
     """Split a 1-D batch of designs into chunks small enough to stay in cache."""
-    shape = _batch_shape(car)
+    shape = batch_shape(car)
     n = int(np.prod(shape)) if shape else 1
     if len(shape) > 1:
         flat = car.with_(**{k: np.broadcast_to(getattr(car, k), shape).ravel() for k in PARAMETERS})
-        yield from _chunks(flat, size)
+        yield from design_chunks(flat, size)
         return
     if n <= size or not shape:
         yield slice(None), car

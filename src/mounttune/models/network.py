@@ -25,12 +25,14 @@ Sign conventions: displacements and forces are positive upwards; the force of a 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable, Literal, Mapping, Sequence, Union
+from typing import Literal, Mapping, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .polynomials import Poly, adjugate_columns, determinant
+
+__all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "Term", "Transfer", "Value"]
 
 PointLike = Union[str, Mapping[str, float]]
 Value = Union[float, NDArray[np.float64]]
@@ -277,7 +279,6 @@ class Network:
         col = self.inputs.index(road)
         names = self.names
         n = len(names)
-        idx = {q: i for i, q in enumerate(names)}
         zero = Poly.zero()
         z: list[list[Poly]] = [[zero] * n for _ in range(n)]
         f: list[Poly] = [zero] * n
@@ -357,9 +358,6 @@ class StateSpace:
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
 
-    def output_index(self, name: str) -> int:
-        return self.outputs.index(name)
-
     def frequency_response(self, freqs_hz: ArrayLike) -> NDArray[np.complex128]:
         """Complex gain from road velocity, shape (..., F, outputs, inputs), by batched solves."""
         w = 2j * np.pi * np.asarray(freqs_hz, dtype=float)
@@ -370,9 +368,3 @@ class StateSpace:
         with np.errstate(all="ignore"):
             x = np.linalg.solve(lhs, np.broadcast_to(self.B[..., None, :, :], lhs.shape[:-1] + self.B.shape[-1:]))
         return np.asarray(self.C[..., None, :, :] @ x + self.D[..., None, :, :], dtype=np.complex128)
-
-
-def select_outputs(outputs: Iterable[Output], names: Iterable[str]) -> list[Output]:
-    """The outputs named ``names``, in that order."""
-    table = {o.name: o for o in outputs}
-    return [table[n] for n in names]

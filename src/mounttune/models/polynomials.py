@@ -21,6 +21,8 @@ from typing import Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = ["adjugate_columns", "Coef", "determinant", "Poly"]
+
 Coef = Union[None, float, NDArray[np.float64]]
 
 
@@ -51,10 +53,6 @@ class Poly:
     @staticmethod
     def zero() -> "Poly":
         return Poly(())
-
-    @staticmethod
-    def from_coefs(coefs: Sequence[Coef]) -> "Poly":
-        return Poly(tuple(coefs)).trim()
 
     def trim(self) -> "Poly":
         """Drop structurally zero leading coefficients."""
@@ -99,9 +97,6 @@ class Poly:
         if k >= 0:
             return Poly((None,) * k + self.c)
         return Poly(self.c[-k:])
-
-    def coefficient(self, i: int) -> Coef:
-        return self.c[i] if 0 <= i < len(self.c) else None
 
     def dense(self, degree: int | None = None) -> NDArray[np.float64]:
         """Coefficients as an array ``batch + (degree+1,)``, ascending powers (zeros filled in)."""

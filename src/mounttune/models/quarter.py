@@ -20,8 +20,8 @@ seed's definitions: ``Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0)`` (contact-force fl
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields, replace
-from typing import Any, Callable, Literal, Union
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +30,8 @@ from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from ..units import PARAMETERS, QUANTITIES
 from .network import Network, Output, Term
 
-MotorPosition = Literal["integral", "detached", "suspended"]
+__all__ = ["CarSpec", "G", "MOTOR_POSITIONS", "preset", "PRESET_NOTES", "PRESETS", "QuarterCar", "Value"]
+
 MOTOR_POSITIONS: tuple[str, ...] = ("integral", "detached", "suspended")
 Value = Union[float, NDArray[np.float64]]
 G = 9.80665  # standard gravity, m/s² (ISO 80000-3)
@@ -215,11 +216,3 @@ def preset(name: str, motor: str, **overrides: Value) -> QuarterCar:
     check_choice("car", name, tuple(PRESETS))
     check_choice("motor", motor, MOTOR_POSITIONS)
     return PRESETS[name](motor).quarter(motor, **overrides)
-
-
-def spec_fields() -> list[str]:
-    return [f.name for f in fields(CarSpec)]
-
-
-def as_dict(spec: CarSpec) -> dict[str, float]:
-    return asdict(spec)

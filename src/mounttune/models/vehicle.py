@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any, Mapping, Union
 
@@ -40,6 +40,8 @@ from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from ..units import PARAMETERS, describe
 from .network import Network, Output, StateSpace, Term
 from .quarter import MOTOR_POSITIONS, PRESETS, CarSpec, G
+
+__all__ = ["CORNERS", "decoupled_body", "FIELDS", "load_vehicle", "Mode", "PITCH_DYNAMIC_INDEX", "PRESET_NOTES", "ROAD_INPUTS", "ROLL_INDEX", "small_ev_body", "SMALL_EV_GEOMETRY", "Value", "vehicle_preset", "VehicleSpec"]
 
 Value = Union[float, NDArray[np.float64]]
 CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
@@ -129,9 +131,6 @@ class VehicleSpec:
             raise InputError("vehicle field", sorted(unknown)[0], "be one of " + ", ".join(FIELDS))
         return replace(self, **changes)
 
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
     @property
     def wheelbase(self) -> float:
         """lf + lr (m)."""
@@ -159,10 +158,6 @@ class VehicleSpec:
         iy_c = iy + m * xc**2 + 2.0 * mm * (lf_c**2 + lr_c**2)
         ix_c = ix + 4.0 * mm * (self.track / 2.0) ** 2
         return {"mass": total, "pitch_inertia": iy_c, "roll_inertia": ix_c, "lf": lf_c, "lr": lr_c}
-
-    def body_corner(self, corner: str, motor: str) -> dict[str, Value]:
-        """The point of the body above wheel ``corner`` as coordinate → coefficient (m per unit)."""
-        return self._corner_point(corner, self.body(motor))
 
     # ----- network ------------------------------------------------------------------------
     def network(self, motor: str) -> Network:

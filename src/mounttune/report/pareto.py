@@ -20,6 +20,8 @@ from ..optimize.pareto import (
 from .files import atomic_write_text
 from .tables import format_table
 
+__all__ = ["build_report", "summary", "write_csv"]
+
 
 def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, Any]:
     """The JSON report of a run (see ``docs/optimisation.md`` for the fields)."""

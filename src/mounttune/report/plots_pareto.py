@@ -17,6 +17,8 @@ from ..optimize.front import Front
 from ..units import unit_of
 from .files import save_figure
 
+__all__ = ["plot_front", "save_front_figure"]
+
 
 def _label(name: str) -> str:
     """Axis label: RMS outputs are labelled as such, derived metrics by their name (unit from the table)."""

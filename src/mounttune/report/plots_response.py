@@ -14,6 +14,8 @@ from matplotlib.figure import Figure
 from ..metrics.response import FrequencyResponse
 from ..units import title as title_of
 
+__all__ = ["COLOURS", "response_figure", "response_panel"]
+
 COLOURS = {"integral": "C0", "detached": "C1", "suspended": "C2"}
 
 

@@ -15,6 +15,8 @@ from ..simulate.vehicle_run import VehicleRun
 from ..units import title, unit_of
 from .files import save_figure
 
+__all__ = ["COLOURS", "road_panel", "save", "trace_figure", "trace_panel"]
+
 COLOURS = {"integral": "C0", "detached": "C1", "suspended": "C2"}
 
 

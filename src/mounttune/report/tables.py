@@ -8,6 +8,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+__all__ = ["format_table", "jsonable", "print_json"]
+
 
 def jsonable(obj: Any) -> Any:
     """Convert numpy values and containers to JSON types; non-finite floats become None (null)."""

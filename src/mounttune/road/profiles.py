@@ -31,6 +31,8 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from .spectrum import ISO_BAND, ISO_CLASSES, RoadSpectrum
 
+__all__ = ["Jump", "JUMP_HEIGHT", "JUMP_RAMP", "MeasuredRoad", "parse_road", "RandomRoad", "ROAD_CHOICES", "RoadProfile", "Sine", "SINE_AMPLITUDE"]
+
 JUMP_HEIGHT = 0.1  # m, seed §V.C
 JUMP_UP, JUMP_DOWN = 6.0, 6.5  # s, seed §V.C
 JUMP_RAMP = 0.05  # s, our choice for "steeply" / "quickly"

@@ -27,6 +27,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, check_choice, check_positive
 
+__all__ = ["class_bounds", "ISO_BAND", "ISO_CLASSES", "N0", "RoadSpectrum", "SineRoad", "stepped_sine"]
+
 N0 = 0.1  # reference spatial frequency, cycles/m (ISO 8608)
 ISO_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 ISO_BAND: tuple[float, float] = (0.011, 2.83)  # ISO 8608's recommended spatial band, cycles/m

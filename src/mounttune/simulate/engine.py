@@ -38,6 +38,8 @@ from ..models.network import Network, Output, StateSpace
 if TYPE_CHECKING:
     pass
 
+__all__ = ["check_time_grid", "discretise", "displacement_response", "output_map", "OutputMap", "road_velocity", "simulate", "simulate_network", "SimulationResult", "solve_ivp_reference"]
+
 
 _ELEMENTS_PER_BATCH = 3_000_000  # designs × samples × states kept in memory at once (~24 MB)
 

@@ -15,6 +15,8 @@ if TYPE_CHECKING:
     from ..models.vehicle import VehicleSpec
     from ..road.profiles import RoadProfile
 
+__all__ = ["GROUPED", "simulate_vehicle", "SINGLE", "summary", "VehicleRun"]
+
 
 
 # ----- whole vehicle ----------------------------------------------------------------------------

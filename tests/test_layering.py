@@ -22,9 +22,9 @@ from __future__ import annotations
 import ast
 import fnmatch
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 import pytest
 
@@ -51,7 +51,7 @@ _LINE = re.compile(r"^(?P<name>[\w-]+)\s*:\s*(?P<mods>[^\[]*?)\s*(\[\s*may impor
 
 def parse_layers(markdown: str) -> list[Layer]:
     """Layers from the single ```layers fenced block of ``markdown``, lowest first."""
-    blocks = re.findall(r"^```layers[ \t]*\n(.*?)^```", markdown, flags=re.M | re.S)
+    blocks = re.findall(r"^```layers[ \t]*\n(.*?)^```", markdown, flags=re.MULTILINE | re.DOTALL)
     if len(blocks) != 1:
         raise ValueError(f"expected exactly one ```layers block, found {len(blocks)}")
     layers: list[Layer] = []

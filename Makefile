@@ -21,6 +21,7 @@ pareto: $(STAMP)
 	$(BIN)/mounttune pareto
 
 test: $(STAMP)
+	$(BIN)/python -m mypy src/mounttune
 	$(BIN)/python -m pytest -q
 
 # each benchmark prints JSON; the latest output is kept beside it (figures quoted in the README)

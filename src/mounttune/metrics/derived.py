@@ -12,8 +12,8 @@ names a study may use) and the problem (objectives and constraints, numpy or cas
 
 Examples
 --------
->>> float(lift_off_probability(1.0, 3.0))  # σ = F_static/3: Φ(−3)
-0.0013498980316300933
+>>> f"{float(lift_off_probability(1.0, 3.0)):.10e}"  # σ = F_static/3: Φ(−3), tables: 1.3498980316e-03
+'1.3498980316e-03'
 """
 
 from __future__ import annotations

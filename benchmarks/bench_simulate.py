@@ -26,13 +26,20 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from mounttune.models.vehicle import vehicle_preset
 from mounttune.road.profiles import Jump, RandomRoad
-from mounttune.simulate.engine import output_map, simulate, solve_ivp_reference
+from mounttune.simulate.engine import output_map, simulate
+
+# The solve_ivp baseline is the tests' independent reference (numpy/scipy only, road velocity from
+# the displacement samples), so the benchmark's error figure uses the same check as the tests.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from references import state_space_reference
 
 
 def _best(fn, repeat: int) -> tuple[float, object]:
@@ -59,7 +66,7 @@ def _case(road_name: str, repeat_ivp: int) -> dict[str, object]:
     bnet, bouts, bss = bspec.state_space(motor)
     bom = output_map(bnet, bouts, bss)
     batch_s, bres = _best(lambda: simulate(bss, bom, t, road, keep_traces=False), 3)
-    ivp_s, ref = _best(lambda: solve_ivp_reference(ss.A, ss.B, om, t, road, "RK45", 1e-8, 1e-12), repeat_ivp)
+    ivp_s, ref = _best(lambda: state_space_reference(ss.A, ss.B, om.C, om.D, om.E, t, road, "RK45", 1e-8, 1e-12), repeat_ivp)
     err = np.max(np.abs(res.traces - ref), axis=-1) / np.max(np.abs(ref), axis=-1)
     per_design = batch_s / 100
     return {

@@ -1,4 +1,9 @@
-"""Exact discretisation: against scipy's expm and solve_ivp, the quarter car, and road spectra."""
+"""Exact discretisation: against scipy's expm and solve_ivp, the quarter car, and road spectra.
+
+The solve_ivp references live in ``tests/references.py`` and share no code with the package: the
+road velocity there is the slope of the sampled displacement profile, and the quarter-car matrices
+are written out from the seed's equations.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +12,16 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
+from references import (
+    integrate_second_order,
+    quarter_car_matrices,
+    quarter_car_outputs,
+    state_space_reference,
+)
 
 import mounttune.simulate.engine as sim
 from mounttune.errors import InputError
-from mounttune.models.quarter import preset
+from mounttune.models.quarter import QuarterCar, preset
 from mounttune.models.vehicle import CORNERS, vehicle_preset
 from mounttune.road.profiles import Jump, RandomRoad, Sine
 from mounttune.simulate.engine import (
@@ -19,7 +30,6 @@ from mounttune.simulate.engine import (
     output_map,
     simulate,
     simulate_network,
-    solve_ivp_reference,
 )
 from mounttune.simulate.vehicle_run import simulate_vehicle, summary
 
@@ -49,16 +59,63 @@ def _max_rel(a: np.ndarray, ref: np.ndarray, floor: float = 1e-12) -> np.ndarray
 
 @pytest.mark.parametrize("motor", ["integral", "suspended"])
 def test_matches_solve_ivp(motor: str) -> None:
-    # Independent reference: RK45 at rtol 1e-8, atol 1e-12, restarted at every kink of the road.
-    # Its own error is ~1e-8 of each trace's peak, so agreement within 1e-6 shows the exact
-    # discretisation (the issue's target); outputs that stay at rounding level (< 1e-9 of
-    # their unit) are compared absolutely.
+    # Reference: the package's A, B and output matrices integrated by RK45 at rtol 1e-8, atol 1e-12,
+    # restarted at every kink of the road, with the road velocity built in tests/references.py from
+    # the displacement samples (not the package's road_velocity). Its own error is ~1e-8 of each
+    # trace's peak, so agreement within 1e-6 shows the exact discretisation (the issue's target);
+    # outputs that stay at rounding level (< 1e-9 of their unit) are compared absolutely.
     spec, ss, om = _vehicle(motor)
     t = np.arange(0, 8001) * 1e-3
     road = Jump(tracks="left").wheel_inputs(t, 20.0, spec.wheelbase)  # excites heave, pitch, roll, warp
     fast = simulate(ss, om, t, road).traces
-    ref = solve_ivp_reference(ss.A, ss.B, om, t, road)
+    ref = state_space_reference(ss.A, ss.B, om.C, om.D, om.E, t, road)
     assert np.all(_max_rel(fast, ref, floor=1e-3) <= 1e-6)
+
+
+# Seed Table I with Table III stiffness (k1 = 180000, k2 = 16000 N/m; c1 = 50, c2 = 1496 N·s/m):
+# integrated motor m1 = 60, m2 = 330 kg; detached m1 = 30, m2 = 360 kg; suspended motor (§IV)
+# m1 = 30, m2 = 330, m3 = 20 kg, k3 = 32000 N/m, c3 = 1000 N·s/m. Written out here, not read from
+# the package's presets.
+_SEED_LOW = {"k1": 180000.0, "c1": 50.0, "k2": 16000.0, "c2": 1496.0}
+_SEED_MASSES = {
+    "integral": {"m1": 60.0, "m2": 330.0},
+    "detached": {"m1": 30.0, "m2": 360.0},
+    "suspended": {"m1": 30.0, "m2": 330.0, "m3": 20.0, "k3": 32000.0, "c3": 1000.0},
+}
+
+
+def _own_roads() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    # "jump": the seed's jump shape (§V.C, 0.1 m, linear 50 ms ramps) moved to 0.1 s and 0.6 s so
+    # that 1.5 s at 1 kHz holds it and the settling; every sample between the kinks is on a ramp
+    # or a plateau. "random": an ISO 8608 class C profile at 20 m/s, sampled at 500 Hz, whose
+    # velocity changes at every sample (1000 samples, the reference restarts at each).
+    t_jump = np.arange(1501) * 1e-3
+    jump = np.interp(t_jump, [0.1, 0.15, 0.6, 0.65], [0.0, 0.1, 0.1, 0.0])
+    t_rand = np.arange(1000) * 2e-3
+    rand = RandomRoad.iso("C", seed=4).wheel_inputs(t_rand, 20.0, 2.7)[0]
+    return {"jump": (t_jump, jump), "random": (t_rand, rand)}
+
+
+@pytest.mark.parametrize("road_name", ["jump", "random"])
+@pytest.mark.parametrize("motor", ["integral", "detached", "suspended"])
+def test_quarter_car_matches_independent_second_order_reference(motor: str, road_name: str) -> None:
+    # Fully independent reference (tests/references.py): the seed's equations M q̈ + C q̇ + K q =
+    # K_in x0 + C_in ẋ0 with hand-written matrices, absolute coordinates, x0 by np.interp of the
+    # samples and ẋ0 the slope of the segment containing t; DOP853 at rtol 1e-11, atol 1e-14,
+    # restarted at every kink. Its own error, measured against rtol 1e-9, is < 1e-8 of each trace's
+    # peak on the jump (≈ 1e-14 on the random road, where each run is one 2 ms sample), and the
+    # observed agreement is ≤ 2e-10. Tolerance 1e-8 of the peak: a one-sample lag of the road
+    # velocity shifts every trace by Δt·ẏ, > 1e-3 of the peak on both roads.
+    params = _SEED_LOW | _SEED_MASSES[motor]
+    t, x0 = _own_roads()[road_name]
+    car = QuarterCar(motor, **params)
+    net = car.network()
+    res = simulate_network(net, car.outputs(net), t, x0[None])
+    ref = quarter_car_outputs(motor, params, integrate_second_order(quarter_car_matrices(motor, **params), t, x0))
+    assert set(ref) == set(res.names)
+    for name in res.names:
+        err = np.max(np.abs(res.trace(name) - ref[name])) / np.max(np.abs(ref[name]))
+        assert err <= 1e-8, (name, err)
 
 
 def test_modal_and_real_paths_agree(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 import scipy.linalg
@@ -356,50 +356,3 @@ def simulate_network(
     ss = net.state_space(outputs)
     return simulate(ss, output_map(net, outputs, ss), t, road, **kwargs)  # type: ignore[arg-type]
 
-
-def solve_ivp_reference(
-    a: NDArray[np.float64],
-    b: NDArray[np.float64],
-    omap: OutputMap,
-    t: ArrayLike,
-    road: ArrayLike,
-    method: str = "RK45",
-    rtol: float = 1e-8,
-    atol: float = 1e-12,
-    restart: bool = True,
-) -> NDArray[np.float64]:
-    """Independent reference: one design integrated by ``scipy.integrate.solve_ivp``.
-
-    The road velocity is piecewise constant. With ``restart`` the integration restarts at every
-    sample where it changes (the error control never straddles a kink: best accuracy, but one
-    call per kink); without, one call integrates across the kinks with the velocity looked up
-    per evaluation. Returns outputs (p, T) with the same feedthrough convention as
-    :func:`simulate`. ``a`` (N, N), ``b`` (N, r), ``omap`` unbatched.
-    """
-    from scipy.integrate import solve_ivp
-
-    t, dt = check_time_grid(t)
-    road = np.asarray(road, dtype=float)
-    u = road_velocity(t, road)
-    bu_all = (b @ u).T  # (T, N)
-    x = np.zeros((t.size, a.shape[0]))
-    if restart:
-        changes = np.flatnonzero(np.any(np.diff(u[:, :-1], axis=-1) != 0, axis=0)) + 1
-        breaks = np.concatenate([[0], changes, [t.size - 1]])
-    else:
-        breaks = np.array([0, t.size - 1])
-    state = np.zeros(a.shape[0])
-    last = t.size - 2
-    for i0, i1 in zip(breaks[:-1], breaks[1:]):
-        if i1 <= i0:
-            continue
-        rhs: Callable[[float, NDArray[np.float64]], NDArray[np.float64]]
-        if restart:
-            bu = bu_all[i0]  # rhs reads bu only in this iteration's solve_ivp, before bu changes
-            rhs = lambda _s, y: a @ y + bu  # noqa: E731
-        else:
-            rhs = lambda s, y: a @ y + bu_all[min(int((s - t[0]) / dt), last)]  # noqa: E731
-        sol = solve_ivp(rhs, (t[i0], t[i1]), state, method=method, rtol=rtol, atol=atol, t_eval=t[i0 : i1 + 1])
-        x[i0 : i1 + 1] = sol.y.T
-        state = sol.y[:, -1]
-    return (x @ omap.C.T + (omap.D @ u).T + (omap.E @ road).T).T

@@ -56,21 +56,35 @@ def test_random_road_variance_is_parseval_exact() -> None:
         assert np.mean(h[row] ** 2) == pytest.approx(np.sum(np.abs(comp[key]) ** 2) / 2, rel=1e-10)
 
 
-def test_random_road_variance_matches_spectrum() -> None:
-    # E[mean square] = Σ Gd(n_k)Δn ≈ ∫ Gd dn over the band; each component's share is Exp(1), so
-    # the relative std of the mean square is s = √Σ(Gd Δn)² / Σ Gd Δn. Accept 4 s (≥ 99.99 %,
-    # normal approximation) + 1 % for the grid sum against the integral.
-    road = RandomRoad.iso("D", seed=11)
-    t = np.arange(40000) * DT
-    h = road.wheel_inputs(t, V, L)
-    lo, hi = road.band
-    exact = ISO_CLASSES["D"] * 0.1**2 * (1 / lo - 1 / hi)  # ∫ Gd(n0)(n/n0)^-2 dn, closed form
-    comp = road.components(t.size, DT, V)
-    n = comp["n"][(comp["n"] >= lo) & (comp["n"] <= hi)]
-    w = road.spectrum(V).spatial_psd(n) * float(comp["dn"])
-    s = np.sqrt(np.sum(w**2)) / np.sum(w)
-    for row in range(4):
-        assert abs(np.mean(h[row] ** 2) / exact - 1) <= 4 * s + 0.01
+def test_random_road_variance_matches_iso_8608_integral() -> None:
+    # Expected mean square: ISO 8608's closed form for w = 2 over the band [n1, n2] (cycles/m),
+    #   ∫ Gd(n0)·(n/n0)^-2 dn = Gd(n0)·n0²·(1/n1 − 1/n2),  Gd(n0) = 256e-6 m³ (class C), n0 = 0.1,
+    # written out here (not the package's spectrum code). The period is chosen so that the
+    # components' cells [n_k ± Δn/2], Δn = 1/Lp, tile the band from its lower edge: Lp = 75000
+    # samples × 0.02 m = 1500 m puts n1 = 0.011 = 16.5·Δn on a cell edge. The generator's sum
+    # Σ Gd(n_k)Δn then differs from the integral by the midpoint rule's bias ≈ Δn²/(12 n1²) =
+    # 3.1e-4 (relative; Gd is convex) plus < 1e-5 at the upper edge: bounded by BIAS = 5e-4 below.
+    # Statistics: 200 seeds × 2 independent tracks (left, right; the rear rows are delayed copies)
+    # give N = 400 independent one-period mean squares. Their standard error SE = std/√N is
+    # estimated from the sample; we require SE < 2 % of the expected value (each mean square alone
+    # has a relative std of ≈ 14 %, so one realisation cannot resolve a few percent) and
+    # |mean − expected| < 4 SE + BIAS·expected: a false failure has probability ≈ 6e-5 under the
+    # normal approximation of the mean of 400 values. A generator with half (or twice) the
+    # variance misses by 50 % (100 %), > 20 SE.
+    n1, n2, gd_n0, n0 = 0.011, 2.83, 256e-6, 0.1
+    expected = gd_n0 * n0**2 * (1.0 / n1 - 1.0 / n2)  # 2.3182e-4 m², i.e. an RMS of 15.2 mm
+    period = 75000
+    t = np.arange(period) * DT  # V·DT = 0.02 m per sample, the sampling limit 25 cycles/m ≫ n2
+    values = []
+    for seed in range(200):
+        road = RandomRoad(gd_n0, band=(n1, n2), seed=seed)
+        h = road.wheel_inputs(t, V, L)
+        values += [np.mean(h[0] ** 2), np.mean(h[1] ** 2)]
+    ms = np.array(values)
+    se = np.std(ms, ddof=1) / np.sqrt(ms.size)
+    assert se / expected < 0.02, se / expected
+    bias = 5e-4
+    assert abs(np.mean(ms) - expected) < 4.0 * se + bias * expected, (np.mean(ms) / expected - 1.0, se / expected)
 
 
 def test_random_road_rear_delay_seed_and_coherence() -> None:

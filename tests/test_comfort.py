@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -47,3 +49,47 @@ def test_wk_matches_iso_2631_table() -> None:
 )
 def test_comfort_reactions_iso_2631_annex_c(aw: float, label: str) -> None:
     assert comfort_reaction(aw) == label
+
+
+# ISO 2631-1:1997 Annex C, likely reactions to the overall weighted RMS acceleration:
+#   less than 0.315 m/s² not uncomfortable; 0.315 to 0.63 a little uncomfortable; 0.5 to 1 fairly
+#   uncomfortable; 0.8 to 1.6 uncomfortable; 1.25 to 2.5 very uncomfortable; greater than 2
+#   extremely uncomfortable.
+# Every label whose range holds the value is reported, joined by " / " in the order above. On
+# either side of an edge the standard is unambiguous; exactly at an edge it is silent for the
+# "to" ranges, and mounttune takes every range as [lower, upper): an edge value belongs to the
+# range it opens, not to the one it closes. (At exactly 2 m/s² this reports "extremely", which
+# the standard's "greater than 2" would not.) Each row: edge, label just below, label at and
+# just above; "just" is one floating-point step (math.nextafter).
+_NU, _LU, _FU, _U, _VU, _EU = (
+    "not uncomfortable",
+    "a little uncomfortable",
+    "fairly uncomfortable",
+    "uncomfortable",
+    "very uncomfortable",
+    "extremely uncomfortable",
+)
+ANNEX_C_EDGES = [
+    (0.315, _NU, _LU),  # "not" ends, "a little" starts
+    (0.5, _LU, f"{_LU} / {_FU}"),  # "fairly" starts
+    (0.63, f"{_LU} / {_FU}", _FU),  # "a little" ends
+    (0.8, _FU, f"{_FU} / {_U}"),  # "uncomfortable" starts
+    (1.0, f"{_FU} / {_U}", _U),  # "fairly" ends
+    (1.25, _U, f"{_U} / {_VU}"),  # "very" starts
+    (1.6, f"{_U} / {_VU}", _VU),  # "uncomfortable" ends
+    (2.0, _VU, f"{_VU} / {_EU}"),  # "extremely" starts
+    (2.5, f"{_VU} / {_EU}", _EU),  # "very" ends
+]
+
+
+@pytest.mark.parametrize("edge, below, at_and_above", ANNEX_C_EDGES)
+def test_comfort_reaction_at_annex_c_edges(edge: float, below: str, at_and_above: str) -> None:
+    assert comfort_reaction(math.nextafter(edge, 0.0)) == below
+    assert comfort_reaction(edge) == at_and_above
+    assert comfort_reaction(math.nextafter(edge, math.inf)) == at_and_above
+
+
+def test_comfort_reaction_ends_of_the_scale() -> None:
+    assert comfort_reaction(0.0) == _NU
+    assert comfort_reaction(1e3) == _EU
+    assert comfort_reaction(math.nan) == "undefined" and comfort_reaction(math.inf) == "undefined"

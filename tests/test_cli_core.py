@@ -56,6 +56,22 @@ def test_rms_detail_and_table(cli) -> None:
     assert table.returncode == 0 and "exact H2" in table.stdout and "ISO 2631-1 comfort" in table.stdout
 
 
+def test_rms_iso_band_is_the_explicit_iso_8608_band(cli) -> None:
+    # --iso-band must mean ISO 8608's 0.011-2.83 cycles/m (written out here): the same JSON as
+    # --band 0.011 2.83, and not the unbanded result (where the tyre damper makes the total tyre
+    # force infinite: null), so that the equality is not vacuous.
+    common = ("rms", "--car", "seed-low", "--motor", "suspended", "--json", "--detail")
+    iso = cli(*common, "--iso-band")
+    explicit = cli(*common, "--band", "0.011", "2.83")
+    unbanded = cli(*common)
+    assert iso.returncode == explicit.returncode == unbanded.returncode == 0, iso.stderr + explicit.stderr
+    assert iso.json()["road"]["band"] == [0.011, 2.83]
+    assert iso.json() == explicit.json()
+    assert unbanded.json()["rms"]["contact_force_total"] is None
+    assert math.isfinite(iso.json()["rms"]["contact_force_total"])
+    assert iso.json()["rms"]["body_accel"] != unbanded.json()["rms"]["body_accel"]
+
+
 @pytest.mark.parametrize(
     "args, message",
     [

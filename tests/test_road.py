@@ -9,7 +9,9 @@ import pytest
 from scipy.integrate import quad
 
 from mounttune.errors import InputError
+from mounttune.road.profiles import RandomRoad
 from mounttune.road.spectrum import (
+    ISO_BAND,
     ISO_CLASSES,
     RoadSpectrum,
     SineRoad,
@@ -29,6 +31,41 @@ def test_class_values_from_iso_8608() -> None:
     assert RoadSpectrum.iso("D", 20.0, level="lower").gd_n0 == pytest.approx(512e-6)
     with pytest.raises(InputError, match="road level must be a finite bound of class A"):
         RoadSpectrum.iso("A", 20.0, level="lower")
+
+
+# ISO 8608:2016 Table 1, Gd(n0) at n0 = 0.1 cycles/m in 10⁻⁶ m³: (lower limit, upper limit) of
+# each class; the geometric mean is 16·4^i and the limits are half and twice it (A has no lower,
+# H no upper limit). Written out, not generated.
+ISO_8608_CLASS_LIMITS = {
+    "A": (0, 32),
+    "B": (32, 128),
+    "C": (128, 512),
+    "D": (512, 2048),
+    "E": (2048, 8192),
+    "F": (8192, 32768),
+    "G": (32768, 131072),
+    "H": (131072, math.inf),
+}
+
+
+@pytest.mark.parametrize("road_class", list(ISO_8608_CLASS_LIMITS))
+def test_class_limits_from_iso_8608(road_class: str) -> None:
+    lo, hi = ISO_8608_CLASS_LIMITS[road_class]
+    assert class_bounds(road_class) == (pytest.approx(lo * 1e-6, rel=1e-15), pytest.approx(hi * 1e-6, rel=1e-15))
+    mean = ISO_CLASSES[road_class]
+    if lo and hi < math.inf:  # the limits' geometric mean is the class value
+        assert math.sqrt(lo * hi) * 1e-6 == pytest.approx(mean, rel=1e-15)
+    if lo:
+        assert RoadSpectrum.iso(road_class, 20.0, level="lower").gd_n0 == pytest.approx(lo * 1e-6, rel=1e-15)
+    if hi < math.inf:
+        assert RoadSpectrum.iso(road_class, 20.0, level="upper").gd_n0 == pytest.approx(hi * 1e-6, rel=1e-15)
+    assert RoadSpectrum.iso(road_class, 20.0).gd_n0 == mean
+
+
+def test_iso_band_is_the_iso_8608_recommendation() -> None:
+    """ISO 8608's recommended spatial band: 0.011 to 2.83 cycles/m (wavelengths 0.35 m to 91 m)."""
+    assert ISO_BAND == (0.011, 2.83)
+    assert RandomRoad(256e-6).band == (0.011, 2.83)  # the random road's default band
 
 
 def test_single_sided_variance_of_a_band() -> None:

@@ -103,6 +103,38 @@ def test_default_reference_point() -> None:
     assert default_reference_point(F, 0.1).tolist() == pytest.approx([3.2, 4.2])
 
 
+def test_default_reference_point_uses_each_objectives_own_spread() -> None:
+    # Objective 1 spans 0…100, objective 2 spans 5.000…5.010 (spreads 100 and 0.01, by hand).
+    # Nadir (100, 5.01) pushed out by margin × own spread: (100 + 0.1·100, 5.01 + 0.1·0.01)
+    # = (110, 5.011). A single global spread would give (110, 15.01); swapped spreads
+    # (100.001, 15.01).
+    F = np.array([[0.0, 5.01], [50.0, 5.005], [100.0, 5.0], [np.nan, 0.0]])
+    ref = default_reference_point(F, 0.1)
+    assert ref[0] == pytest.approx(110.0, rel=1e-14)
+    assert ref[1] == pytest.approx(5.011, rel=1e-14)
+    assert default_reference_point(F, 0.5).tolist() == pytest.approx([150.0, 5.015], rel=1e-14)
+    # every finite design then counts towards the hypervolume: the sweep by hand, sorted by f1,
+    # (110 − 0)(5.011 − 5.01) + (110 − 50)(5.01 − 5.005) + (110 − 100)(5.005 − 5.0) = 0.46
+    assert hypervolume(F, ref) == pytest.approx(0.11 + 0.3 + 0.05, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "F, expected",
+    [
+        # objective 2 has no spread: pushed out by margin × |nadir| = 0.1·3 (objective 1: 2 + 0.1·1)
+        ([[1.0, 3.0], [2.0, 3.0]], [2.1, 3.3]),
+        # the same with a negative nadir: −3 + 0.1·|−3| = −2.7 (outwards, towards +∞)
+        ([[1.0, -3.0], [2.0, -3.0]], [2.1, -2.7]),
+        # one design: neither objective has a spread, (4 + 0.4, −2 + 0.2)
+        ([[4.0, -2.0]], [4.4, -1.8]),
+    ],
+)
+def test_default_reference_point_with_a_zero_spread_objective(F: list, expected: list) -> None:
+    ref = default_reference_point(np.array(F), 0.1)
+    assert ref.tolist() == pytest.approx(expected, rel=1e-14)
+    assert np.all(ref > np.max(F, axis=0))  # strictly beyond the nadir: every design counts
+
+
 def test_compare_baseline_improvement() -> None:
     F = np.array([[1.0, 10.0], [2.0, 5.0], [4.0, 4.0]])
     cmp = compare_baseline(F, [3.0, 8.0], knee=1)

@@ -15,7 +15,6 @@ from mounttune.road.profiles import (
     Sine,
     parse_road,
 )
-from mounttune.road.spectrum import ISO_CLASSES
 
 L, V, DT = 2.7, 20.0, 1e-3  # wheelbase (m), speed (m/s), step (s): the delay L/V is 135 samples
 

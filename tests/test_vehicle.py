@@ -13,6 +13,7 @@ from mounttune.metrics.response import modes as quarter_modes
 from mounttune.models.quarter import PRESETS, G, preset
 from mounttune.models.vehicle import (
     CORNERS,
+    VehicleSpec,
     decoupled_body,
     load_vehicle,
     vehicle_preset,
@@ -60,6 +61,93 @@ def test_detached_motor_moves_mass_centre() -> None:
     assert b["lf"] == pytest.approx(1.1 - xc) and b["lr"] == pytest.approx(1.6 + xc)
     loads = spec.static_wheel_loads("detached")
     assert loads["fl"] == pytest.approx(1440 * G * b["lr"] / 2.7 / 2 + 30 * G, rel=1e-9)
+
+
+# A body with lf ≠ lr and heavy motors, so that the detached motors move the mass centre by
+# 0.115 m and add a third to the pitch inertia: body 800 kg, Iy 1000 kg·m², Ix 400 kg·m²,
+# lf 0.9 m, lr 1.9 m, track 1.5 m; motors 60 kg each; corners of seed Table I/III (wheel 30 kg,
+# k1 180000, c1 50, k2 16000, c2 1496). Our choice of numbers, for the test only.
+_BODY = {"sprung_mass": 800.0, "pitch_inertia": 1000.0, "roll_inertia": 400.0, "lf": 0.9, "lr": 1.9, "track": 1.5}
+_CORNER = {"m_wheel": 30.0, "m_motor": 60.0, "k1": 180000.0, "c1": 50.0, "k2": 16000.0, "c2": 1496.0}
+
+
+def _composite_body() -> dict[str, float]:
+    """Sprung body + four point-mass motors at the wheel positions, from first principles.
+
+    Points (mass, x forward, y left) about the body's own mass centre: the body (800, 0, 0) with
+    its own inertias, motors (60, +lf, ±t/2) and (60, −lr, ±t/2). Mass centre X = Σ m x / Σ m,
+    Y = Σ m y / Σ m; inertias about it by the parallel-axis theorem, I = Σ (I_own + m·d²), with d
+    the x (pitch) or y (roll) distance from the new centre.
+    """
+    b, mm = _BODY, _CORNER["m_motor"]
+    half = b["track"] / 2.0
+    points = [(b["sprung_mass"], 0.0, 0.0, b["pitch_inertia"], b["roll_inertia"])]
+    points += [(mm, x, y, 0.0, 0.0) for x in (b["lf"], -b["lr"]) for y in (half, -half)]
+    total = sum(p[0] for p in points)
+    X = sum(p[0] * p[1] for p in points) / total
+    Y = sum(p[0] * p[2] for p in points) / total
+    iy = sum(p[3] + p[0] * (p[1] - X) ** 2 for p in points)
+    ix = sum(p[4] + p[0] * (p[2] - Y) ** 2 for p in points)
+    return {"mass": total, "x": X, "y": Y, "pitch_inertia": iy, "roll_inertia": ix, "lf": b["lf"] - X, "lr": b["lr"] + X}
+
+
+def test_detached_motor_composite_body_from_point_masses() -> None:
+    # Reference: _composite_body (point masses, parallel-axis theorem). By hand: X = 60·2·(0.9 −
+    # 1.9)/1040 = −0.11538 m; Iy = 1000 + 800·X² + 120·((0.9 − X)² + (1.9 + X)²) = 1516.56 kg·m²;
+    # Ix = 400 + 240·0.75² = 535 kg·m². The package's formula must match to rounding (1e-13):
+    # without the body's own m·X² term Iy is 0.7 % low, with (lf² + lr²) for the motors 1.6 % high.
+    ref = _composite_body()
+    assert ref["x"] == pytest.approx(-120.0 / 1040.0, rel=1e-15) and ref["y"] == 0.0
+    assert ref["pitch_inertia"] == pytest.approx(1516.56, abs=0.01)
+    assert ref["roll_inertia"] == pytest.approx(535.0, rel=1e-15)
+    spec = VehicleSpec(**_BODY, **_CORNER)
+    got = spec.body("detached")
+    for key in ("mass", "pitch_inertia", "roll_inertia", "lf", "lr"):
+        assert float(got[key]) == pytest.approx(ref[key], rel=1e-13), key
+    assert spec.body("integral") == {"mass": 800.0, "pitch_inertia": 1000.0, "roll_inertia": 400.0, "lf": 0.9, "lr": 1.9}
+
+
+def test_detached_vehicle_modes_match_hand_built_matrices() -> None:
+    # Independent 7-DOF model, q = [z, θ, φ, w_fl, w_fr, w_rl, w_rr] (ISO 8855: θ nose down, so the
+    # body point above a front wheel moves z − lf·θ, a rear one z + lr·θ; φ lifts the left side,
+    # ± t/2·φ). Each suspension element acts on w_c − (z + a_c θ + s_c φ) and each tyre on w_c
+    # (road fixed), so K = Σ_c k2·g_c g_cᵀ + k1·e_c e_cᵀ with g_c = e_c − (1, a_c, s_c, 0…), and C
+    # alike; M = diag(composite mass, Iy, Ix, 4 × m_wheel) from the point-mass reference. The
+    # eigenvalues of [[0, I], [−M⁻¹K, −M⁻¹C]] must equal the package's (1e-9 relative: two
+    # eigen-solves of well-conditioned 14 × 14 matrices), and the package's "body pitch" mode the
+    # one whose kinetic energy is mostly in θ. Dropping m·X² moves the pitch mode by ~0.1 %.
+    body = _composite_body()
+    half = _BODY["track"] / 2.0
+    n = 7
+    K, C = np.zeros((n, n)), np.zeros((n, n))
+    for i, (a, s) in enumerate([(-body["lf"], half), (-body["lf"], -half), (body["lr"], half), (body["lr"], -half)]):
+        g = np.zeros(n)
+        g[3 + i], g[:3] = 1.0, [-1.0, -a, -s]
+        e = np.zeros(n)
+        e[3 + i] = 1.0
+        K += _CORNER["k2"] * np.outer(g, g) + _CORNER["k1"] * np.outer(e, e)
+        C += _CORNER["c2"] * np.outer(g, g) + _CORNER["c1"] * np.outer(e, e)
+    mdiag = np.array([body["mass"], body["pitch_inertia"], body["roll_inertia"]] + [_CORNER["m_wheel"]] * 4)
+    minv = np.diag(1.0 / mdiag)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ K, -minv @ C]])
+    lam, vec = np.linalg.eig(A)
+    up = np.imag(lam) > 0
+    lam, vec = lam[up], vec[:, up]
+    spec = VehicleSpec(**_BODY, **_CORNER)
+    pkg = np.linalg.eigvals(spec.network("detached").state_space([]).A)
+    pkg = pkg[np.imag(pkg) > 0]
+    assert lam.size == pkg.size == 7
+    def by_frequency(z: complex) -> tuple[float, float]:
+        return (float(np.imag(z)), float(np.real(z)))
+
+    for mine, theirs in zip(sorted(lam, key=by_frequency), sorted(pkg, key=by_frequency), strict=True):
+        assert abs(mine - theirs) <= 1e-9 * abs(mine)
+    energy = mdiag[:, None] * np.abs(vec[n:]) ** 2
+    pitch = lam[np.argmax(energy[1] / energy.sum(axis=0))]
+    modes = [m for m in spec.modes("detached") if m.label == "body pitch"]
+    assert len(modes) == 1
+    assert modes[0].frequency_hz == pytest.approx(abs(pitch) / (2 * math.pi), rel=1e-9)
+    assert modes[0].damping_ratio == pytest.approx(-np.real(pitch) / abs(pitch), rel=1e-9)
 
 
 def _responses(spec, q, motor, f):

@@ -29,7 +29,7 @@ Array = NDArray[np.float64]
 
 def road_height(t: float | Array, ts: Array, x0: Array) -> Array:
     """Piecewise-linear road height (m) between the samples ``x0`` at times ``ts`` (one track)."""
-    return np.interp(t, ts, x0)
+    return np.asarray(np.interp(t, ts, x0))
 
 
 def road_slope(t: float | Array, ts: Array, x0: Array) -> Array:

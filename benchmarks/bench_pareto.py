@@ -72,7 +72,7 @@ def main() -> None:
         out["optuna_journal_ms_per_trial"] = 1000 * out["optuna_2000_s"] / 2000  # type: ignore[operator]
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
-        optimize(p, "optuna", {"trials": 200, "population": 50, "batch": 50}, seed=1, storage=f"sqlite:///{tmp}/s.db", study_name="bench")
+        optimize(p, "optuna", {"trials": 200, "population": 50, "batch": 50, "storage": f"sqlite:///{tmp}/s.db"}, seed=1, study_name="bench")
         out["optuna_sqlite_ms_per_trial"] = 1000 * (time.perf_counter() - t) / 200
     base = p.evaluate_baselines()
     refs = {"nadir+10%": default_reference_point(grid.F), "integral": base["integral"].F[0]}

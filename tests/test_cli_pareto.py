@@ -108,6 +108,23 @@ def test_missing_file_and_bad_optimizer(tmp_path: Path) -> None:
     assert p.returncode == 2 and "--optimizer must be one of" in p.stderr
 
 
+@pytest.mark.parametrize(
+    "args,msg",
+    [
+        (["--points", "1"], "--points must be an integer >= 2, got 1"),
+        (["--optimizer", "optuna", "--points", "8"], "--points must be used with --optimizer grid or ipopt, got 8"),
+        (["--trials", "10"], "--trials must be used with --optimizer optuna, got 10"),
+        (["--optimizer", "optuna", "--trials", "0"], "--trials must be an integer >= 1, got 0"),
+        (["--optimizer", "optuna", "--trials", "2", "--storage", "nosuchdb://x"], "--storage must be a reachable optuna storage"),
+    ],
+)
+def test_bad_overrides_exit_2_naming_the_flag(tmp_path: Path, args: list[str], msg: str) -> None:
+    p = run(str(DEFAULT), "--out", str(tmp_path), "--no-plot", *args)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and msg in lines[0] and "Traceback" not in p.stderr
+
+
 def test_infeasible_study_reports_least_infeasible(tmp_path: Path) -> None:
     text = DEFAULT.read_text().replace("max = 0.015 ", "max = 0.0001")  # 3σ rattle ≤ 0.1 mm: impossible
     assert text != DEFAULT.read_text()

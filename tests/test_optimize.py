@@ -26,10 +26,21 @@ import pytest
 
 from mounttune.design.problem import QuarterCarProblem
 from mounttune.design.study import load_study
+from mounttune.errors import InputError
 from mounttune.metrics.exact import h2_integral, h2_integral_casadi, transfer_with_flags
 from mounttune.models.network import Network, Output, Term
 from mounttune.optimize import optimize
-from mounttune.optimize.contract import Evaluation, Variable
+from mounttune.optimize.contract import (
+    Evaluation,
+    Variable,
+    normalised_constraints,
+    optimizer_names,
+)
+from mounttune.optimize.front import violation
+from mounttune.optimize.grid import GridSettings
+from mounttune.optimize.ipopt import IpoptSettings
+from mounttune.optimize.optuna import OptunaSettings
+from mounttune.optimize.scipy import ScipySettings
 
 MU = 0.05
 F_OPT = math.sqrt(1 + MU / 2) / (1 + MU)
@@ -134,29 +145,20 @@ def test_ipopt_front_feasible_and_spans_grid_front(default_fronts: dict[str, Any
     assert ip.F[-1, 1] <= grid.F[:, 1].min() * (1 + 1e-9)
 
 
-def test_grid_same_seed_same_front() -> None:
-    p = QuarterCarProblem(load_study(DEFAULT))
-    a = optimize(p, "grid", {"points": 50}, seed=3)
-    b = optimize(p, "grid", {"points": 50}, seed=3)
-    assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
-
-
 # ----- optuna --------------------------------------------------------------------------------------
 OPTUNA = {"trials": 120, "sampler": "nsga2", "population": 20, "batch": 20}
 
 
 def test_optuna_interrupted_and_rerun_keeps_earlier_trials(tmp_path: Path) -> None:
-    from mounttune.optimize.optuna import run_optuna
-
     p = QuarterCarProblem(load_study(DEFAULT))
-    first = run_optuna(p, OPTUNA, seed=5, results_dir=tmp_path, study_name="t", stop_after=60)  # "interrupted"
+    first = optimize(p, "optuna", OPTUNA, seed=5, results_dir=tmp_path, study_name="t", stop_after=60)  # "interrupted"
     assert len(first.candidates) == 60 and (tmp_path / "optuna.journal").is_file()
-    second = run_optuna(p, OPTUNA, seed=5, results_dir=tmp_path, study_name="t")
+    second = optimize(p, "optuna", OPTUNA, seed=5, results_dir=tmp_path, study_name="t")
     assert len(second.candidates) == 120  # only the missing 60 were run
     assert np.array_equal(second.candidates.X[:60], first.candidates.X)  # earlier trials kept as they were
     assert np.array_equal(second.candidates.F[:60], first.candidates.F)
     assert "60 completed trials found" in second.provenance.notes
-    third = run_optuna(p, OPTUNA, seed=5, results_dir=tmp_path, study_name="t")
+    third = optimize(p, "optuna", OPTUNA, seed=5, results_dir=tmp_path, study_name="t")
     assert len(third.candidates) == 120  # complete: nothing re-run
     # constraint values round-trip through optuna's normalised storage (rounding only)
     ev = p.evaluate(second.candidates.X)
@@ -164,14 +166,18 @@ def test_optuna_interrupted_and_rerun_keeps_earlier_trials(tmp_path: Path) -> No
     np.testing.assert_allclose(second.candidates.F, ev.F, rtol=1e-15)
 
 
-def test_optuna_same_seed_same_front(tmp_path: Path) -> None:
+def test_optuna_same_seed_same_trials_other_seed_other_trials(tmp_path: Path) -> None:
+    """Determinism where the randomness is: NSGA-II's sampling. Same seed, fresh storage → every
+    trial identical (not only the front); another seed → other trials, still feasible fronts."""
     p = QuarterCarProblem(load_study(DEFAULT))
     a = optimize(p, "optuna", OPTUNA, seed=2, results_dir=tmp_path / "a", study_name="s")
     b = optimize(p, "optuna", OPTUNA, seed=2, results_dir=tmp_path / "b", study_name="s")
     c = optimize(p, "optuna", OPTUNA, seed=3, results_dir=tmp_path / "c", study_name="s")
-    assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
-    assert not np.array_equal(a.candidates.X, c.candidates.X)
-    assert np.all(a.C <= p.limits)
+    assert np.array_equal(a.candidates.X, b.candidates.X) and np.array_equal(a.candidates.F, b.candidates.F)
+    assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F) and len(a) > 0
+    assert len(c.candidates) == len(a.candidates)
+    assert not np.any(np.all(np.isclose(c.candidates.X[:, None, :], a.candidates.X[None, :, :], rtol=0, atol=0), axis=2))
+    assert np.all(a.C <= p.limits) and np.all(c.C <= p.limits)
 
 
 def test_optuna_front_close_to_grid(tmp_path: Path, default_fronts: dict[str, Any]) -> None:
@@ -230,23 +236,24 @@ def postgres_url(tmp_path_factory: pytest.TempPathFactory) -> Any:
 
 
 def test_optuna_postgres_storage_continues(postgres_url: str) -> None:
-    from mounttune.optimize.optuna import run_optuna
-
     p = QuarterCarProblem(load_study(DEFAULT))
-    settings = {"trials": 40, "population": 10, "batch": 10}
-    first = run_optuna(p, settings, seed=1, storage=postgres_url, study_name="pg", stop_after=20)
-    second = run_optuna(p, settings, seed=1, storage=postgres_url, study_name="pg")
+    settings = {"trials": 40, "population": 10, "batch": 10, "storage": postgres_url}
+    first = optimize(p, "optuna", settings, seed=1, study_name="pg", stop_after=20)
+    second = optimize(p, "optuna", settings, seed=1, study_name="pg")
     assert len(first.candidates) == 20 and len(second.candidates) == 40
     assert np.array_equal(second.candidates.X[:20], first.candidates.X)
     assert second.provenance.settings["storage"].startswith("postgresql")
 
 
-def test_optuna_bad_storage_is_a_user_error() -> None:
-    from mounttune.errors import InputError
-
+def test_optuna_bad_storage_is_a_user_error_naming_it(tmp_path: Path) -> None:
     p = QuarterCarProblem(load_study(DEFAULT))
-    with pytest.raises(InputError, match="--storage must be a reachable optuna storage"):
-        optimize(p, "optuna", {"trials": 2}, storage="nosuchdb://x")
+    with pytest.raises(InputError, match=r"optimizer.optuna.storage must be a reachable optuna storage .*got 'nosuchdb://x'"):
+        optimize(p, "optuna", {"trials": 2, "storage": "nosuchdb://x"})
+    # a journal that cannot be created: the error names the journal file, not "None"
+    blocker = tmp_path / "results"
+    blocker.write_text("a file where the results folder should be")
+    with pytest.raises(InputError, match=r"optuna journal must be a reachable optuna storage \(FileExistsError.*results/optuna.journal'"):
+        optimize(p, "optuna", {"trials": 2}, results_dir=blocker)
 
 
 # ----- scipy ---------------------------------------------------------------------------------------
@@ -270,3 +277,102 @@ def test_scipy_weighted_sum_lies_on_the_front(default_fronts: dict[str, Any]) ->
     assert not np.any(np.all(grid.F < f.F[0] * (1 - 1e-9), axis=1))
     again = optimize(p, "scipy", {"weights": {"contact_force": 0.0015, "body_accel": 1.0}}, seed=1)
     assert np.array_equal(again.X, f.X)  # same seed, same result
+
+
+def test_scipy_differential_evolution_same_seed_same_result() -> None:
+    """DE is the scipy method with randomness: the same seed repeats every evaluation; another seed
+    evaluates other designs (and, converged to tol, reaches the same optimum to 1e-8)."""
+    p = QuarterCarProblem(load_study(DEFAULT))
+    s = {"method": "differential_evolution", "objective": "contact_force", "maxiter": 60}
+    a, b, c = (optimize(p, "scipy", s, seed=k) for k in (4, 4, 5))
+    assert np.array_equal(a.candidates.X, b.candidates.X) and np.array_equal(a.X, b.X)
+    n = min(len(a.candidates), len(c.candidates))
+    assert not np.array_equal(a.candidates.X[:n], c.candidates.X[:n])
+    assert c.F[0, 0] == pytest.approx(a.F[0, 0], rel=1e-8)
+
+
+def test_scipy_reports_progress() -> None:
+    p = QuarterCarProblem(load_study(DEFAULT))
+    calls: list[tuple[int, int]] = []
+    f = optimize(p, "scipy", {"objective": "contact_force", "maxiter": 20}, seed=1, progress=lambda d, t: calls.append((d, t)))
+    done = [d for d, _ in calls]
+    assert len(calls) > 2 and done == sorted(done) and all(d <= t for d, t in calls)
+    assert calls[-1] == (f.provenance.evaluations, f.provenance.evaluations)
+
+
+# ----- the contract ------------------------------------------------------------------------------
+def test_registry_lists_the_four_optimisers_and_rejects_others() -> None:
+    assert optimizer_names() == ("grid", "ipopt", "optuna", "scipy")
+    with pytest.raises(InputError, match=r"^optimizer must be one of grid, ipopt, optuna, scipy, got 'anneal'$"):
+        optimize(TMDProblem(), "anneal", {})
+
+
+def test_settings_defaults() -> None:
+    assert GridSettings().points == 400
+    assert IpoptSettings().as_dict() == {"points": 50, "tol": 1e-10, "max_iter": 300, "coarse": 40}
+    assert (OptunaSettings().trials, OptunaSettings().sampler, OptunaSettings().population) == (2000, "nsga2", 50)
+    assert ScipySettings().method == "differential_evolution"
+
+
+BAD_SETTINGS = [
+    (GridSettings, {"points": 1}, r"optimizer.grid.points must be an integer >= 2, got 1"),
+    (GridSettings, {"points": 10.0}, r"optimizer.grid.points must be an integer, got 10.0"),
+    (GridSettings, {"pts": 10}, r"optimizer.grid key must be one of points, got 'pts'"),
+    (IpoptSettings, {"tol": -1e-8}, r"optimizer.ipopt.tol must be a number > 0, got -1e-08"),
+    (IpoptSettings, {"max_iter": 0}, r"optimizer.ipopt.max_iter must be an integer >= 1, got 0"),
+    (IpoptSettings, {"coarse": True}, r"optimizer.ipopt.coarse must be an integer, got True"),
+    (OptunaSettings, {"sampler": "cmaes"}, r"optimizer.optuna.sampler must be one of nsga2, tpe, gp, got 'cmaes'"),
+    (OptunaSettings, {"population": 1}, r"optimizer.optuna.population must be an integer >= 2, got 1"),
+    (OptunaSettings, {"trials": 0}, r"optimizer.optuna.trials must be an integer >= 1, got 0"),
+    (OptunaSettings, {"storage": 5}, r"optimizer.optuna.storage must be a string, got 5"),
+    (ScipySettings, {"method": "BFGS"}, r"optimizer.scipy.method must be one of differential_evolution, .*got 'BFGS'"),
+    (ScipySettings, {"weights": {"body_accel": -1.0}}, r"optimizer.scipy.weights.body_accel must be a number >= 0, got -1.0"),
+    (ScipySettings, {"weights": [1.0]}, r"optimizer.scipy.weights must be a table"),
+    (ScipySettings, {"objective": "body_accel", "weights": {"body_accel": 1.0}}, r"optimizer.scipy must give one of objective or weights"),
+]
+
+
+@pytest.mark.parametrize("cls,table,match", BAD_SETTINGS, ids=[f"{c.__name__}-{t}" for c, t, _ in BAD_SETTINGS])
+def test_settings_reject_bad_values_naming_the_field(cls: type, table: dict, match: str) -> None:
+    with pytest.raises(InputError, match=match):
+        cls.from_mapping(table)
+
+
+def test_settings_validated_however_built() -> None:
+    with pytest.raises(InputError, match=r"optimizer.grid.points must be an integer >= 2, got 1"):
+        GridSettings(points=1)  # in code
+    with pytest.raises(InputError, match=r"^--points must be an integer >= 2, got 1$"):
+        GridSettings().replace({"points": "--points"}, points=1)  # an override, named as typed
+    assert GridSettings().replace(points=7) == GridSettings(points=7)
+    assert IpoptSettings.from_mapping({"tol": 1}).tol == 1.0 and isinstance(IpoptSettings.from_mapping({"tol": 1}).tol, float)
+    with pytest.raises(InputError, match=r"optimizer.scipy.objective must be one of the study's objectives: contact_force, body_accel"):
+        ScipySettings(objective="mount_force").check_objectives(("contact_force", "body_accel"))
+    p = QuarterCarProblem(load_study(DEFAULT))
+    with pytest.raises(InputError, match=r"optimizer.scipy.weights key must be one of the study's objectives"):
+        optimize(p, "scipy", {"weights": {"mount_force": 1.0}})  # checked against the problem before running
+
+
+def test_normalised_constraints_values() -> None:
+    """G = (C − limit)/|limit|, by hand; a zero limit is scaled by 1; NaN (not applicable) → 0; ±inf kept."""
+    C = np.array([[0.02, 0.5, np.nan, np.inf, -np.inf, 0.005, -2.0]])
+    limits = np.array([0.01, 0.0, 1.0, 1.0, 1.0, 0.01, -1.0])
+    G = normalised_constraints(C, limits)
+    np.testing.assert_array_equal(G, [[1.0, 0.5, 0.0, np.inf, -np.inf, -0.5, -1.0]])
+    # the same map term by term on a list (the casadi path IPOPT uses)
+    assert normalised_constraints([0.02, 0.5, float("nan")], limits[:3]) == [1.0, 0.5, 0.0]
+    # total violation sums the positive parts: 1 + 0.5 + inf
+    assert violation(C, limits)[0] == np.inf
+    assert violation(C[:, [0, 1, 2, 5]], limits[[0, 1, 2, 5]])[0] == 1.5
+
+
+def test_normalised_constraint_written_once() -> None:
+    """Only contract.py states the zero-limit rule of the normalisation; the optimisers call it."""
+    import mounttune.optimize as pkg
+
+    folder = Path(pkg.__file__).parent
+    for f in folder.glob("*.py"):
+        text = f.read_text(encoding="utf-8")
+        if f.name != "contract.py":
+            assert "limits != 0" not in text and "np.abs(limits)" not in text, f.name
+    for name in ("front", "ipopt", "optuna", "scipy"):
+        assert "normalised_constraints(" in (folder / f"{name}.py").read_text(encoding="utf-8"), name

@@ -40,6 +40,24 @@ def test_default_study_contents() -> None:
     assert s.fixed_params == {"m1": 30.0, "m2": 330.0, "k1": 180000.0, "c1": 50.0, "k2": 16000.0, "c2": 1496.0, "m3": 20.0}
 
 
+def test_optimizer_settings_are_typed_with_the_file_over_the_defaults() -> None:
+    """studies/default.toml sets grid points 400, ipopt points 50, optuna trials/sampler/batch and
+    scipy weights; the rest are the settings classes' defaults."""
+    from mounttune.optimize.grid import GridSettings
+    from mounttune.optimize.ipopt import IpoptSettings
+    from mounttune.optimize.optuna import OptunaSettings
+    from mounttune.optimize.scipy import ScipySettings
+
+    s = load_study(DEFAULT)
+    assert s.optimizer_settings() == GridSettings(points=400)
+    assert s.optimizer_settings("ipopt") == IpoptSettings(points=50, tol=1e-10, max_iter=300, coarse=40)
+    assert s.optimizer_settings("optuna") == OptunaSettings(trials=2000, sampler="nsga2", population=50, batch=50)
+    assert s.optimizer_settings("scipy") == ScipySettings(weights={"contact_force": 0.0015, "body_accel": 1.0})
+    d = base()
+    del d["optimizer"]
+    assert parse_study(d).optimizer_settings("grid") == GridSettings()
+
+
 def test_problem_matches_metrics_rms() -> None:
     """Objectives and constraints equal metrics.rms and the sag formula for the same designs."""
     s = load_study(DEFAULT)
@@ -133,6 +151,12 @@ BAD = [
     (["optimizer", "grid", "pts"], 10, r"optimizer.grid key must be one of points"),
     (["optimizer", "optuna", "sampler"], "cmaes", r"optimizer.optuna.sampler must be one of nsga2, tpe, gp"),
     (["optimizer", "scipy"], {"objective": "mount_force"}, r"optimizer.scipy.objective must be one of the study's objectives"),
+    (["optimizer", "scipy", "weights"], {"mount_force": 1.0}, r"optimizer.scipy.weights key must be one of the study's objectives: contact_force, body_accel"),
+    (["optimizer", "scipy", "objective"], "body_accel", r"optimizer.scipy must give one of objective or weights"),
+    (["optimizer", "ipopt", "points"], 1, r"optimizer.ipopt.points must be an integer >= 2, got 1"),
+    (["optimizer", "ipopt", "tol"], 0.0, r"optimizer.ipopt.tol must be a number > 0"),
+    (["optimizer", "optuna", "storage"], 5, r"optimizer.optuna.storage must be a string"),
+    (["optimizer", "optuna"], "fast", r"optimizer.optuna must be a table"),
     (["baselines", "include"], ["hub"], r"baselines.include must be one of integral, detached, nominal"),
     (["seed"], -1, r"seed must be an integer >= 0"),
     (["seed"], True, r"seed must be an integer"),

@@ -12,14 +12,16 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..design.problem import QuarterCarProblem
-from ..design.study import OPTIMIZERS, load_study
+from ..design.study import load_study
 from ..errors import InputError, MounttuneError
 from ..optimize import optimize
+from ..optimize.contract import get_optimizer
 from ..report.files import atomic_write_text
 from ..report.pareto import build_report, summary, write_csv
 from ..report.tables import jsonable, print_json
@@ -72,29 +74,28 @@ def run(args: argparse.Namespace) -> int:
     path = Path(args.study) if args.study else default_study_path()
     study = load_study(path)
     method = args.optimizer or study.optimizer
-    if method not in OPTIMIZERS:
-        raise InputError("--optimizer", method, "be one of " + ", ".join(OPTIMIZERS))
+    get_optimizer(method, "--optimizer")
     settings = study.optimizer_settings(method)
-    if args.points is not None:
-        if method not in ("grid", "ipopt") or args.points < 2:
-            raise InputError("--points", args.points, "be an integer >= 2, for grid or ipopt")
-        settings["points"] = args.points
-    if args.trials is not None:
-        if method != "optuna" or args.trials < 1:
-            raise InputError("--trials", args.trials, "be an integer >= 1, for optuna")
-        settings["trials"] = args.trials
-    if args.storage is not None and method != "optuna":
-        raise InputError("--storage", args.storage, "be used with --optimizer optuna")
+    # command-line overrides: each goes through the settings' own validation, named as typed
+    flags = {"points": ("--points", ("grid", "ipopt")), "trials": ("--trials", ("optuna",)), "storage": ("--storage", ("optuna",))}
+    for key, (flag, methods) in flags.items():
+        value = getattr(args, key)
+        if value is None:
+            continue
+        if method not in methods:
+            raise InputError(flag, value, "be used with --optimizer " + " or ".join(methods))
+        settings = settings.replace({key: flag}, **{key: value})
     seed = study.seed if args.seed is None else args.seed
     out = Path(args.out) if args.out else Path("results") / study.name
     out.mkdir(parents=True, exist_ok=True)
 
     problem = QuarterCarProblem(study)
-    hint = int(settings.get("points", 0)) ** len(study.variables) if method == "grid" else int(settings.get("trials", 0))
+    hint = getattr(settings, "points", 0) ** len(study.variables) if method == "grid" else getattr(settings, "trials", 0)
     progress, close = _progress(hint, f"pareto {method}")
     kwargs: dict[str, Any] = {}
     if method == "optuna":
-        kwargs = {"storage": args.storage or settings.get("storage"), "results_dir": out, "study_name": study.name}
+        field = "--storage" if args.storage is not None else "optimizer.optuna.storage"
+        kwargs = {"results_dir": out, "study_name": study.name, "storage_field": field}
     t0 = time.perf_counter()
     try:
         front = optimize(problem, method, settings, seed, progress, **kwargs)

@@ -26,9 +26,10 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from ..errors import InputError
 from ..models.quarter import (
@@ -39,7 +40,7 @@ from ..models.quarter import (
     QuarterCar,
     preset,
 )
-from ..optimize.contract import Variable
+from ..optimize.contract import Settings, Variable, get_optimizer, optimizer_names
 from ..road.spectrum import ISO_CLASSES, RoadSpectrum
 
 DESIGN_VARIABLES: tuple[str, ...] = ("k3", "c3", "k1", "k2", "c2", "m3")
@@ -48,22 +49,6 @@ DERIVED_METRICS: dict[str, str] = {
     "mount_sag": "static deflection of the motor mount m3·g/k3 (m), suspended motor only",
 }
 RMS_WK = "body_accel_wk"
-OPTIMIZERS: tuple[str, ...] = ("grid", "ipopt", "optuna", "scipy")
-
-OPTIMIZER_SETTINGS: dict[str, dict[str, type | tuple[type, ...]]] = {
-    "grid": {"points": int},
-    "ipopt": {"points": int, "tol": (int, float), "max_iter": int, "coarse": int},
-    "optuna": {"trials": int, "sampler": str, "batch": int, "storage": str, "population": int},
-    "scipy": {"method": str, "objective": str, "weights": dict, "maxiter": int, "popsize": int, "tol": (int, float)},
-}
-OPTIMIZER_DEFAULTS: dict[str, dict[str, Any]] = {
-    "grid": {"points": 400},
-    "ipopt": {"points": 50, "tol": 1e-10, "max_iter": 300, "coarse": 40},
-    "optuna": {"trials": 2000, "sampler": "nsga2", "batch": 50, "population": 50},
-    "scipy": {"method": "differential_evolution", "maxiter": 200, "popsize": 20, "tol": 1e-10},
-}
-SAMPLERS: tuple[str, ...] = ("nsga2", "tpe", "gp")
-SCIPY_METHODS: tuple[str, ...] = ("differential_evolution", "L-BFGS-B", "SLSQP", "Nelder-Mead", "Powell", "trust-constr")
 BASELINE_KINDS: tuple[str, ...] = ("integral", "detached", "nominal")
 
 
@@ -127,7 +112,7 @@ class Study:
     constraints: tuple[Constraint, ...]
     variables: tuple[Variable, ...]
     optimizer: str
-    settings: dict[str, dict[str, Any]]
+    settings: dict[str, Settings]  # every registered optimiser's, from [optimizer.<method>] or defaults
     seed: int
     baselines: tuple[Baseline, ...]
     reference_point: tuple[float, ...] | str | None = None  # objective values, or a baseline's name
@@ -143,9 +128,9 @@ class Study:
         used = self.car.parameter_names()
         return {k: float(getattr(self.car, k)) for k in used if k not in self.variable_names}
 
-    def optimizer_settings(self, method: str | None = None) -> dict[str, Any]:
-        method = method or self.optimizer
-        return dict(OPTIMIZER_DEFAULTS[method]) | dict(self.settings.get(method, {}))
+    def optimizer_settings(self, method: str | None = None) -> Settings:
+        """The typed settings of optimiser ``method`` (default: the study's own)."""
+        return self.settings[method or self.optimizer]
 
     def road_dict(self) -> dict[str, Any]:
         first = self.road[0]
@@ -353,55 +338,18 @@ def _variables(t: dict[str, Any], car: QuarterCar) -> tuple[Variable, ...]:
     return tuple(out)
 
 
-_SETTING_KINDS: dict[type | tuple[type, ...], str] = {int: "an integer", str: "a string", dict: "a table"}
-
-
-def _optimizer(t: dict[str, Any], objectives: tuple[str, ...]) -> tuple[str, dict[str, dict[str, Any]]]:
-    _keys("optimizer", t, ("method",) + OPTIMIZERS)
+def _optimizer(t: dict[str, Any], objectives: tuple[str, ...]) -> tuple[str, dict[str, Settings]]:
+    """The method and every optimiser's settings; each settings class validates its own table."""
+    names = optimizer_names()
+    _keys("optimizer", t, ("method",) + names)
     method = _str("optimizer.method", t.get("method", "grid"))
-    if method not in OPTIMIZERS:
-        raise InputError("optimizer.method", method, "be one of " + ", ".join(OPTIMIZERS))
-    settings: dict[str, dict[str, Any]] = {}
-    for opt in OPTIMIZERS:
-        s = _table(f"optimizer.{opt}", t.get(opt, {}))
-        allowed = OPTIMIZER_SETTINGS[opt]
-        _keys(f"optimizer.{opt}", s, tuple(allowed))
-        for key, val in s.items():
-            typ = allowed[key]
-            if isinstance(val, bool) or not isinstance(val, typ):
-                kind = _SETTING_KINDS.get(typ, "a number")
-                raise InputError(f"optimizer.{opt}.{key}", val, f"be {kind}")
-            # val is an instance of typ here; the isinstance checks only narrow it for the type checker
-            if typ is int and isinstance(val, int) and val < 1:
-                raise InputError(f"optimizer.{opt}.{key}", val, "be an integer >= 1")
-            if typ == (int, float) and isinstance(val, (int, float)) and not (math.isfinite(val) and val > 0):
-                raise InputError(f"optimizer.{opt}.{key}", val, "be a number > 0")
-        settings[opt] = validate_settings(opt, s, objectives)
+    get_optimizer(method, "optimizer.method")
+    settings: dict[str, Settings] = {}
+    for opt in names:
+        where = f"optimizer.{opt}"
+        settings[opt] = get_optimizer(opt).settings.from_mapping(_table(where, t.get(opt, {})), where)
+        settings[opt].check_objectives(objectives, where)  # scipy's objective and weights name them
     return method, settings
-
-
-def validate_settings(opt: str, s: dict[str, Any], objectives: tuple[str, ...]) -> dict[str, Any]:
-    """Check the values (not only the types) of one optimiser's settings; returns them."""
-    if opt == "grid" and s.get("points", 2) < 2:
-        raise InputError("optimizer.grid.points", s["points"], "be >= 2")
-    if opt == "ipopt" and s.get("points", 2) < 2:
-        raise InputError("optimizer.ipopt.points", s["points"], "be >= 2")
-    if opt == "optuna" and "sampler" in s and s["sampler"] not in SAMPLERS:
-        raise InputError("optimizer.optuna.sampler", s["sampler"], "be one of " + ", ".join(SAMPLERS))
-    if opt == "optuna" and s.get("population", 2) < 2:
-        raise InputError("optimizer.optuna.population", s["population"], "be >= 2")
-    if opt == "scipy":
-        if "method" in s and s["method"] not in SCIPY_METHODS:
-            raise InputError("optimizer.scipy.method", s["method"], "be one of " + ", ".join(SCIPY_METHODS))
-        if "objective" in s and "weights" in s:
-            raise InputError("optimizer.scipy", "objective and weights", "give one of objective or weights")
-        if "objective" in s and s["objective"] not in objectives:
-            raise InputError("optimizer.scipy.objective", s["objective"], "be one of the study's objectives: " + ", ".join(objectives))
-        for k, w in s.get("weights", {}).items():
-            if k not in objectives:
-                raise InputError("optimizer.scipy.weights key", k, "be one of the study's objectives: " + ", ".join(objectives))
-            _float(f"optimizer.scipy.weights.{k}", w, nonnegative=True)
-    return s
 
 
 def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Baseline, ...]:

@@ -7,44 +7,61 @@ optuna     multi-objective optuna (NSGA-II, TPE or GP), persisted, batched ask/t
 scipy      single objective (one metric or a weighted sum): differential evolution or local
 =========  ==================================================================================
 
-Every optimiser returns a :class:`~mounttune.optimize.front.Front` with provenance. Heavy
-dependencies (casadi, optuna) are imported only when their optimiser runs.
+Each is registered in :mod:`~mounttune.optimize.contract` with its typed settings; every optimiser
+returns a :class:`~mounttune.optimize.front.Front` with provenance. Heavy dependencies (casadi,
+optuna) are imported only when their optimiser runs.
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Mapping
+from typing import Any
 
-from ..errors import InputError
-from .contract import Problem
+from .contract import (
+    Problem,
+    Progress,
+    Settings,
+    get_optimizer,
+    optimizer_names,
+    settings_for,
+)
 from .front import Candidates, Front, Provenance
-
-Progress = Callable[[int, int], None]
 
 
 def optimize(
     problem: Problem,
     method: str,
-    settings: dict[str, Any],
+    settings: Settings | Mapping[str, Any] | None = None,
     seed: int | None = 0,
     progress: Progress | None = None,
-    **kwargs: Any,
+    **run_options: Any,
 ) -> Front:
-    """Run optimiser ``method`` on ``problem``; ``kwargs`` go to the optimiser (e.g. ``storage``)."""
-    if method == "grid":
-        from .grid import run_grid
+    """Run the optimiser registered as ``method`` on ``problem``.
 
-        return run_grid(problem, settings, seed, progress)
-    if method == "ipopt":
-        from .ipopt import run_ipopt
+    Parameters
+    ----------
+    problem : Problem
+        Variables, objectives and constraints (SI units); see :class:`~mounttune.optimize.contract.Problem`.
+    method : str
+        A registered name (:func:`~mounttune.optimize.contract.optimizer_names`); otherwise
+        :class:`~mounttune.errors.InputError` naming ``optimizer``.
+    settings : Settings, mapping or None
+        The optimiser's settings dataclass, a table of them (validated as ``optimizer.<method>``),
+        or ``None`` for the defaults.
+    seed : int or None
+        Seed of the optimiser's randomness (recorded in the provenance of every front).
+    progress : callable(done, total), optional
+        Called as the work advances.
+    **run_options
+        Options of the run that are not settings (optuna: ``results_dir``, ``study_name``, ...).
 
-        return run_ipopt(problem, settings, seed, progress)
-    if method == "optuna":
-        from .optuna import run_optuna
+    Returns
+    -------
+    Front
+        The feasible non-dominated designs, every evaluated candidate, provenance.
+    """
+    opt = get_optimizer(method)
+    return opt.run(problem, settings_for(method, settings), seed, progress, **run_options)
 
-        return run_optuna(problem, settings, seed, progress, **kwargs)
-    if method == "scipy":
-        from .scipy import run_scipy
 
-        return run_scipy(problem, settings, seed, progress)
-    raise InputError("optimizer", method, "be one of grid, ipopt, optuna, scipy")
+__all__ = ["Candidates", "Front", "Problem", "Progress", "Provenance", "Settings", "optimize", "optimizer_names"]

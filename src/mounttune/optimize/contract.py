@@ -1,15 +1,40 @@
-"""The optimiser contract: design variables, the problem protocol and its evaluation."""
+"""The optimiser contract: design variables, the problem, its evaluation, optimiser settings and registry.
+
+An optimiser sees a :class:`Problem` (pymoo style): bounds on the variables, objectives ``F`` (n, m)
+to minimise and constraint values ``C`` (n, c) that must be ≤ their ``limits`` (c,), SI units. Every
+optimiser module declares
+
+* a frozen, typed :class:`Settings` dataclass — its defaults and its validation, in one place, which
+  the study parser (``[optimizer.<method>]`` tables) and the command-line overrides also use;
+* one ``run(problem, settings, seed, progress, **run_options) -> Front``;
+
+and registers both as an :class:`Optimizer` named in :data:`OPTIMIZER_MODULES`. Modules are imported
+only when their optimiser is first asked for, and the heavy libraries (casadi, optuna) only when it
+runs. Every optimiser sees the constraints in one normalised form, :func:`normalised_constraints`.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
 import math
+import types
+import typing
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, TypeVar
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from ..errors import InputError
 from ..models.quarter import PARAMETERS
+
+if TYPE_CHECKING:  # front.py imports this module; the type is only needed for annotations
+    from .front import Front
+
+Progress = Callable[[int, int], None]
+"""``progress(done, total)``: work done so far and the (estimated) total, in evaluations or points."""
 
 
 # ----- the parts of a study ------------------------------------------------------------------------
@@ -33,8 +58,6 @@ class Variable:
         return self.low + (self.high - self.low) * u
 
     def to_unit(self, x: Any) -> Any:
-        import numpy as np
-
         if self.log:
             return np.log(np.asarray(x, dtype=float) / self.low) / math.log(self.high / self.low)
         return (np.asarray(x, dtype=float) - self.low) / (self.high - self.low)
@@ -62,3 +85,214 @@ class Problem(Protocol):
     def evaluate(self, X: NDArray[np.float64]) -> Evaluation: ...
 
     def symbolic(self, x: Any) -> tuple[list[Any], list[Any]]: ...
+
+
+# ----- the normalised constraint -------------------------------------------------------------------
+def constraint_scale(limits: ArrayLike) -> NDArray[np.float64]:
+    """Normalising scale (c,) of each constraint: |limit|, or 1 (the constraint's own unit) for a zero limit."""
+    lim = np.asarray(limits, dtype=float).reshape(-1)
+    return np.where(lim != 0, np.abs(lim), 1.0)
+
+
+@typing.overload
+def normalised_constraints(C: NDArray[np.float64], limits: ArrayLike) -> NDArray[np.float64]: ...
+@typing.overload
+def normalised_constraints(C: list[Any], limits: ArrayLike) -> list[Any]: ...
+def normalised_constraints(C: Any, limits: ArrayLike) -> Any:
+    """Normalised constraints ``G = (C − limit)/scale`` (dimensionless); a design is feasible when G ≤ 0.
+
+    Parameters
+    ----------
+    C : ndarray, shape (..., c), or list of c expressions
+        Constraint values in SI units. A list (casadi expressions, one per constraint) is mapped
+        term by term, so that IPOPT sees the same normalisation as the numeric optimisers.
+    limits : array_like, shape (c,)
+        Upper limits of the constraints, SI units; ``scale`` is :func:`constraint_scale`.
+
+    Returns
+    -------
+    ndarray, shape (..., c), or list of c expressions
+        ``G``. A NaN constraint value means "does not apply to this design" (the mount sag of a
+        car without a mount) and gives ``G = 0``: satisfied, on its limit — the same rule as
+        :meth:`Front.feasibility <mounttune.optimize.front.Front.feasibility>`, and a finite value
+        that optuna accepts. ``±inf`` stays ``±inf`` (infinitely violated / satisfied).
+
+    Examples
+    --------
+    >>> normalised_constraints(np.array([[0.02, 0.5, np.nan, np.inf]]), [0.01, 0.0, 1.0, 1.0])
+    array([[1. , 0.5, 0. , inf]])
+    """
+    lim = np.asarray(limits, dtype=float).reshape(-1)
+    scale = constraint_scale(lim)
+    if isinstance(C, list):
+        return [0.0 if isinstance(c, float) and math.isnan(c) else (c - lv) / s for c, lv, s in zip(C, lim, scale)]
+    C = np.asarray(C, dtype=float)
+    with np.errstate(invalid="ignore"):
+        G = (C - lim) / scale
+    return np.where(np.isnan(C), 0.0, G)
+
+
+# ----- settings ------------------------------------------------------------------------------------
+S = TypeVar("S", bound="Settings")
+_KINDS = {int: "an integer", float: "a number", str: "a string", dict: "a table"}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Base of every optimiser's settings: a frozen dataclass whose fields are the settings.
+
+    A field's annotation gives its type (``int``, ``float``, ``str``, ``dict[str, float]``, or any of
+    them ``| None``); its metadata the rule: ``minimum`` (int fields; default 1), ``choices`` (str
+    fields). ``float`` fields must be finite and > 0; the entries of a ``dict`` field must be
+    numbers ≥ 0. A value is validated when the settings are built, from a table
+    (:meth:`from_mapping`), in code, or changed (:meth:`replace`); the error names the field as the
+    user wrote it (``optimizer.grid.points``, ``--points``).
+    """
+
+    optimizer: ClassVar[str] = ""  # the registry name, for the default field names
+
+    def __post_init__(self) -> None:
+        values = {}
+        for f in dataclasses.fields(self):
+            values[f.name] = _checked(f"optimizer.{self.optimizer}.{f.name}", f, getattr(self, f.name), self._hints())
+            object.__setattr__(self, f.name, values[f.name])  # ints of float fields become floats
+        self.check_together(values, f"optimizer.{self.optimizer}")
+
+    @classmethod
+    def _hints(cls) -> dict[str, Any]:
+        return typing.get_type_hints(cls)
+
+    @classmethod
+    def check_together(cls, values: Mapping[str, Any], where: str) -> None:
+        """Rules between fields (override); ``values`` are already valid one by one."""
+
+    @classmethod
+    def from_mapping(cls, table: Mapping[str, Any], where: str | None = None) -> typing.Self:
+        """Settings from a table (a study's ``[optimizer.<method>]``); unknown keys, wrong types and
+        out-of-range values raise :class:`InputError` naming ``<where>.<key>``."""
+        where = where or f"optimizer.{cls.optimizer}"
+        if not isinstance(table, Mapping):
+            raise InputError(where, table, "be a table")
+        fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+        values = {}
+        for key, value in table.items():
+            if key not in fields:
+                raise InputError(f"{where} key", key, "be one of " + ", ".join(fields))
+            values[key] = _checked(f"{where}.{key}", fields[key], value, cls._hints())
+        cls.check_together({f: values.get(f, fields[f].default) for f in fields}, where)
+        return cls(**values)
+
+    def check_objectives(self, objectives: tuple[str, ...], where: str | None = None) -> None:
+        """Rules that need the problem's objective names (override); :class:`InputError` naming
+        ``<where>.<field>`` when one breaks. Called by the study parser and before a run."""
+
+    def replace(self, names: Mapping[str, str] | None = None, **changes: Any) -> typing.Self:
+        """:func:`dataclasses.replace` with each changed value validated under ``names[field]``
+        (e.g. ``{"points": "--points"}``; default ``optimizer.<method>.<field>``)."""
+        names = names or {}
+        fields = {f.name: f for f in dataclasses.fields(self)}
+        for key, value in changes.items():
+            if key not in fields:
+                raise InputError(names.get(key, f"optimizer.{self.optimizer} key"), key, "be one of " + ", ".join(fields))
+            changes[key] = _checked(names.get(key, f"optimizer.{self.optimizer}.{key}"), fields[key], value, self._hints())
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The settings by field name (what a front's provenance records unless its optimiser says more)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+def _checked(label: str, f: dataclasses.Field[Any], value: Any, hints: Mapping[str, Any]) -> Any:
+    """``value`` if it suits field ``f`` (float fields get a float), else :class:`InputError` naming ``label``."""
+    hint = hints[f.name]
+    optional = False
+    if isinstance(hint, types.UnionType) or typing.get_origin(hint) is typing.Union:
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        optional, hint = len(args) < len(typing.get_args(hint)), args[0]
+    kind = typing.get_origin(hint) or hint
+    if value is None and optional:
+        return None
+    ok = isinstance(value, kind if kind is not float else (int, float)) and not isinstance(value, bool)
+    if not ok:
+        raise InputError(label, value, f"be {_KINDS[kind]}")
+    if kind is int:
+        minimum = f.metadata.get("minimum", 1)
+        if value < minimum:
+            raise InputError(label, value, f"be an integer >= {minimum}")
+    elif kind is float:
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(label, value, "be a number > 0")
+        return float(value)
+    elif kind is str:
+        choices = f.metadata.get("choices")
+        if choices is not None and value not in choices:
+            raise InputError(label, value, "be one of " + ", ".join(choices))
+    elif kind is dict:
+        out = {}
+        for k, w in value.items():
+            if isinstance(w, bool) or not isinstance(w, (int, float)):
+                raise InputError(f"{label}.{k}", w, "be a number")
+            if not math.isfinite(w):
+                raise InputError(f"{label}.{k}", w, "be a finite number")
+            if not w >= 0:
+                raise InputError(f"{label}.{k}", w, "be a number >= 0")
+            out[str(k)] = float(w)
+        return out
+    return value
+
+
+# ----- the registry --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Optimizer:
+    """A registered optimiser: its name, settings class and
+    ``run(problem, settings, seed, progress, **run_options) -> Front``."""
+
+    name: str
+    settings: type[Settings]
+    run: Callable[..., Front]
+
+
+# name → module (relative to this package) that defines ``OPTIMIZER``; imported on first use
+OPTIMIZER_MODULES: dict[str, str] = {"grid": ".grid", "ipopt": ".ipopt", "optuna": ".optuna", "scipy": ".scipy"}
+
+
+def optimizer_names() -> tuple[str, ...]:
+    """The registered optimisers' names."""
+    return tuple(OPTIMIZER_MODULES)
+
+
+def get_optimizer(name: str, field: str = "optimizer") -> Optimizer:
+    """The optimiser registered as ``name``; :class:`InputError` naming ``field`` if there is none."""
+    if name not in OPTIMIZER_MODULES:
+        raise InputError(field, name, "be one of " + ", ".join(OPTIMIZER_MODULES))
+    module = importlib.import_module(OPTIMIZER_MODULES[name], __package__)
+    opt: Optimizer = module.OPTIMIZER
+    return opt
+
+
+def settings_for(method: str, settings: Settings | Mapping[str, Any] | None, field: str = "optimizer") -> Settings:
+    """Typed settings of ``method`` from a settings object, a table (validated) or ``None`` (defaults)."""
+    cls = get_optimizer(method, field).settings
+    if settings is None:
+        return cls()
+    if isinstance(settings, Settings):
+        if not isinstance(settings, cls):
+            raise InputError(f"optimizer.{method}", type(settings).__name__, f"be a {cls.__name__}")
+        return settings
+    return cls.from_mapping(settings)
+
+
+__all__ = [
+    "OPTIMIZER_MODULES",
+    "Evaluation",
+    "Optimizer",
+    "Problem",
+    "Progress",
+    "Settings",
+    "Variable",
+    "constraint_scale",
+    "get_optimizer",
+    "normalised_constraints",
+    "optimizer_names",
+    "settings_for",
+]

@@ -10,29 +10,25 @@ least-infeasible ones can be reported when nothing is feasible.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .contract import normalised_constraints
 from .pareto import non_dominated
 
 
 def violation(C: NDArray[np.float64], limits: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Total normalised constraint violation Σ max(0, (C − limit)/|limit|) per row (dimensionless).
-
-    NaN constraint values (not applicable) count as satisfied; ±inf counts as infinite violation.
-    A zero limit is normalised by 1 (the constraint's own unit).
-    """
+    """Total normalised constraint violation Σ max(0, G) per row (dimensionless), G from
+    :func:`~mounttune.optimize.contract.normalised_constraints` (NaN: not applicable, satisfied;
+    +inf: infinite violation)."""
     C = np.asarray(C, dtype=float)
     if C.shape[-1] == 0:
         return np.zeros(C.shape[:-1])
-    scale = np.where(limits != 0, np.abs(limits), 1.0)
-    with np.errstate(invalid="ignore"):
-        g = (C - limits) / scale
-    g = np.where(np.isnan(C), 0.0, g)
-    return np.sum(np.maximum(g, 0.0), axis=-1)
+    return np.sum(np.maximum(normalised_constraints(C, limits), 0.0), axis=-1)
 
 
 @dataclass(frozen=True)
@@ -96,10 +92,20 @@ class Front:
         limits: Sequence[float] | NDArray[np.float64],
         candidates: Candidates,
         provenance: Provenance,
-    ) -> "Front":
-        """Keep the feasible, non-dominated candidates (first occurrence of duplicates)."""
+        front_index: Sequence[int] | NDArray[np.int64] | None = None,
+    ) -> Front:
+        """The front of ``candidates``: its feasible, non-dominated rows (first occurrence of duplicates).
+
+        This is the one way a front is built. ``front_index`` (indices into ``candidates``) limits
+        the rows that may enter it — e.g. a single-objective optimiser's final design only, its
+        other evaluations being kept as candidates; by default every candidate may.
+        """
         lim = np.asarray(limits, dtype=float).reshape(-1)
         feas = cls.feasibility(candidates.F, candidates.C, lim)
+        if front_index is not None:
+            allowed = np.zeros(len(candidates), dtype=bool)
+            allowed[np.asarray(front_index, dtype=np.int64)] = True
+            feas &= allowed
         idx = np.flatnonzero(feas)
         nd = non_dominated(candidates.F[idx]) if idx.size else np.zeros(0, dtype=bool)
         idx = idx[nd]

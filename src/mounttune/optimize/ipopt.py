@@ -22,36 +22,42 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..errors import InputError
-from .contract import Problem
+from .contract import Optimizer, Problem, Progress, Settings, normalised_constraints
 from .front import Candidates, Front, Provenance, violation
 from .grid import grid_designs
 
 BACKOFF = 1e-9  # normalised constraint back-off, (value − limit)/|limit|
 
 
+@dataclass(frozen=True)
+class IpoptSettings(Settings):
+    """``points`` on the front (≥ 2; one with a single objective), IPOPT's ``tol`` and ``max_iter``
+    per solve, ``coarse`` grid points per variable for the anchors' starting points."""
+
+    optimizer: ClassVar[str] = "ipopt"
+    points: int = field(default=50, metadata={"minimum": 2})
+    tol: float = 1e-10
+    max_iter: int = 300
+    coarse: int = 40
+
+
 # ----- the sweep -----------------------------------------------------------------------------------
-def run_ipopt(
-    problem: Problem,
-    settings: dict[str, Any],
-    seed: int | None = None,
-    progress: Callable[[int, int], None] | None = None,
-) -> Front:
-    """Epsilon-constraint front with IPOPT; see the module docstring."""
+def run(problem: Problem, settings: IpoptSettings, seed: int | None = None, progress: Progress | None = None) -> Front:
+    """Epsilon-constraint front with IPOPT; ``progress(point, points)`` per front point; see the module docstring."""
     import casadi as ca
 
     t0 = time.perf_counter()
     m = len(problem.objectives)
     if m > 2:
         raise InputError("optimizer", "ipopt", f"be used with one or two objectives (the study has {m}); use grid or optuna")
-    points = int(settings.get("points", 50)) if m == 2 else 1
-    tol = float(settings.get("tol", 1e-10))
-    max_iter = int(settings.get("max_iter", 300))
-    coarse = int(settings.get("coarse", 40))
+    points = settings.points if m == 2 else 1
+    tol, max_iter, coarse = settings.tol, settings.max_iter, settings.coarse
     v = len(problem.variables)
 
     z = ca.SX.sym("z", v)
@@ -63,8 +69,7 @@ def run_ipopt(
             xs.append(var.low + (var.high - var.low) * z[j])
     F, C = problem.symbolic(ca.vertcat(*xs))
     limits = np.asarray(problem.limits, dtype=float)
-    scale = np.where(limits != 0, np.abs(limits), 1.0)
-    gcons = [(C[i] - limits[i]) / scale[i] for i in range(len(C))]
+    gcons = normalised_constraints(list(C), limits)
     logf = [ca.log(f) for f in F]
     opts: dict[str, Any] = {
         "ipopt.print_level": 0,
@@ -133,6 +138,9 @@ def run_ipopt(
     )
     cand = Candidates(X, evf.F, evf.C, tuple(status))
     return Front.from_candidates([var.name for var in problem.variables], problem.objectives, problem.constraint_names, limits, cand, prov)
+
+
+OPTIMIZER = Optimizer("ipopt", IpoptSettings, run)
 
 
 def _objectives(problem: Problem, z: np.ndarray) -> np.ndarray:

@@ -1,8 +1,11 @@
 """``optuna``: multi-objective optuna (NSGA-II by default, TPE or GP), persisted, batched ask/tell.
 
-Constraints go through optuna's constraint interface: each trial carries its normalised constraint
-values (value − limit)/|limit| (feasible when ≤ 0) in the ``constraints`` system attribute that every
-optuna sampler reads (one storage write per trial; ``Trial.set_constraint`` costs one per constraint).
+Constraints go through optuna's public constraint interface: each trial gets its normalised constraint
+values G = (value − limit)/|limit| (:func:`~mounttune.optimize.contract.normalised_constraints`,
+feasible when ≤ 0) by :meth:`optuna.trial.Trial.set_constraint`, under the constraint's name, before
+it is told; every optuna sampler reads them from the trial (optuna 5 deprecated the samplers'
+``constraints_func`` argument for this). Journals written before keep their constraints under
+optuna's older list format, which :attr:`optuna.trial.FrozenTrial.constraints` still reads.
 
 Persistence: by default the study lives in a journal file, ``<results>/optuna.journal``
 (:class:`optuna.storages.JournalStorage` on a :class:`~optuna.storages.journal.JournalFileBackend`,
@@ -24,16 +27,39 @@ from __future__ import annotations
 import hashlib
 import math
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..errors import InputError
-from .contract import Problem
+from .contract import (
+    Optimizer,
+    Problem,
+    Progress,
+    Settings,
+    constraint_scale,
+    normalised_constraints,
+)
 from .front import Candidates, Front, Provenance
 
-CONSTRAINTS_ATTR = "constraints"
+SAMPLERS: tuple[str, ...] = ("nsga2", "tpe", "gp")
+JOURNAL = "optuna.journal"  # the journal file's name in the results folder
+
+
+@dataclass(frozen=True)
+class OptunaSettings(Settings):
+    """``trials``: total completed trials wanted; ``sampler``: one of :data:`SAMPLERS`;
+    ``population``: NSGA-II population (≥ 2); ``batch``: trials asked and evaluated together
+    (default: one population); ``storage``: an optuna storage URL (default: the journal file)."""
+
+    optimizer: ClassVar[str] = "optuna"
+    trials: int = 2000
+    sampler: str = field(default="nsga2", metadata={"choices": SAMPLERS})
+    population: int = field(default=50, metadata={"minimum": 2})
+    batch: int | None = None
+    storage: str | None = None
 
 
 def optuna_study_name(problem: Problem, base: str, sampler: str) -> str:
@@ -55,13 +81,11 @@ def _sbx() -> Any:
         return optuna.samplers.nsgaii.SBXCrossover()
 
 
-def _sampler(name: str, seed: int | None, population: int, limits: np.ndarray) -> Any:
+def _sampler(name: str, seed: int | None, population: int) -> Any:
     import optuna
 
     if name == "nsga2":
-        return optuna.samplers.NSGAIISampler(
-            population_size=population, seed=seed, crossover=_sbx()
-        )
+        return optuna.samplers.NSGAIISampler(population_size=population, seed=seed, crossover=_sbx())
     if name == "tpe":
         return optuna.samplers.TPESampler(seed=seed, multivariate=True)
     if name == "gp":
@@ -69,58 +93,78 @@ def _sampler(name: str, seed: int | None, population: int, limits: np.ndarray) -
             return optuna.samplers.GPSampler(seed=seed)
         except ImportError as exc:  # GPSampler needs torch
             raise InputError("optimizer.optuna.sampler", "gp", f"have its dependencies installed ({exc})") from None
-    raise InputError("optimizer.optuna.sampler", name, "be one of nsga2, tpe, gp")
+    raise InputError("optimizer.optuna.sampler", name, "be one of " + ", ".join(SAMPLERS))
 
 
-def _storage(storage: str | None, results_dir: Path | None) -> Any:
+def _storage_errors() -> tuple[type[BaseException], ...]:
+    """What opening a storage raises when the storage, not mounttune, is at fault."""
+    import sqlalchemy.exc
+
+    # URL, dialect and server errors (sqlalchemy); a missing database driver (ImportError); a
+    # journal file that cannot be created or opened (OSError); optuna's schema-version mismatch
+    return (sqlalchemy.exc.SQLAlchemyError, ImportError, OSError, RuntimeError)
+
+
+def _open_study(problem: Problem, name: str, storage: str | None, results_dir: Path | None, storage_field: str) -> Any:
+    """Create or load the optuna study ``name``; :class:`InputError` naming the storage if it fails."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
 
     if storage:
-        return storage
-    if results_dir is None:
-        return optuna.storages.InMemoryStorage()
-    results_dir.mkdir(parents=True, exist_ok=True)
-    return JournalStorage(JournalFileBackend(str(results_dir / "optuna.journal")))
-
-
-def run_optuna(
-    problem: Problem,
-    settings: dict[str, Any],
-    seed: int | None = 0,
-    progress: Callable[[int, int], None] | None = None,
-    storage: str | None = None,
-    results_dir: str | Path | None = None,
-    study_name: str = "study",
-    stop_after: int | None = None,
-) -> Front:
-    """Run (or continue) the optuna study of ``problem``; see the module docstring.
-
-    ``stop_after`` stops after that many new trials in this call (used to test interruption).
-    """
-    import optuna
-    from optuna.trial import TrialState
-
-    t0 = time.perf_counter()
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    trials = int(settings.get("trials", 2000))
-    sampler_name = str(settings.get("sampler", "nsga2"))
-    population = int(settings.get("population", 50))
-    batch = int(settings.get("batch", population))
-    limits = np.asarray(problem.limits, dtype=float)
-    name = optuna_study_name(problem, study_name, sampler_name)
-    store = _storage(storage, Path(results_dir) if results_dir is not None else None)
+        field_name, where = storage_field, storage
+    elif results_dir is not None:
+        field_name, where = "optuna journal", str(results_dir / JOURNAL)
+    else:
+        field_name, where = "optuna storage", "in-memory"
     try:
-        study = optuna.create_study(
+        if storage:
+            store: Any = storage
+        elif results_dir is not None:
+            results_dir.mkdir(parents=True, exist_ok=True)
+            store = JournalStorage(JournalFileBackend(where))
+        else:
+            store = optuna.storages.InMemoryStorage()
+        return optuna.create_study(
             study_name=name,
             storage=store,
             directions=["minimize"] * len(problem.objectives),
             load_if_exists=True,
             sampler=optuna.samplers.RandomSampler(seed=0),
         )
-    except Exception as exc:  # sqlalchemy, driver and URL errors all mean an unusable storage
-        raise InputError("--storage", storage, f"be a reachable optuna storage ({type(exc).__name__}: {exc})") from None
+    except _storage_errors() as exc:
+        raise InputError(field_name, where, f"be a reachable optuna storage ({type(exc).__name__}: {exc})") from None
+
+
+def run(
+    problem: Problem,
+    settings: OptunaSettings,
+    seed: int | None = 0,
+    progress: Progress | None = None,
+    results_dir: str | Path | None = None,
+    study_name: str = "study",
+    stop_after: int | None = None,
+    storage_field: str = "optimizer.optuna.storage",
+) -> Front:
+    """Run (or continue) the optuna study of ``problem``; see the module docstring.
+
+    ``progress(completed, trials)`` after every batch. ``results_dir`` holds the journal when
+    ``settings.storage`` is not set (neither: in memory); ``study_name`` is the base of the optuna
+    study name; ``stop_after`` stops after that many new trials in this call (used to test
+    interruption); ``storage_field`` names the storage setting as the user gave it, for errors.
+    """
+    import optuna
+    from optuna.trial import TrialState
+
+    t0 = time.perf_counter()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    trials, sampler_name, population = settings.trials, settings.sampler, settings.population
+    batch = settings.batch if settings.batch is not None else population
+    limits = np.asarray(problem.limits, dtype=float)
+    names = tuple(problem.constraint_names)
+    name = optuna_study_name(problem, study_name, sampler_name)
+    folder = Path(results_dir) if results_dir is not None else None
+    study = _open_study(problem, name, settings.storage, folder, storage_field)
     existing = study.get_trials(deepcopy=False)
     # trials left RUNNING by an interrupted run were never evaluated: close them as FAIL
     for frozen in existing:
@@ -129,19 +173,20 @@ def run_optuna(
     done = sum(frozen.state == TrialState.COMPLETE for frozen in existing)
     resumed = done
     # a resumed study continues the random stream instead of replaying the first one
-    study.sampler = _sampler(sampler_name, None if seed is None else seed + len(existing), population, limits)
-    scale = np.where(limits != 0, np.abs(limits), 1.0)
+    study.sampler = _sampler(sampler_name, None if seed is None else seed + len(existing), population)
     new = 0
     while done < trials and (stop_after is None or new < stop_after):
         k = min(batch, trials - done) if stop_after is None else min(batch, trials - done, stop_after - new)
         asked = [study.ask() for _ in range(k)]
         X = np.array([[t.suggest_float(v.name, v.low, v.high, log=v.log) for v in problem.variables] for t in asked])
         ev = problem.evaluate(X)
-        for t, f, c in zip(asked, ev.F, ev.C):
+        G = normalised_constraints(ev.C, limits)
+        for t, f, g in zip(asked, ev.F, G):
             if not np.all(np.isfinite(f)):
                 study.tell(t, state=TrialState.FAIL)
                 continue
-            _set_constraints(t, [0.0 if math.isnan(x) else float(x) for x in (c - limits) / scale])
+            for cname, gi in zip(names, g):
+                t.set_constraint(cname, float(gi))
             study.tell(t, [float(x) for x in f])
             done += 1
         new += k
@@ -150,12 +195,15 @@ def run_optuna(
     complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
     X = np.array([[t.params[v.name] for v in problem.variables] for t in complete]).reshape(-1, len(problem.variables))
     F = np.array([t.values for t in complete], dtype=float).reshape(-1, len(problem.objectives))
-    G = np.array([_get_constraints(t, len(limits)) for t in complete], dtype=float).reshape(-1, len(limits))
-    C = G * scale + limits  # constraint values (SI) back from the normalised ones optuna holds
+    G = np.array([_constraints(t, names) for t in complete], dtype=float).reshape(-1, len(limits))
+    C = G * constraint_scale(limits) + limits  # constraint values (SI) back from the normalised ones optuna holds
+    if settings.storage:
+        where = settings.storage
+    else:
+        where = str(folder / JOURNAL) if folder is not None else "in-memory"
     prov = Provenance(
         "optuna",
-        {"trials": trials, "sampler": sampler_name, "population": population, "batch": batch, "study_name": name,
-         "storage": storage or (str(Path(results_dir) / "optuna.journal") if results_dir is not None else "in-memory")},
+        {"trials": trials, "sampler": sampler_name, "population": population, "batch": batch, "study_name": name, "storage": where},
         seed,
         len(complete),
         time.perf_counter() - t0,
@@ -165,20 +213,15 @@ def run_optuna(
     return Front.from_candidates([v.name for v in problem.variables], problem.objectives, problem.constraint_names, limits, cand, prov)
 
 
-def _set_constraints(trial: Any, g: list[float]) -> None:
-    """Store a trial's normalised constraint values where optuna's samplers read them."""
-    if not g:
-        return
-    storage, trial_id = getattr(trial, "storage", None), getattr(trial, "_trial_id", None)
-    if storage is not None and trial_id is not None:
-        storage.set_trial_system_attr(trial_id, CONSTRAINTS_ATTR, g)
-    else:  # pragma: no cover - other optuna versions
-        for i, x in enumerate(g):
-            trial.set_constraint(str(i), x)
+def _constraints(trial: Any, names: tuple[str, ...]) -> list[float]:
+    """A trial's normalised constraints in the problem's order: by name, or by position for journals
+    written with optuna's older list format ("0", "1", ...); NaN where a trial has none."""
+    values = trial.constraints
+    if all(n in values for n in names):
+        return [float(values[n]) for n in names]
+    if all(str(i) in values for i in range(len(names))):
+        return [float(values[str(i)]) for i in range(len(names))]
+    return [math.nan] * len(names)
 
 
-def _get_constraints(trial: Any, n: int) -> list[float]:
-    values = trial.constraints if hasattr(trial, "constraints") else trial.system_attrs.get(CONSTRAINTS_ATTR)
-    if isinstance(values, dict):
-        values = [values[k] for k in sorted(values, key=int)] if values else None
-    return list(values) if values is not None and len(values) == n else [math.nan] * n
+OPTIMIZER = Optimizer("optuna", OptunaSettings, run)

@@ -17,51 +17,95 @@ The front holds the single optimum (if feasible); every evaluated design is kept
 from __future__ import annotations
 
 import time
-from typing import Any, Callable
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .contract import Problem
+from ..errors import InputError
+from .contract import Optimizer, Problem, Progress, Settings, normalised_constraints
 from .front import Candidates, Front, Provenance, violation
 from .grid import grid_designs
 
 PENALTY = 1e6
+METHODS: tuple[str, ...] = ("differential_evolution", "L-BFGS-B", "SLSQP", "Nelder-Mead", "Powell", "trust-constr")
+START_GRID = 20  # coarse-grid points per variable for the local methods' starting point
 
 
-def scalar_weights(problem: Problem, settings: dict[str, Any]) -> NDArray[np.float64]:
-    """Weights (m,) of the scalar objective from ``objective`` or ``weights`` (default: first objective)."""
-    w = np.zeros(len(problem.objectives))
-    if "weights" in settings:
-        for k, v in settings["weights"].items():
-            w[problem.objectives.index(k)] = float(v)
-    else:
-        w[problem.objectives.index(settings.get("objective", problem.objectives[0]))] = 1.0
-    return w
+@dataclass(frozen=True)
+class ScipySettings(Settings):
+    """``method`` (one of :data:`METHODS`); the scalar objective as one ``objective`` name or
+    ``weights`` by objective name (≥ 0; default: the first objective); ``maxiter``; ``popsize``
+    (differential evolution: population per variable); ``tol`` (differential evolution's relative
+    tolerance). The objective names are checked against the problem by :meth:`check_objectives`."""
+
+    optimizer: ClassVar[str] = "scipy"
+    method: str = field(default="differential_evolution", metadata={"choices": METHODS})
+    objective: str | None = None
+    weights: dict[str, float] | None = None
+    maxiter: int = 200
+    popsize: int = 20
+    tol: float = 1e-10
+
+    @classmethod
+    def check_together(cls, values: Mapping[str, Any], where: str) -> None:
+        if values.get("objective") is not None and values.get("weights") is not None:
+            raise InputError(where, "objective and weights", "give one of objective or weights")
+
+    def check_objectives(self, objectives: tuple[str, ...], where: str | None = None) -> None:
+        """:class:`InputError` unless ``objective`` and the ``weights`` keys are among ``objectives``."""
+        where = where or "optimizer.scipy"
+        rule = "be one of the study's objectives: " + ", ".join(objectives)
+        if self.objective is not None and self.objective not in objectives:
+            raise InputError(f"{where}.objective", self.objective, rule)
+        for k in self.weights or {}:
+            if k not in objectives:
+                raise InputError(f"{where}.weights key", k, rule)
+
+    def scalar_weights(self, objectives: tuple[str, ...]) -> NDArray[np.float64]:
+        """Weights (m,) of the scalar objective over ``objectives`` (default: the first one alone)."""
+        self.check_objectives(objectives)
+        w = np.zeros(len(objectives))
+        if self.weights is not None:
+            for k, v in self.weights.items():
+                w[objectives.index(k)] = v
+        else:
+            w[objectives.index(self.objective or objectives[0])] = 1.0
+        return w
 
 
-def run_scipy(
-    problem: Problem,
-    settings: dict[str, Any],
-    seed: int | None = 0,
-    progress: Callable[[int, int], None] | None = None,
-) -> Front:
-    """Minimise the scalar objective; see the module docstring."""
+def run(problem: Problem, settings: ScipySettings, seed: int | None = 0, progress: Progress | None = None) -> Front:
+    """Minimise the scalar objective; see the module docstring.
+
+    ``progress(done, estimate)`` after every evaluation call: designs evaluated so far against an
+    estimate of the total (differential evolution: (maxiter + 1) generations of popsize·v designs;
+    the local methods: the start grid plus maxiter iterations), raised to ``done`` when passed.
+    """
     from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
 
     t0 = time.perf_counter()
-    method = str(settings.get("method", "differential_evolution"))
-    maxiter = int(settings.get("maxiter", 200))
-    popsize = int(settings.get("popsize", 20))
-    tol = float(settings.get("tol", 1e-10))
-    w = scalar_weights(problem, settings)
+    method, maxiter, popsize, tol = settings.method, settings.maxiter, settings.popsize, settings.tol
+    w = settings.scalar_weights(problem.objectives)
     limits = np.asarray(problem.limits, dtype=float)
-    scale = np.where(limits != 0, np.abs(limits), 1.0)
     v = len(problem.variables)
+    if method == "differential_evolution":
+        estimate = (maxiter + 1) * popsize * v
+    else:
+        estimate = START_GRID**v + maxiter
     hist_x: list[NDArray[np.float64]] = []
     hist_f: list[NDArray[np.float64]] = []
     hist_c: list[NDArray[np.float64]] = []
     cache: dict[bytes, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+    done = 0
+
+    def report(n: int) -> None:
+        nonlocal done, estimate
+        done += n
+        estimate = max(estimate, done)
+        if progress is not None:
+            progress(done, estimate)
 
     def unit_to_x(Z: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.stack([var.from_unit(np.clip(Z[:, j], 0.0, 1.0)) for j, var in enumerate(problem.variables)], axis=1)
@@ -76,9 +120,11 @@ def run_scipy(
         hist_x.append(X)
         hist_f.append(ev.F)
         hist_c.append(ev.C)
+        report(X.shape[0])
         with np.errstate(invalid="ignore"):
             s = np.where(np.all(np.isfinite(ev.F), axis=1), ev.F @ w, np.inf)
-            g = np.nan_to_num((ev.C - limits) / scale, nan=0.0, posinf=1e30)
+        # scipy's constraint handling needs finite values: an infinite violation becomes 1e30
+        g = np.nan_to_num(normalised_constraints(ev.C, limits), posinf=1e30)
         cache.clear()
         cache[key] = (s, g)
         return s, g
@@ -109,11 +155,12 @@ def run_scipy(
         )
         z_best, msg = res.x, str(res.message)
     else:
-        Xc = grid_designs(problem, 20)
+        Xc = grid_designs(problem, START_GRID)
         ev = problem.evaluate(Xc)
         hist_x.append(Xc)
         hist_f.append(ev.F)
         hist_c.append(ev.C)
+        report(Xc.shape[0])
         score = np.where(violation(ev.C, limits) == 0, ev.F @ w, np.inf)
         i0 = int(np.argmin(score)) if np.isfinite(score).any() else int(np.argmin(violation(ev.C, limits)))
         z0 = np.array([var.to_unit(Xc[i0, j]) for j, var in enumerate(problem.variables)], dtype=float)
@@ -131,9 +178,9 @@ def run_scipy(
     F = np.vstack(hist_f + [ev.F])
     C = np.vstack(hist_c + [ev.C])
     status = ("",) * (X.shape[0] - 1) + (msg,)
-    cand = Candidates(X, F, C, status)
-    feasible = bool(Front.feasibility(ev.F, ev.C, limits)[0])
-    idx = np.array([X.shape[0] - 1] if feasible else [], dtype=np.int64)
+    report(1)
+    if progress is not None:
+        progress(done, done)  # finished: the estimate was only an estimate
     prov = Provenance(
         "scipy",
         {"method": method, "weights": dict(zip(problem.objectives, w.tolist())), "maxiter": maxiter, "popsize": popsize, "tol": tol},
@@ -142,7 +189,11 @@ def run_scipy(
         time.perf_counter() - t0,
         f"scalar objective Σ w·f; {msg}",
     )
-    return Front(
-        tuple(var.name for var in problem.variables), tuple(problem.objectives), tuple(problem.constraint_names), limits,
-        X[idx], F[idx], C[idx], tuple(status[i] for i in idx), cand, prov, idx,
+    # only the final design may be the front; every evaluation stays a candidate
+    return Front.from_candidates(
+        [var.name for var in problem.variables], problem.objectives, problem.constraint_names, limits,
+        Candidates(X, F, C, status), prov, front_index=[X.shape[0] - 1],
     )
+
+
+OPTIMIZER = Optimizer("scipy", ScipySettings, run)

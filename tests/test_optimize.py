@@ -376,3 +376,29 @@ def test_normalised_constraint_written_once() -> None:
             assert "limits != 0" not in text and "np.abs(limits)" not in text, f.name
     for name in ("front", "ipopt", "optuna", "scipy"):
         assert "normalised_constraints(" in (folder / f"{name}.py").read_text(encoding="utf-8"), name
+
+
+def test_front_index_limits_which_candidates_may_enter() -> None:
+    """Row 1 dominates row 0 and row 2 breaks its limit: the default front is row 1 alone; with
+    front_index=[0] it is row 0 (dominated, but the only one allowed); with [2] it is empty."""
+    from mounttune.optimize.front import Candidates, Front, Provenance
+
+    cand = Candidates(np.zeros((3, 1)), np.array([[2.0, 2.0], [1.0, 1.0], [0.5, 0.5]]), np.array([[0.5], [0.5], [2.0]]))
+    prov = Provenance("test", {}, None, 3, 0.0)
+    make = lambda idx: Front.from_candidates(["x"], ["a", "b"], ["c"], [1.0], cand, prov, front_index=idx)
+    assert list(make(None).candidate_index) == [1]
+    assert list(make([0]).candidate_index) == [0]
+    assert make([2]).empty
+
+
+def test_optuna_reads_constraints_by_name_and_from_older_journals() -> None:
+    """Trials written by this version carry constraints by name; journals written before, in
+    optuna's list format ("0", "1", ...); a trial with neither gives NaN."""
+    from types import SimpleNamespace
+
+    from mounttune.optimize.optuna import _constraints
+
+    names = ("rattle", "sag")
+    assert _constraints(SimpleNamespace(constraints={"sag": 2.0, "rattle": 1.0}), names) == [1.0, 2.0]
+    assert _constraints(SimpleNamespace(constraints={"0": 1.0, "1": 2.0}), names) == [1.0, 2.0]
+    assert np.isnan(_constraints(SimpleNamespace(constraints={}), names)).all()

@@ -36,8 +36,8 @@ def main() -> None:
     from mounttune.design.problem import QuarterCarProblem
     from mounttune.design.study import load_study
     from mounttune.metrics.rms import rms
-    from mounttune.optimize import optimize
-    from mounttune.optimize.pareto import default_reference_point, hypervolume
+    from mounttune.optimizers import optimize
+    from mounttune.optimizers.pareto import default_reference_point, hypervolume
 
     out: dict[str, object] = {"cpus": os.cpu_count(), "optuna": optuna.__version__}
     exe = Path(sys.executable).parent / "mounttune"
@@ -72,7 +72,7 @@ def main() -> None:
         out["optuna_journal_ms_per_trial"] = 1000 * out["optuna_2000_s"] / 2000  # type: ignore[operator]
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
-        optimize(p, "optuna", {"trials": 200, "population": 50, "batch": 50}, seed=1, storage=f"sqlite:///{tmp}/s.db", study_name="bench")
+        optimize(p, "optuna", {"trials": 200, "population": 50, "batch": 50, "storage": f"sqlite:///{tmp}/s.db"}, seed=1, study_name="bench")
         out["optuna_sqlite_ms_per_trial"] = 1000 * (time.perf_counter() - t) / 200
     base = p.evaluate_baselines()
     refs = {"nadir+10%": default_reference_point(grid.F), "integral": base["integral"].F[0]}

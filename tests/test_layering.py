@@ -245,16 +245,16 @@ def graph() -> dict[str, set[str]]:
 def test_layer_block_is_the_documented_order(layers: list[Layer]) -> None:
     names = [layer.name for layer in layers]
     assert names[0] == "core" and names[-1] == "api"
-    for lower, upper in [("models", "metrics"), ("metrics", "optimize"), ("optimize", "design"), ("design", "report"), ("report", "commands")]:
+    for lower, upper in [("models", "metrics"), ("metrics", "optimizers"), ("optimizers", "design"), ("design", "report"), ("report", "commands")]:
         assert names.index(lower) < names.index(upper)
-    optimize = next(layer for layer in layers if layer.name == "optimize")
+    optimize = next(layer for layer in layers if layer.name == "optimizers")
     assert optimize.may_import == frozenset({"core"})
     assert layer_of(PACKAGE, layers) is not None and layer_of(PACKAGE, layers).name == "api"  # type: ignore[union-attr]
 
 
 def test_the_package_was_read(graph: dict[str, set[str]]) -> None:
     # guards against a wrong path making every other check vacuous
-    assert {"mounttune", "mounttune.errors", "mounttune.models.network", "mounttune.optimize.contract", "mounttune.cli"} <= set(graph)
+    assert {"mounttune", "mounttune.errors", "mounttune.models.network", "mounttune.optimizers.contract", "mounttune.cli"} <= set(graph)
     assert "mounttune.models.network" in graph["mounttune.models.quarter"]
 
 

@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from mounttune.optimize.pareto import (
+from mounttune.optimizers.pareto import (
     compare_baseline,
     default_reference_point,
     dominates,

@@ -30,9 +30,15 @@ from .metrics.rms import RmsResult, rms
 from .models.network import Network, Output, StateSpace, Term, Transfer
 from .models.quarter import MOTOR_POSITIONS, PRESETS, CarSpec, QuarterCar, preset
 from .models.vehicle import VehicleSpec, load_vehicle, vehicle_preset
-from .optimize import optimize
-from .optimize.front import Front
-from .optimize.pareto import compare_baseline, default_reference_point, hypervolume, knee_point, non_dominated
+from .optimizers import optimize
+from .optimizers.front import Front
+from .optimizers.pareto import (
+    compare_baseline,
+    default_reference_point,
+    hypervolume,
+    knee_point,
+    non_dominated,
+)
 from .road.profiles import Jump, MeasuredRoad, RandomRoad, Sine, parse_road
 from .road.spectrum import ISO_BAND, ISO_CLASSES, RoadSpectrum
 from .simulate.engine import SimulationResult, simulate_network

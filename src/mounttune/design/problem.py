@@ -26,7 +26,7 @@ from ..metrics.comfort import WK_OUTPUT
 from ..metrics.derived import DERIVED
 from ..metrics.exact import exact_variance
 from ..models.quarter import QuarterCar
-from ..optimize.contract import Evaluation
+from ..optimizers.contract import Evaluation
 from .baselines import baseline_cars
 from .study import Study
 

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
-from .selection import with_frequency_axis, select_outputs
+from .selection import select_outputs, with_frequency_axis
 
 __all__ = ["QUADRATURE", "quadrature_variance"]
 

@@ -12,7 +12,7 @@ from ..errors import InputError, check_positive
 from ..models.network import Transfer
 from ..models.quarter import QuarterCar
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
-from .selection import batch_shape, with_frequency_axis, select_outputs
+from .selection import batch_shape, select_outputs, with_frequency_axis
 
 __all__ = ["frequency_response", "FrequencyResponse", "modes", "Peak"]
 

@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 
 from ..design.study import Study
-from ..optimize.front import Front, violation
-from ..optimize.pareto import (
+from ..optimizers.front import Front, violation
+from ..optimizers.pareto import (
     compare_baseline,
     default_reference_point,
     hypervolume,

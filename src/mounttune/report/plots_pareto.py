@@ -1,6 +1,6 @@
 """Figures of Pareto fronts (matplotlib's object API, no pyplot). Functions take ``ax=None`` and return the axes.
 
-Plotting only consumes results: a :class:`~mounttune.optimize.front.Front` and baseline objective
+Plotting only consumes results: a :class:`~mounttune.optimizers.front.Front` and baseline objective
 values. Objectives are shown in SI units.
 """
 
@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from ..metrics.derived import DERIVED
-from ..optimize.front import Front
+from ..optimizers.front import Front
 from ..units import unit_of
 from .files import save_figure
 

@@ -127,14 +127,21 @@ def unit_of(name: str) -> str:
         return ""
 
 
-def title(name: str) -> str:
-    """Short title for figures (the name itself if unknown); corner outputs get their corner."""
+def _with_corner(name: str, field: str) -> str:
+    """The quantity's ``field`` (title or description), followed by the corner of a corner output
+    (``contact_force_fl``); the name itself if unknown."""
     try:
         q = quantity(name)
     except KeyError:
         return name
+    text = str(getattr(q, field))
     corner = name[len(q.name) + 1 :]
-    return f"{q.title}, {corner}" if corner else q.title
+    return f"{text}, {corner}" if corner else text
+
+
+def title(name: str) -> str:
+    """Short title for figures (the name itself if unknown); corner outputs get their corner."""
+    return _with_corner(name, "title")
 
 
 def describe(name: str) -> str:
@@ -142,9 +149,4 @@ def describe(name: str) -> str:
     if name in PARAMETERS:
         p = PARAMETERS[name]
         return f"{p.description} ({p.unit})"
-    try:
-        q = quantity(name)
-    except KeyError:
-        return name
-    corner = name[len(q.name) + 1 :]
-    return f"{q.description}, {corner}" if corner else q.description
+    return _with_corner(name, "description")

@@ -60,4 +60,7 @@ def test_white_finite_flag_matches_the_exact_h2(motor: str) -> None:
     car = preset("seed-low", motor)
     res = rms(car, RoadSpectrum.iso("C", 20.0))
     for name, value in res.values.items():
-        assert bool(np.isfinite(value)) == QUANTITIES[name].white_finite, name
+        expected = QUANTITIES[name].white_finite
+        if expected is None:  # motor_accel: the wheel's acceleration for the integral motor
+            expected = not (name == "motor_accel" and motor == "integral")
+        assert bool(np.isfinite(value)) == expected, name

@@ -45,7 +45,8 @@ class Quantity:
 
     ``white_finite`` says whether its RMS is finite under white road velocity (ISO 8608, w = 2,
     no band): False for quantities with a direct road-velocity path through the tyre damper c1,
-    None where the question does not apply (static quantities, absolute angles).
+    None where it depends on the structure (``motor_accel``) or does not apply (static quantities,
+    absolute angles).
     """
 
     name: str
@@ -87,7 +88,8 @@ QUANTITIES: dict[str, Quantity] = {
         Quantity("mount_force", "N", "Mount force", "mount force on the motor Fd = k3(x1−x3)+c3(ẋ1−ẋ3) (N), suspended motor only"),
         Quantity("wheel_accel", "m/s²", "Wheel acceleration", "wheel (unsprung) vertical acceleration ẍ1 (m/s²)", white_finite=False),
         Quantity("motor_accel", "m/s²", "Motor acceleration",
-                 "motor vertical acceleration (m/s²): ẍ1 integral, ẍ2 detached, ẍ3 suspended"),
+                 "motor vertical acceleration (m/s²): ẍ1 integral, ẍ2 detached, ẍ3 suspended",
+                 white_finite=None),  # infinite for the integral motor, whose motor is the wheel
         Quantity("tyre_deflection", "m", "Tyre deflection", "tyre deflection x1−x0 (m), positive when the tyre extends"),
         # whole-vehicle body outputs
         Quantity("cg_accel", "m/s²", "Body acceleration at the mass centre", "vertical acceleration of the sprung mass centre (m/s²)"),

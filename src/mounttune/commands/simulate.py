@@ -30,6 +30,12 @@ CORNER_OVERRIDES = ("k1", "c1", "k2", "c2", "k3", "c3")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = (
+        "--m1, --m2 and --m3 are refused here: the quarter car's m1 and m2 mean different bodies for each motor "
+        "position (m1 holds the motor when it is integral, m2 when it is detached), so the vehicle's masses are "
+        "set by name in a --vehicle TOML file (m_wheel, m_motor, sprung_mass, inertias); the stiffness and "
+        "damping flags apply to all four corners."
+    )
     add_car_arguments(parser, multiple_motors=True)
     parser.add_argument(
         "--vehicle", default="small-ev",

@@ -17,7 +17,7 @@ from typing import NoReturn, Sequence
 
 from .errors import MounttuneError
 
-COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate")
+COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "report")
 
 
 class UsageError(MounttuneError):

@@ -1,8 +1,10 @@
 """``mounttune pareto [STUDY.toml] [--optimizer ...] [--out DIR] [--json]``: tune the mount, show the trade-off.
 
-Writes ``front.csv``, ``front.json`` and ``pareto.png`` to ``results/<study>/`` (or ``--out``), prints a
-summary table with the baselines and the improvement over each, or with ``--json`` the report
-described in ``docs/optimisation.md``. A study whose constraints nothing satisfies exits 2 after
+Writes ``front.csv``, ``front.json``, ``pareto.png``, a copy of the study (``study.toml``), every
+evaluated candidate (``candidates.npz``) and the HTML report ``report.html`` to ``results/<study>/``
+(or ``--out``), prints a summary table with the baselines and the improvement over each, or with
+``--json`` the report described in ``docs/optimisation.md``; the HTML report's path is printed last
+(not with ``--json``, whose stdout stays one JSON document). A study whose constraints nothing satisfies exits 2 after
 printing its least-infeasible candidates.
 """
 
@@ -22,6 +24,7 @@ from ..errors import InputError, MounttuneError
 from ..optimize import optimize
 from ..report.files import atomic_write_text
 from ..report.pareto import build_report, summary, write_csv
+from ..report.results import provenance_fields, write_inputs
 from ..report.tables import jsonable, print_json
 
 HELP = "optimise the motor mount of a study and write its Pareto front (default: studies/default.toml)"
@@ -41,6 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, help="optuna: total number of trials")
     parser.add_argument("--points", type=int, help="grid: points per variable; ipopt: points on the front")
     parser.add_argument("--no-plot", action="store_true", help="do not write pareto.png")
+    parser.add_argument("--no-report", action="store_true", help="do not write report.html")
 
 
 def default_study_path() -> Path:
@@ -71,6 +75,7 @@ def _progress(total_hint: int, label: str) -> tuple[Callable[[int, int], None] |
 def run(args: argparse.Namespace) -> int:
     path = Path(args.study) if args.study else default_study_path()
     study = load_study(path)
+    study_bytes = path.read_bytes()
     method = args.optimizer or study.optimizer
     if method not in OPTIMIZERS:
         raise InputError("--optimizer", method, "be one of " + ", ".join(OPTIMIZERS))
@@ -104,6 +109,8 @@ def run(args: argparse.Namespace) -> int:
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall
+    report.update(provenance_fields(study_bytes))
+    write_inputs(out, study_bytes, front)
     atomic_write_text(out / "front.json", json.dumps(jsonable(report), indent=2, allow_nan=False))
     write_csv(out / "front.csv", front)
     if not args.no_plot and not front.empty:
@@ -120,6 +127,12 @@ def run(args: argparse.Namespace) -> int:
         print_json(report)
     else:
         print(summary(study, front, report, out))
+    if not args.no_report:
+        from ..report.html import write_report
+
+        html = write_report(out)
+        if not args.json:  # with --json stdout stays one JSON document; the report is RESULTS_DIR/report.html
+            print(f"report: {html}")
     if front.empty:
         raise InfeasibleStudy(
             f"no design satisfies the constraints of study {study.name!r} "

@@ -11,6 +11,7 @@ A study is a TOML file (see ``studies/default.toml`` and ``docs/optimisation.md`
     [variables.<seed name>] low = ..., high = ..., scale = "log" | "linear"
     [optimizer]  method = "grid" | "ipopt" | "optuna" | "scipy"; settings in [optimizer.<method>]
     [baselines]  include = ["integral", "detached"]; [[baselines.designs]] name = "...", k3 = ...
+    [report.tolerance]  k3 = 0.15, c3 = 0.20   # relative tolerance box of the report's robustness check
 
 Everything is validated when loaded; the first problem raises :class:`~mounttune.errors.InputError`
 naming the key, echoing the value and stating the rule (the CLI prints it as one line, exit 2).
@@ -65,6 +66,9 @@ OPTIMIZER_DEFAULTS: dict[str, dict[str, Any]] = {
 SAMPLERS: tuple[str, ...] = ("nsga2", "tpe", "gp")
 SCIPY_METHODS: tuple[str, ...] = ("differential_evolution", "L-BFGS-B", "SLSQP", "Nelder-Mead", "Powell", "trust-constr")
 BASELINE_KINDS: tuple[str, ...] = ("integral", "detached", "nominal")
+# the report's robustness box when a study gives no [report.tolerance]: rubber mounts vary with
+# temperature, ageing and production; ±15 % stiffness and ±20 % damping are typical spreads
+DEFAULT_TOLERANCE: dict[str, float] = {"k3": 0.15, "c3": 0.20}
 
 
 def metric_names(motor: str) -> list[str]:
@@ -132,6 +136,8 @@ class Study:
     baselines: tuple[Baseline, ...]
     reference_point: tuple[float, ...] | str | None = None  # objective values, or a baseline's name
     path: Path | None = None
+    # relative tolerance (dimensionless, ±) per design variable for the report's robustness box
+    tolerance: dict[str, float] = field(default_factory=dict)
 
     @property
     def variable_names(self) -> tuple[str, ...]:
@@ -156,7 +162,10 @@ class Study:
 
 
 # ----- parsing ------------------------------------------------------------------------------------
-TOP_KEYS = ("name", "description", "seed", "car", "road", "objectives", "constraints", "variables", "optimizer", "baselines", "reference_point")
+TOP_KEYS = (
+    "name", "description", "seed", "car", "road", "objectives", "constraints", "variables", "optimizer",
+    "baselines", "reference_point", "report",
+)
 
 
 def load_study(path: str | Path) -> Study:
@@ -200,7 +209,33 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
         if not isinstance(ref, list) or len(ref) != len(objectives):
             raise InputError("reference_point", ref, f"be a list of {len(objectives)} numbers, one per objective, or a baseline's name")
         reference = tuple(_float(f"reference_point[{i}]", v) for i, v in enumerate(ref))
-    return Study(name, description, car, label, road, objectives, constraints, variables, optimizer, settings, seed, baselines, reference, path)
+    tolerance = _report_tolerance(_table("report", data.get("report", {})), variables)
+    return Study(
+        name, description, car, label, road, objectives, constraints, variables, optimizer, settings, seed,
+        baselines, reference, path, tolerance,
+    )
+
+
+def _report_tolerance(t: dict[str, Any], variables: tuple[Variable, ...]) -> dict[str, float]:
+    """The ``[report]`` table: ``tolerance`` = {design variable: relative tolerance in [0, 1)}.
+
+    Without ``[report.tolerance]`` the defaults of :data:`DEFAULT_TOLERANCE` apply to those of its
+    variables the study tunes (none, if it tunes neither k3 nor c3).
+    """
+    _keys("report", t, ("tolerance",))
+    names = [v.name for v in variables]
+    if "tolerance" not in t:
+        return {k: v for k, v in DEFAULT_TOLERANCE.items() if k in names}
+    tol = _table("report.tolerance", t["tolerance"])
+    out: dict[str, float] = {}
+    for key, value in tol.items():
+        if key not in names:
+            raise InputError("report.tolerance key", key, "be one of the study's variables (" + ", ".join(names) + ")")
+        v = _float(f"report.tolerance.{key}", value, nonnegative=True)
+        if not v < 1.0:
+            raise InputError(f"report.tolerance.{key}", value, "be a relative tolerance >= 0 and < 1 (0.15 is ±15 %)")
+        out[key] = v
+    return out
 
 
 def _keys(where: str, table: Mapping[str, Any], allowed: tuple[str, ...] | list[str]) -> None:

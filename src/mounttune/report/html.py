@@ -1,0 +1,398 @@
+"""The design-comparison report: one self-contained HTML file built from a results folder.
+
+:func:`build_context` recomputes what front.json does not hold (robustness over the tolerance box,
+frequency responses, whole-vehicle runs, comfort and lift-off) from the study copied into the
+folder; :func:`render` fills the jinja2 template (autoescaped) with it; :func:`write_report` does
+both and writes the file atomically. Figures are inline SVG and the page loads nothing else.
+
+How every number is obtained is stated beside it (see :data:`METHODS`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..design.baselines import baseline_cars
+from ..design.problem import QuarterCarProblem
+from ..design.study import DERIVED_METRICS, Study
+from ..metrics.comfort import WK_OUTPUT, comfort_reaction
+from ..metrics.exact import EXACT
+from ..metrics.response import frequency_response
+from ..metrics.rms import rms
+from ..models.quarter import OUTPUT_DESCRIPTIONS, PARAMETERS, CarSpec, QuarterCar
+from ..models.vehicle import PRESET_NOTES, VehicleSpec, small_ev_body
+from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
+from ..simulate.vehicle_run import simulate_vehicle
+from .files import atomic_write_text
+from .figures_svg import pareto_figure, response_figure, trace_figure
+from .results import Results, load_results
+from .robustness import Robustness, robustness
+
+ACTIVE_TOL = 0.02  # a constraint is active when its value is within 2 % of its limit
+FRF_OUTPUTS = ("body_accel", "contact_force", "suspension_travel", "motor_rattle")
+FRF_POINTS = 300
+VEHICLE_DT = 1e-3  # s
+VEHICLE_OUTPUTS = ("cg_accel", "contact_force_fl", "motor_rattle_fl")
+METHODS = {
+    "h2": f"{EXACT}: closed-form H2 integral of the rational transfer function under white road "
+    "velocity (ISO 8608, w = 2); agrees with a Lyapunov solution to ~1e-12 relative",
+    "front": "the optimiser's front is a finite sample of the true Pareto set; every value on it is exact H2",
+    "hypervolume": "exact area dominated by the stored front and bounded by the reference point (2-D sweep)",
+    "robust": "worst case over a dense grid of the tolerance box (corners and centre included), exact H2 at every sample; "
+    "a lower bound of the worst case over the continuous box",
+    "frf": "steady-state amplitude |H(j2πf)|·A, the transfer polynomials evaluated at each frequency (exact to rounding)",
+    "vehicle": "exact discretisation of the linear 11/7-DOF vehicle for the piecewise-linear interpolant of the road "
+    "sampled every 1 ms; peak and RMS exact for the sampled traces (a peak between samples may be missed)",
+    "liftoff": "Φ(−F_static/σ) for a Gaussian dynamic tyre load of exact-H2 RMS σ: exact under the Gaussian model",
+    "comfort": "ISO 2631-1 Annex C label of the exact-H2 Wk-weighted RMS body acceleration a_w",
+}
+
+
+def quantity(name: str) -> tuple[str, str]:
+    """Unit and description of a parameter, output or metric (the report's one lookup).
+
+    To be served by ``mounttune.units.QUANTITIES`` once that table exists.
+    """
+    from .plots_pareto import UNITS
+
+    if name in PARAMETERS:
+        return PARAMETERS[name][0], {
+            "m1": "wheel (unsprung) mass", "m2": "body (sprung) mass", "m3": "motor mass", "k1": "tyre stiffness",
+            "c1": "tyre damping", "k2": "suspension stiffness", "c2": "suspension damping", "k3": "motor mount stiffness",
+            "c3": "motor mount damping",
+        }[name]
+    if name == WK_OUTPUT:
+        return "m/s²", "body acceleration weighted by ISO 2631-1 Wk"
+    if name in OUTPUT_DESCRIPTIONS:
+        return UNITS.get(name, ""), OUTPUT_DESCRIPTIONS[name]
+    if name in DERIVED_METRICS:
+        return UNITS.get(name, ""), DERIVED_METRICS[name]
+    if name.startswith("cg_accel"):
+        return "m/s²", "vertical acceleration of the body's mass centre"
+    for base in ("contact_force", "motor_rattle", "suspension_travel", "wheel_accel"):
+        if name.startswith(base + "_"):
+            return UNITS.get(base, ""), f"{base} at the {name.rsplit('_', 1)[1]} wheel"
+    return "", name
+
+
+def _label(name: str, prefix: str = "") -> str:
+    unit = quantity(name)[0]
+    return f"{prefix}{name} ({unit})" if unit else f"{prefix}{name}"
+
+
+def _num(v: Any) -> dict[str, Any]:
+    """A table cell: shown to 5 significant digits; ``value`` is the full-precision repr (data-value)."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return {"text": "n/a" if v is None or math.isnan(v) else ("∞" if v > 0 else "−∞"), "value": "" if v is None else repr(float(v))}
+    v = float(v)
+    return {"text": f"{v:.5g}", "value": repr(v)}
+
+
+def _pct(v: float, ref: float) -> dict[str, Any]:
+    if not (math.isfinite(v) and math.isfinite(ref)) or ref == 0:
+        return {"text": "n/a", "value": ""}
+    p = 100.0 * (v - ref) / abs(ref)
+    return {"text": f"{p:+.1f} %", "value": repr(p)}
+
+
+# ----- the designs ------------------------------------------------------------------------------
+def chosen_designs(data: dict[str, Any], front_F: np.ndarray, objectives: tuple[str, ...]) -> dict[str, int]:
+    """Label → front row of the knee and the best design per objective (one label per row)."""
+    if front_F.shape[0] == 0:
+        return {}
+    rows: dict[int, list[str]] = {}
+    knee = data.get("knee") or {}
+    if "index" in knee:
+        rows.setdefault(int(knee["index"]), []).append("knee")
+    for j, o in enumerate(objectives):
+        rows.setdefault(int(np.argmin(front_F[:, j])), []).append(f"best {o}")
+    return {" = ".join(names): r for r, names in rows.items()}
+
+
+def _vehicle(study: Study, motor: str, values: dict[str, Any]) -> VehicleSpec:
+    """The small-EV vehicle whose four corners are the study car, with ``values`` (arrays) set."""
+    car = study.car
+    corner = CarSpec(
+        m_wheel=float(car.m1), m_motor=float(car.m3), m_body=float(car.m2), k1=float(car.k1), c1=float(car.c1),
+        k2=float(car.k2), c2=float(car.c2), k3=float(car.k3), c3=float(car.c3),
+    )
+    mapped = {("m_motor" if k == "m3" else k): v for k, v in values.items()}
+    spec = VehicleSpec.from_corner(corner, small_ev_body(4.0 * corner.m_body), name=f"small-ev/{study.car_label}",
+                                   source=PRESET_NOTES["small-ev"])
+    return spec.with_(**mapped) if mapped else spec
+
+
+def _road_holding(car: QuarterCar, study: Study) -> dict[str, Any]:
+    """Comfort (a_w, label) and lift-off probability at the study's roughest operating point."""
+    point = max(study.road, key=lambda p: p.spectrum().white_velocity_psd)
+    r = rms(car, point.spectrum(), ["contact_force", "body_accel", WK_OUTPUT])
+    aw = float(np.ravel(r.values[WK_OUTPUT])[0])
+    p = float(np.ravel(r.road_holding()["lift_off_probability"])[0])
+    return {"aw": aw, "comfort": comfort_reaction(aw), "lift_off": p, "point": f"ISO {point.road_class} at {point.speed:g} m/s"}
+
+
+def build_context(res: Results) -> dict[str, Any]:
+    """Everything the template shows, as plain values (see the module docstring)."""
+    study, data, front = res.study, res.data, res.front
+    problem = QuarterCarProblem(study)
+    objectives, cons = study.objectives, study.constraints
+    vnames = study.variable_names
+    chosen = chosen_designs(data, front.F, objectives)
+    baseline_data: dict[str, dict[str, Any]] = data.get("baselines", {})
+    bcars = baseline_cars(study)
+    tol = dict(study.tolerance)
+    robust: dict[str, Robustness] = {lab: robustness(problem, front.X[r], tol) for lab, r in chosen.items()}
+
+    # ---- designs table: chosen designs from front.json's rows, baselines from its baseline entries
+    designs: list[dict[str, Any]] = []
+    for lab, r in chosen.items():
+        rec = data["front"][r]
+        car = study.car.with_(**{v: float(rec[v]) for v in vnames})
+        designs.append({"label": lab, "kind": "chosen", "row": r, "vars": {v: rec[v] for v in vnames},
+                        "F": {o: rec[o] for o in objectives}, "C": dict(rec["constraints"]), "car": car})
+    for name, b in baseline_data.items():
+        car = bcars[name]
+        vals = {v: (float(getattr(car, v)) if car.motor == "suspended" or v not in ("k3", "c3", "m3") else None) for v in vnames}
+        designs.append({"label": name, "kind": "baseline", "row": None, "vars": vals, "F": {o: b[o] for o in objectives},
+                        "C": dict(b.get("constraints", {})), "car": car, "motor": car.motor})
+    for d in designs:
+        d.update(_road_holding(d["car"], study))
+        d["active"] = [
+            c.name for c in cons
+            if d["C"].get(c.name) is not None and math.isfinite(d["C"][c.name]) and d["C"][c.name] >= (1 - ACTIVE_TOL) * c.limit
+        ]
+    rows = []
+    for d in designs:
+        rows.append({
+            "label": d["label"], "kind": d["kind"], "motor": d["car"].motor,
+            "vars": [_num(d["vars"][v]) for v in vnames],
+            "F": [_num(d["F"][o]) for o in objectives],
+            "C": [_num(d["C"].get(c.name)) for c in cons],
+            "aw": _num(d["aw"]), "comfort": d["comfort"], "lift_off": _num(d["lift_off"]),
+            "active": ", ".join(d["active"]) or "none",
+        })
+    changes = []
+    for d in designs:
+        if d["kind"] != "chosen":
+            continue
+        for b in designs:
+            if b["kind"] != "baseline":
+                continue
+            changes.append({
+                "design": d["label"], "baseline": b["label"],
+                "F": [_pct(d["F"][o], b["F"][o]) for o in objectives],
+                "C": [_pct(d["C"].get(c.name) or math.nan, b["C"].get(c.name) if b["C"].get(c.name) is not None else math.nan) for c in cons],
+            })
+
+    # ---- robustness table
+    robust_rows = []
+    for lab, rb in robust.items():
+        rec = data["front"][chosen[lab]]
+        worst_vs = {}
+        for name, b in baseline_data.items():
+            worst_vs[name] = [_pct(float(rb.F_worst[j]), b[o]) for j, o in enumerate(objectives)]
+        Cw = rb.C_worst
+        robust_rows.append({
+            "label": lab,
+            "F": [{"nominal": _num(rec[o]), "best": _num(rb.F_best[j]), "worst": _num(rb.F_worst[j])} for j, o in enumerate(objectives)],
+            "C": [{"worst": _num(Cw[k]), "holds": bool(math.isnan(Cw[k]) or Cw[k] <= c.limit)}
+                  for k, c in enumerate(cons)],
+            "worst_vs": worst_vs,
+            "samples": rb.samples, "points": rb.points,
+        })
+
+    # ---- figures
+    labels = {o: _label(o, "RMS ") if o not in DERIVED_METRICS else _label(o) for o in objectives}
+    figures = []
+    fig_data: dict[str, Any] = {}
+    if front.F.shape[1] >= 2 and len(front):
+        bands = {lab: (rb.F.min(axis=0).tolist(), rb.F.max(axis=0).tolist()) for lab, rb in robust.items()}
+        svg, fd = pareto_figure(front, labels, {k: [b[o] for o in objectives] for k, b in baseline_data.items()}, chosen, bands,
+                                data.get("reference_point"))
+        figures.append({"id": "fig-pareto", "title": "Pareto front", "svg": svg, "method": METHODS["front"],
+                        "caption": "Front (black) of the first two objectives, with the dominated (grey) and infeasible (red) "
+                        "candidates, the baselines, the chosen designs (stars) and, as shaded rectangles, the range of their "
+                        "objectives over the tolerance box. × marks the hypervolume reference point."})
+        fig_data["fig-pareto"] = fd
+    figures_frf, frf_data = _frf(study, designs, robust, problem)
+    if figures_frf:
+        figures.append(figures_frf)
+        fig_data["fig-frf"] = frf_data
+    vehicle_figs, vehicle_rows, vdata = _vehicle_runs(study, designs, robust)
+    figures += vehicle_figs
+    fig_data.update(vdata)
+
+    prov = data.get("provenance", {})
+    car = study.car
+    return {
+        "version": __version__,
+        "format": data.get("format"),
+        "study": study,
+        "study_sha256": data.get("study_sha256"),
+        "study_text": res.study_text,
+        "car": [{"name": k, "value": _num(float(getattr(car, k))), "unit": quantity(k)[0], "description": quantity(k)[1],
+                 "variable": k in vnames} for k in car.parameter_names()],
+        "road": [{"class": p.road_class, "speed": _num(p.speed), "weight": _num(p.weight),
+                  "gd_n0": _num(p.spectrum().gd_n0), "psd": _num(p.spectrum().white_velocity_psd)} for p in study.road],
+        "objectives": [{"name": o, "unit": quantity(o)[0], "description": quantity(o)[1]} for o in objectives],
+        "constraints": [{"name": c.name, "metric": c.metric, "sigma": _num(c.sigma), "max": _num(c.limit), "unit": quantity(c.metric)[0],
+                         "description": c.description} for c in cons],
+        "variables": [{"name": v.name, "low": _num(v.low), "high": _num(v.high), "scale": v.scale, "unit": quantity(v.name)[0],
+                       "tolerance": tol.get(v.name)} for v in study.variables],
+        "optimizer": prov.get("optimizer"),
+        "settings": json.dumps(prov.get("settings", {}), sort_keys=True),
+        "seed": prov.get("seed"),
+        "evaluations": prov.get("evaluations"),
+        "wall_time": _num(data.get("wall_time_s", prov.get("wall_time_s"))),
+        "notes": prov.get("notes", ""),
+        "candidates": data.get("candidates", {}),
+        "feasible": bool(len(front)),
+        "front_size": len(front),
+        "hypervolume": _num(data.get("hypervolume")),
+        "reference_point": [_num(v) for v in (data.get("reference_point") or [])],
+        "reference_name": study.reference_point if isinstance(study.reference_point, str) else None,
+        "objective_names": list(objectives),
+        "constraint_objs": list(cons),
+        "variable_names": list(vnames),
+        "designs": rows,
+        "changes": changes,
+        "baseline_names": list(baseline_data),
+        "robust": robust_rows,
+        "tolerance": tol,
+        "active_tol": ACTIVE_TOL,
+        "figures": figures,
+        "figure_data": fig_data,
+        "vehicle_rows": vehicle_rows,
+        "vehicle_speed": study.road[0].speed,
+        "methods": METHODS,
+        "rough_point": designs[0]["point"] if designs else "",
+        "least_infeasible": data.get("least_infeasible", []),
+    }
+
+
+def _frf(study: Study, designs: list[dict[str, Any]], robust: dict[str, Robustness], problem: QuarterCarProblem) -> tuple[dict[str, Any] | None, dict[str, Any]]:
+    freqs = np.geomspace(0.5, 30.0, FRF_POINTS)
+    curves = []
+    outputs = [o for o in FRF_OUTPUTS if any(o in d["car"].output_names() for d in designs)]
+    if not designs:
+        return None, {}
+    for d in designs:
+        car = d["car"]
+        outs = [o for o in outputs if o in car.output_names()]
+        fr = frequency_response(car, freqs, outputs=outs)
+        curve: dict[str, Any] = {"label": d["label"], "kind": d["kind"], "amplitude": {o: np.ravel(fr.amplitude[o]) for o in outs}}
+        if d["kind"] == "chosen" and d["label"] in robust:
+            rb = robust[d["label"]]
+            box = problem.car_for(rb.X[rb.coarse])
+            fb = frequency_response(box, freqs, outputs=outs)
+            curve["band"] = {o: (fb.amplitude[o].min(axis=0), fb.amplitude[o].max(axis=0)) for o in outs}
+        curves.append(curve)
+    labels = {o: _label(o, "amplitude of ") for o in outputs}
+    svg, data = response_figure(freqs, outputs, labels, curves)
+    fig = {"id": "fig-frf", "title": "Frequency responses", "svg": svg, "method": METHODS["frf"],
+           "caption": f"Steady-state amplitudes on a sine road of {SINE_AMPLITUDE * 1e3:g} mm amplitude (the seed's §III "
+           "input), chosen designs (solid; shaded: envelope over the tolerance box's corners, mid-edges and centre) "
+           "against the baselines (dashed)."}
+    return fig, data
+
+
+def _vehicle_runs(study: Study, designs: list[dict[str, Any]], robust: dict[str, Robustness]) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
+    if study.car.motor != "suspended" or not designs:
+        return [], [], {}
+    speed = study.road[0].speed
+    vnames = study.variable_names
+    roads = (("fig-jump", Jump(), (5.5, 8.5)), ("fig-sine10", Sine(10.0), (4.0, 5.0)), ("fig-sine15", Sine(15.0), (4.0, 5.0)))
+    # suspended designs in one batch: each chosen design's box corners and centre, then listed baselines
+    batch: list[np.ndarray] = []
+    slots: list[tuple[dict[str, Any], slice]] = []
+    for d in designs:
+        if d["car"].motor != "suspended":
+            continue
+        if d["kind"] == "chosen" and d["label"] in robust:
+            rb = robust[d["label"]]
+            X = rb.X[np.concatenate([[0], rb.corners])]
+        else:
+            X = np.array([[float(getattr(d["car"], v)) for v in vnames]])
+        slots.append((d, slice(sum(len(b) for b in batch), sum(len(b) for b in batch) + len(X))))
+        batch.append(X)
+    Xs = np.vstack(batch)
+    figs, rows, fdata = [], [], {}
+    for fid, road, window in roads:
+        runs: list[tuple[dict[str, Any], Any, slice]] = []
+        spec = _vehicle(study, "suspended", {v: Xs[:, j] for j, v in enumerate(vnames)})
+        sus = simulate_vehicle(spec, "suspended", road, speed, dt=VEHICLE_DT)
+        for d, sl in slots:
+            runs.append((d, sus.result, sl))
+        for d in designs:
+            if d["car"].motor in ("integral", "detached"):
+                r = simulate_vehicle(_vehicle(study, d["car"].motor, {}), d["car"].motor, road, speed, dt=VEHICLE_DT)
+                runs.append((d, r.result, slice(0, 1)))
+        order = {d["label"]: k for k, d in enumerate(designs)}
+        runs.sort(key=lambda x: order[x[0]["label"]])
+        traces = []
+        for d, result, sl in runs:
+            tr: dict[str, Any] = {"label": d["label"], "kind": d["kind"], "trace": {}}
+            band = {}
+            for out in VEHICLE_OUTPUTS:
+                if out not in result.names:
+                    continue
+                y = result.trace(out)
+                y = y.reshape(-1, y.shape[-1]) if y.ndim > 1 else y[None, :]
+                tr["trace"][out] = y[sl.start]
+                if sl.stop - sl.start > 1:
+                    band[out] = (y[sl].min(axis=0), y[sl].max(axis=0))
+            if band:
+                tr["band"] = band
+            traces.append(tr)
+            pk = result.peak.reshape(-1, len(result.names))[sl.start]
+            rm = result.rms.reshape(-1, len(result.names))[sl.start]
+            cells = []
+            for out in VEHICLE_OUTPUTS:
+                if out in result.names:
+                    cells.append({"peak": _num(pk[result.index(out)]), "rms": _num(rm[result.index(out)])})
+                else:
+                    cells.append({"peak": _num(None), "rms": _num(None)})
+            rows.append({"road": road.description, "design": d["label"], "cells": cells})
+        res0 = runs[0][1]
+        labels = {o: _label(o) for o in VEHICLE_OUTPUTS}
+        title = f"{road.description} at {speed:g} m/s"
+        svg, fd = trace_figure(fid, title, res0.t, window, VEHICLE_OUTPUTS, labels, traces, res0.road)
+        figs.append({"id": fid, "title": "Whole vehicle: " + road.description.split(":")[0].split(",")[0], "svg": svg,
+                     "method": METHODS["vehicle"],
+                     "caption": f"Small-EV vehicle ({PRESET_NOTES['small-ev'].split(';')[0]}) with the study car at every corner, "
+                     f"{title}; shown {window[0]:g}–{window[1]:g} s. Chosen designs solid (shaded: envelope over the tolerance "
+                     "box's corners and centre), baselines dashed."})
+        fdata[fid] = fd
+    return figs, rows, fdata
+
+
+# ----- rendering --------------------------------------------------------------------------------
+def render(context: dict[str, Any]) -> str:
+    """The report's HTML from :func:`build_context`'s dict (jinja2, autoescape on)."""
+    import jinja2
+    from markupsafe import Markup
+
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("mounttune.report", "templates"),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    ctx = dict(context)
+    ctx["figures"] = [dict(f, svg=Markup(f["svg"])) for f in context["figures"]]
+    return env.get_template("report.html.j2").render(**ctx)
+
+
+def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
+    """Build the report of a results folder and write it (default ``folder/report.html``)."""
+    res = load_results(folder)
+    target = Path(out) if out is not None else res.folder / "report.html"
+    html = render(build_context(res))
+    return atomic_write_text(target, html)

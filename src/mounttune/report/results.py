@@ -1,0 +1,160 @@
+"""A results folder as ``mounttune pareto`` writes it, and as ``mounttune report`` reads it back.
+
+Besides ``front.json``, ``front.csv`` and ``pareto.png`` the folder holds what a report needs to be
+rebuilt later without the original study file or a rerun:
+
+``study.toml``       a byte-for-byte copy of the study file (its sha256 is ``study_sha256`` in front.json);
+``candidates.npz``   every evaluated candidate: ``X`` (n, v), ``F`` (n, m), ``C`` (n, c) in SI units, and
+                     ``front_index`` (k,), the rows of the front among them.
+
+``front.json`` gains ``format`` (:data:`FORMAT`), ``mounttune_version``, ``study_sha256`` and
+``study_file``; its other fields are unchanged. A folder written by another format or mounttune
+version is refused (one line, exit 2) rather than misread.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..design.study import Study, parse_study
+from ..errors import InputError
+from ..optimize.front import Candidates, Front, Provenance
+from .files import temporary_path
+
+FORMAT = "mounttune-results/1"
+STUDY_FILE = "study.toml"
+CANDIDATES_FILE = "candidates.npz"
+
+
+def study_sha256(data: bytes) -> str:
+    """Hex sha256 of the study file's bytes."""
+    return hashlib.sha256(data).hexdigest()
+
+
+def provenance_fields(study_bytes: bytes) -> dict[str, Any]:
+    """The fields ``mounttune pareto`` adds to front.json so that a report can check what it reads."""
+    return {
+        "format": FORMAT,
+        "mounttune_version": __version__,
+        "study_sha256": study_sha256(study_bytes),
+        "study_file": STUDY_FILE,
+    }
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary sibling renamed into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = temporary_path(path)
+    try:
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def write_inputs(out: Path, study_bytes: bytes, front: Front) -> None:
+    """Write ``study.toml`` and ``candidates.npz`` into the results folder ``out``."""
+    atomic_write_bytes(out / STUDY_FILE, study_bytes)
+    cand = front.candidates
+    buf = io.BytesIO()
+    np.savez_compressed(
+        buf,
+        X=np.asarray(cand.X, dtype=float),
+        F=np.asarray(cand.F, dtype=float),
+        C=np.asarray(cand.C, dtype=float),
+        front_index=np.asarray(front.candidate_index, dtype=np.int64),
+    )
+    atomic_write_bytes(out / CANDIDATES_FILE, buf.getvalue())
+
+
+@dataclass(frozen=True)
+class Results:
+    """A results folder read back: the front.json dict, the study, the rebuilt front."""
+
+    folder: Path
+    data: dict[str, Any]
+    study: Study
+    study_text: str
+    front: Front
+
+
+def load_results(folder: str | Path) -> Results:
+    """Read and check a results folder; raise :class:`InputError` (one line) on any problem."""
+    d = Path(folder)
+    if not d.is_dir():
+        raise InputError("RESULTS_DIR", str(folder), "be an existing results folder written by mounttune pareto")
+    fj = d / "front.json"
+    if not fj.is_file():
+        raise InputError(str(fj), "missing", "exist (run mounttune pareto --out DIR first)")
+    try:
+        data = json.loads(fj.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(str(fj), "unreadable", f"be valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputError(str(fj), type(data).__name__, "hold a JSON object")
+    fmt = data.get("format")
+    if fmt != FORMAT:
+        raise InputError(f"{fj} format", fmt, f"be {FORMAT!r} (results of mounttune {__version__}; rerun mounttune pareto)")
+    version = data.get("mounttune_version")
+    if version != __version__:
+        raise InputError(f"{fj} mounttune_version", version, f"be {__version__!r}, this mounttune (rerun mounttune pareto)")
+    sp = d / str(data.get("study_file", STUDY_FILE))
+    if not sp.is_file():
+        raise InputError(str(sp), "missing", "exist (mounttune pareto copies the study there)")
+    raw = sp.read_bytes()
+    if study_sha256(raw) != data.get("study_sha256"):
+        raise InputError(f"{sp} sha256", study_sha256(raw), f"equal front.json's study_sha256 {data.get('study_sha256')!r}")
+    text = raw.decode("utf-8")
+    study = parse_study(tomllib.loads(text), default_name=str(data.get("study", "study")), path=sp)
+    front = _front(d, data, study)
+    return Results(d, data, study, text, front)
+
+
+def _front(d: Path, data: dict[str, Any], study: Study) -> Front:
+    path = d / CANDIDATES_FILE
+    if not path.is_file():
+        raise InputError(str(path), "missing", "exist (mounttune pareto writes it beside front.json)")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            X, F, C, idx = (np.asarray(z[k]) for k in ("X", "F", "C", "front_index"))
+    except (OSError, ValueError, KeyError) as exc:
+        raise InputError(str(path), "unreadable", f"be the candidates file mounttune pareto wrote ({exc})") from None
+    variables = tuple(data.get("variables", {}))
+    objectives = tuple(data.get("objectives", []))
+    constraints = tuple(data.get("constraints", {}))
+    if variables != study.variable_names or objectives != study.objectives:
+        raise InputError(f"{d / 'front.json'} variables/objectives", f"{variables}/{objectives}", "match study.toml")
+    n = X.shape[0]
+    if X.shape != (n, len(variables)) or F.shape != (n, len(objectives)) or C.shape != (n, len(constraints)):
+        raise InputError(str(path), f"X{X.shape} F{F.shape} C{C.shape}", "match front.json's variables, objectives and constraints")
+    if len(idx) != len(data.get("front", [])) or (idx.size and (idx.min() < 0 or idx.max() >= n)):
+        raise InputError(str(path), f"front_index of {len(idx)} rows", f"index the {len(data.get('front', []))} front designs of front.json")
+    p = data.get("provenance", {})
+    prov = Provenance(
+        optimizer=str(p.get("optimizer", "")), settings=dict(p.get("settings", {})), seed=p.get("seed"),
+        evaluations=int(p.get("evaluations", n)), wall_time=float(p.get("wall_time_s", 0.0)), notes=str(p.get("notes", "")),
+    )
+    limits = np.array([data["constraints"][c]["max"] for c in constraints], dtype=float)
+    cand = Candidates(X, F, C)
+    status = tuple(str(r.get("status", "ok")) for r in data.get("front", []))
+    front = Front(
+        variables=variables, objectives=objectives, constraints=constraints, limits=limits,
+        X=X[idx], F=F[idx], C=C[idx], status=status, candidates=cand, provenance=prov, candidate_index=idx,
+    )
+    # the candidates file and front.json must describe the same front
+    for i, rec in enumerate(data.get("front", [])):
+        stored = [rec[v] for v in variables] + [rec[o] for o in objectives]
+        if stored != [float(x) for x in front.X[i]] + [float(f) for f in front.F[i]]:
+            raise InputError(str(path), f"front row {i}", "hold the same designs as front.json (rerun mounttune pareto)")
+    return front

@@ -1,0 +1,445 @@
+"""The HTML design report: ``mounttune pareto`` writes it, ``mounttune report`` rebuilds it.
+
+References independent of the report code: front.json (written before the report), ``mounttune rms``
+through the installed command, a hand-assembled 3-DOF quarter car solved with numpy, hashlib,
+and headless Chromium for what a reader sees.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mounttune import __version__
+from mounttune.design.study import parse_study
+from mounttune.errors import InputError
+
+EXE = Path(sys.executable).parent / "mounttune"
+STUDY = """\
+name = "small"
+description = "grid of 40 x 40 over k3, c3 for the report tests"
+seed = 1
+objectives = ["contact_force", "body_accel"]
+reference_point = "integral"
+
+[car]
+preset = "seed-low"
+motor = "suspended"
+
+[road]
+class = "C"
+speed = 20.0
+
+[constraints.rattle_space]
+metric = "motor_rattle"
+sigma = 3.0
+max = 0.015
+
+[constraints.mount_sag]
+metric = "mount_sag"
+max = 0.010
+
+[variables.k3]
+low = 5.0e3
+high = 5.0e5
+
+[variables.c3]
+low = 10.0
+high = 1.0e4
+
+[optimizer]
+method = "grid"
+
+[optimizer.grid]
+points = 40
+
+[baselines]
+include = ["integral", "detached", "nominal"]
+"""
+
+
+def mounttune(*args: str, cwd: Path | None = None, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    cmd = [str(EXE)] if EXE.exists() else [sys.executable, "-m", "mounttune.cli"]
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, cwd=cwd, timeout=300, env=env)
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, subprocess.CompletedProcess[str]]:
+    d = tmp_path_factory.mktemp("report")
+    study = d / "small.toml"
+    study.write_text(STUDY)
+    out = d / "out"
+    p = mounttune("pareto", str(study), "--out", str(out), cwd=d)
+    assert p.returncode == 0, p.stderr
+    return out, json.loads((out / "front.json").read_text()), p
+
+
+@pytest.fixture(scope="module")
+def html(results: tuple[Path, dict, subprocess.CompletedProcess[str]]) -> str:
+    return (results[0] / "report.html").read_text(encoding="utf-8")
+
+
+def figure_data(text: str) -> dict:
+    m = re.search(r'<script type="application/json" id="figure-data">(.*?)</script>', text, re.S)
+    assert m, "no figure-data block"
+    return json.loads(m.group(1))
+
+
+def table_rows(text: str, table: str) -> dict[str, str]:
+    body = re.search(rf'<table id="{table}">(.*?)</table>', text, re.S)
+    assert body, table
+    return dict(re.findall(r'<tr[^>]*data-design="([^"]+)"[^>]*>(.*?)</tr>', body.group(1), re.S))
+
+
+def cells(row: str, attr: str) -> dict[str, tuple[float, str]]:
+    """{name: (data-value, shown text)} of the cells carrying ``data-<attr>``."""
+    found = re.findall(rf'data-{attr}="([^"]+)" data-value="([^"]*)">([^<]*)<', row)
+    return {k: (float(v) if v else math.nan, t) for k, v, t in found}
+
+
+def expected_chosen(front: dict) -> set[int]:
+    F = np.array([[r[o] for o in front["objectives"]] for r in front["front"]])
+    return {front["knee"]["index"]} | {int(np.argmin(F[:, j])) for j in range(F.shape[1])}
+
+
+# ----- what pareto writes --------------------------------------------------------------------------
+def test_pareto_prints_the_report_path_last(results) -> None:
+    out, _, p = results
+    assert p.stdout.strip().splitlines()[-1] == f"report: {out / 'report.html'}"
+    assert (out / "report.html").stat().st_size > 0
+
+
+def test_front_json_records_version_format_and_study_hash(results) -> None:
+    out, front, _ = results
+    assert front["mounttune_version"] == __version__
+    assert front["format"] == "mounttune-results/1"
+    assert (out / "study.toml").read_text() == STUDY
+    assert front["study_sha256"] == hashlib.sha256(STUDY.encode()).hexdigest()
+    # the existing fields stay
+    assert {"front", "knee", "baselines", "hypervolume", "reference_point", "provenance", "candidates"} <= set(front)
+
+
+def test_report_shows_study_version_and_hash(results, html) -> None:
+    _, front, _ = results
+    assert f'<code id="study-sha256">{front["study_sha256"]}</code>' in html
+    assert f"mounttune {__version__}" in html
+    for word in ("seed-low", "rattle_space", "mount_sag", "grid", "ISO 2631-1"):
+        assert word in html
+
+
+def test_report_is_self_contained(html) -> None:
+    # no URL the browser would fetch: only in-page anchors and data: URIs
+    urls = re.findall(r'(?:href|src)="([^"#][^"]*)"', html)
+    assert urls and all(u.startswith("data:") for u in urls), {u[:40] for u in urls if not u.startswith("data:")}
+    assert "<link" not in html and "@import" not in html and "url(http" not in html
+
+
+# ----- the numbers ----------------------------------------------------------------------------------
+def test_designs_table_equals_front_json(results, html) -> None:
+    _, front, _ = results
+    rows = table_rows(html, "designs-table")
+    chosen = expected_chosen(front)
+    assert len(rows) == len(chosen) + len(front["baselines"])
+    knee = front["knee"]
+    knee_row = next(r for name, r in rows.items() if "knee" in name)
+    for name, source in [(None, knee)] + [(b, v) for b, v in front["baselines"].items()]:
+        row = knee_row if name is None else rows[name]
+        got = cells(row, "metric")
+        for o in front["objectives"]:
+            value, text = got[o]
+            assert value == source[o]  # the same float, not a recomputation
+            assert text == f"{source[o]:.5g}"
+        cons = cells(row, "constraint")
+        for c, v in source["constraints"].items():
+            if v is None:
+                assert math.isnan(cons[c][0]) and cons[c][1] == "n/a"
+            else:
+                assert cons[c][0] == v
+
+
+def test_knee_numbers_equal_mounttune_rms(results, html) -> None:
+    """The knee's objectives as ``mounttune rms`` computes them for the same k3, c3 (exact H2)."""
+    _, front, _ = results
+    knee = front["knee"]
+    p = mounttune("rms", "--motor", "suspended", "--k3", repr(knee["k3"]), "--c3", repr(knee["c3"]),
+                  "--road-class", "C", "--speed", "20", "--json", "--detail")
+    assert p.returncode == 0, p.stderr
+    ref = json.loads(p.stdout)
+    row = next(r for name, r in table_rows(html, "designs-table").items() if "knee" in name)
+    got = cells(row, "metric")
+    for o in ("contact_force", "body_accel"):
+        assert got[o][0] == pytest.approx(ref["rms"][o], rel=1e-9)
+    # lift-off probability: Φ(−F_static/σ) with F_static = (m1 + m2 + m3)·g, written out here
+    params = front["params"]
+    static = (params["m1"] + params["m2"] + params["m3"]) * 9.80665
+    expected = 0.5 * math.erfc(static / (ref["rms"]["contact_force"] * math.sqrt(2.0)))
+    q = cells(row, "quantity")
+    assert q["lift_off"][0] == pytest.approx(expected, rel=1e-6)
+    assert q["aw"][0] == pytest.approx(ref["rms"]["body_accel_wk"], rel=1e-9)
+    assert f"<td>{ref['comfort']}</td>" in row
+
+
+def _frf_by_hand(p: dict, k3: float, c3: float, f: np.ndarray, amp: float = 0.005) -> dict[str, np.ndarray]:
+    """Steady-state amplitudes of the suspended 3-DOF quarter car, its equations written out here."""
+    m1, m2, m3, k1, c1, k2, c2 = (p[k] for k in ("m1", "m2", "m3", "k1", "c1", "k2", "c2"))
+    out = {"body_accel": [], "contact_force": [], "suspension_travel": [], "motor_rattle": []}
+    for w in 2 * np.pi * f:
+        M = np.diag([m1, m2, m3])
+        K = np.array([[k1 + k2 + k3, -k2, -k3], [-k2, k2, 0.0], [-k3, 0.0, k3]])
+        C = np.array([[c1 + c2 + c3, -c2, -c3], [-c2, c2, 0.0], [-c3, 0.0, c3]])
+        x = np.linalg.solve(-w**2 * M + 1j * w * C + K, np.array([k1 + 1j * w * c1, 0.0, 0.0]) * amp)
+        out["body_accel"].append(abs(w**2 * x[1]))
+        out["contact_force"].append(abs(k1 * (x[0] - amp)))
+        out["suspension_travel"].append(abs(x[1] - x[0]))
+        out["motor_rattle"].append(abs(x[2] - x[0]))
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def test_frequency_response_figure_plots_the_model(results, html) -> None:
+    _, front, _ = results
+    data = figure_data(html)["fig-frf"]
+    f = np.array(data["freqs_hz"])
+    knee_label = next(k for k in data["curves"] if "knee" in k)
+    knee = front["knee"]
+    ref = _frf_by_hand(front["params"], knee["k3"], knee["c3"], f)
+    for out, expected in ref.items():
+        got = np.array(data["curves"][knee_label]["amplitude"][out])
+        np.testing.assert_allclose(got, expected, rtol=1e-8)
+        # the tolerance band encloses the nominal curve
+        assert data["curves"][knee_label]["band_max"][out] >= got.max()
+    nominal = _frf_by_hand(front["params"], 32000.0, 1000.0, f)
+    np.testing.assert_allclose(data["curves"]["nominal"]["amplitude"]["body_accel"], nominal["body_accel"], rtol=1e-8)
+
+
+def test_pareto_figure_plots_front_json(results, html) -> None:
+    _, front, _ = results
+    data = figure_data(html)["fig-pareto"]
+    objs = front["objectives"]
+    assert data["front"] == [[r[o] for o in objs] for r in front["front"]]
+    assert data["baselines"] == {k: [b[o] for o in objs] for k, b in front["baselines"].items()}
+    assert data["reference_point"] == front["reference_point"]
+    knee = next(v for k, v in data["chosen"].items() if "knee" in k)
+    assert knee == [front["knee"][o] for o in objs]
+    cand = front["candidates"]
+    assert data["candidates"]["infeasible"]["total"] == cand["infeasible"]
+    assert data["candidates"]["dominated"]["total"] == cand["feasible"] - len(front["front"])
+    # each chosen design's band contains it
+    for k, pt in data["chosen"].items():
+        lo, hi = data["bands"][k]["low"], data["bands"][k]["high"]
+        assert all(a <= x <= b for a, x, b in zip(lo, pt, hi)) and lo != hi
+
+
+def test_robustness_worst_case_covers_the_box_corners(results, html) -> None:
+    """The reported worst case is at least the worst corner, each corner computed by ``mounttune rms``."""
+    _, front, _ = results
+    knee = front["knee"]
+    corners = []
+    for a in (0.85, 1.15):
+        for b in (0.8, 1.2):
+            p = mounttune("rms", "--motor", "suspended", "--k3", repr(knee["k3"] * a), "--c3", repr(knee["c3"] * b), "--json")
+            assert p.returncode == 0, p.stderr
+            corners.append(json.loads(p.stdout))
+    row = next(r for name, r in table_rows(html, "robustness-table").items() if "knee" in name)
+    worst = [float(v) for v in re.findall(r'data-worst="([^"]+)"', row)]
+    for j, o in enumerate(front["objectives"]):
+        corner_max = max(c[o] for c in corners)
+        assert worst[j] >= corner_max * (1 - 1e-12)
+        assert worst[j] >= knee[o]
+        assert worst[j] <= corner_max * 1.05  # a ±15/20 % box moves these RMS values by a few percent
+
+
+def test_vehicle_figures_present(html) -> None:
+    data = figure_data(html)
+    for fid in ("fig-jump", "fig-sine10", "fig-sine15"):
+        peaks = data[fid]["peak_in_window"]
+        assert {"integral", "detached", "nominal"} <= set(peaks)
+        assert all(v["cg_accel"] > 0 for v in peaks.values())
+        assert "motor_rattle_fl" in peaks["nominal"] and "motor_rattle_fl" not in peaks["integral"]
+
+
+# ----- the study's [report] table ---------------------------------------------------------------
+def _study(extra: str) -> dict:
+    import tomllib
+
+    return tomllib.loads(STUDY + extra)
+
+
+def test_tolerance_default_and_configured() -> None:
+    assert parse_study(_study("")).tolerance == {"k3": 0.15, "c3": 0.20}
+    assert parse_study(_study("[report.tolerance]\nk3 = 0.1\n")).tolerance == {"k3": 0.1}
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        ("[report.tolerance]\nk2 = 0.1\n", r"report.tolerance key must be one of the study's variables \(k3, c3\), got 'k2'"),
+        ("[report.tolerance]\nk3 = 1.0\n", r"report.tolerance.k3 must be a relative tolerance >= 0 and < 1"),
+        ("[report.tolerance]\nc3 = -0.1\n", r"report.tolerance.c3 must be a number >= 0"),
+        ("[report]\nbands = 1\n", r"report key must be one of tolerance, got 'bands'"),
+    ],
+)
+def test_tolerance_bad_input(extra: str, match: str) -> None:
+    with pytest.raises(InputError, match=match):
+        parse_study(_study(extra))
+
+
+def test_configured_tolerance_reaches_the_report(tmp_path: Path) -> None:
+    study = tmp_path / "t.toml"
+    study.write_text(STUDY.replace("points = 40", "points = 12") + "[report.tolerance]\nk3 = 0.05\n")
+    p = mounttune("pareto", str(study), "--out", str(tmp_path / "o"), "--no-plot")
+    assert p.returncode == 0, p.stderr
+    text = (tmp_path / "o" / "report.html").read_text()
+    assert "k3 ± 5 %" in text and "c3 ±" not in text
+
+
+# ----- bad input ----------------------------------------------------------------------------------
+def _one_line_exit_2(p: subprocess.CompletedProcess[str], *words: str) -> None:
+    assert p.returncode == 2, (p.stdout, p.stderr)
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mounttune: error: ") and "Traceback" not in p.stderr
+    for w in words:
+        assert w in lines[0]
+    assert p.stdout == ""
+
+
+def test_missing_results_directory(tmp_path: Path) -> None:
+    p = mounttune("report", str(tmp_path / "nope"), cwd=tmp_path)
+    _one_line_exit_2(p, "RESULTS_DIR", "nope")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_directory_without_front_json(tmp_path: Path) -> None:
+    (tmp_path / "empty").mkdir()
+    p = mounttune("report", str(tmp_path / "empty"), cwd=tmp_path)
+    _one_line_exit_2(p, "front.json", "exist")
+    assert list((tmp_path / "empty").iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "field, value, words",
+    [
+        ("mounttune_version", "0.0.1", ["mounttune_version", "'0.0.1'", __version__]),
+        ("format", "mounttune-results/0", ["format", "mounttune-results/0"]),
+        ("format", None, ["format", "None"]),
+    ],
+)
+def test_results_from_another_version_or_format(results, tmp_path: Path, field: str, value, words) -> None:
+    out = results[0]
+    d = tmp_path / "old"
+    d.mkdir()
+    for name in ("front.json", "study.toml", "candidates.npz"):
+        shutil.copy(out / name, d / name)
+    data = json.loads((d / "front.json").read_text())
+    if value is None:
+        del data[field]
+    else:
+        data[field] = value
+    (d / "front.json").write_text(json.dumps(data))
+    before = sorted(x.name for x in d.iterdir())
+    p = mounttune("report", str(d), "--out", str(tmp_path / "r.html"))
+    _one_line_exit_2(p, *words)
+    assert sorted(x.name for x in d.iterdir()) == before and not (tmp_path / "r.html").exists()
+
+
+def test_edited_study_copy_is_refused(results, tmp_path: Path) -> None:
+    out = results[0]
+    d = tmp_path / "edited"
+    shutil.copytree(out, d)
+    (d / "report.html").unlink()
+    (d / "study.toml").write_text(STUDY.replace("max = 0.010", "max = 0.020"))
+    p = mounttune("report", str(d))
+    _one_line_exit_2(p, "sha256")
+    assert not (d / "report.html").exists()
+
+
+def test_report_command_rebuilds_the_same_file(results, tmp_path: Path, html) -> None:
+    target = tmp_path / "again.html"
+    p = mounttune("report", str(results[0]), "--out", str(target))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().splitlines()[-1] == f"report: {target}"
+    assert target.read_text(encoding="utf-8") == html  # deterministic, and the same as pareto's
+
+
+# ----- in the browser -----------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        pytest.skip("Chromium not found on PATH (Debian: apt-get install chromium; .ci/run installs it)")
+    pytest.importorskip("playwright.sync_api", reason="playwright not installed (pip install -e '.[test]')")
+    return exe
+
+
+def test_report_in_headless_chromium(results, chromium: str, tmp_path: Path) -> None:
+    from playwright.sync_api import sync_playwright
+
+    out, front, _ = results
+    url = (out / "report.html").resolve().as_uri()
+    blocked: list[str] = []
+    failed: list[str] = []
+    errors: list[str] = []
+
+    def route(r) -> None:
+        u = r.request.url
+        if u == url or u.startswith(("data:", "about:")):
+            r.continue_()
+        else:
+            blocked.append(u)
+            r.abort()
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page.route("**/*", route)
+            page.on("requestfailed", lambda req: failed.append(req.url))
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url, wait_until="load")
+            figures = page.eval_on_selector_all(
+                "figure[data-figure] svg",
+                "els => els.map(e => [e.closest('figure').dataset.figure, e.getBoundingClientRect().width, e.getBoundingClientRect().height])",
+            )
+            rows = page.eval_on_selector_all("#designs-table tr[data-design]", "els => els.map(e => e.dataset.design)")
+            links = page.eval_on_selector_all("a[href]", "els => els.map(e => e.getAttribute('href'))")
+            missing = [h for h in links if not h.startswith("#") or page.query_selector(h) is None]
+            images = page.eval_on_selector_all("svg image", "els => els.map(e => e.getBBox().width)")
+            shot = tmp_path / "report.png"
+            page.screenshot(path=str(shot), full_page=True)
+        finally:
+            browser.close()
+    print(f"screenshot: {shot}")
+    assert blocked == [] and failed == [] and errors == []
+    assert {f[0] for f in figures} == {"fig-pareto", "fig-frf", "fig-jump", "fig-sine10", "fig-sine15"}
+    assert all(w > 100 and h > 100 for _, w, h in figures), figures
+    assert images and all(w > 0 for w in images)  # rasterised clouds and bands are drawn
+    assert len(rows) == len(expected_chosen(front)) + len(front["baselines"])
+    assert len(links) >= 8 and missing == []
+    assert shot.stat().st_size > 10_000
+
+
+def test_pdf(results, chromium: str, tmp_path: Path) -> None:
+    target = tmp_path / "r.html"
+    p = mounttune("report", str(results[0]), "--out", str(target), "--pdf")
+    assert p.returncode == 0, p.stderr
+    pdf = target.with_suffix(".pdf")
+    assert pdf.read_bytes()[:5] == b"%PDF-" and pdf.stat().st_size > 50_000
+    assert p.stdout.strip().splitlines()[-1] == f"report: {target}"
+
+
+def test_pdf_without_chromium_is_one_line(results, tmp_path: Path) -> None:
+    env = {k: v for k, v in os.environ.items() if k != "MOUNTTUNE_CHROMIUM"} | {"PATH": str(tmp_path / "nobin")}
+    target = tmp_path / "r.html"
+    p = mounttune("report", str(results[0]), "--out", str(target), "--pdf", env=env)
+    _one_line_exit_2(p, "--pdf needs Chromium")
+    assert not target.exists() and not target.with_suffix(".pdf").exists()

@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
 from ..design.baselines import baseline_cars
 from ..design.problem import QuarterCarProblem
 from ..design.study import DERIVED_METRICS, Study
@@ -31,7 +30,7 @@ from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
 from ..simulate.vehicle_run import simulate_vehicle
 from .files import atomic_write_text
 from .figures_svg import pareto_figure, response_figure, trace_figure
-from .results import Results, load_results
+from .results import Results, __version__, load_results
 from .robustness import Robustness, robustness
 
 ACTIVE_TOL = 0.02  # a constraint is active when its value is within 2 % of its limit

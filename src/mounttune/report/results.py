@@ -25,13 +25,25 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
 from ..design.study import Study, parse_study
 from ..errors import InputError
 from ..optimize.front import Candidates, Front, Provenance
 from .files import temporary_path
 
 FORMAT = "mounttune-results/1"
+
+
+def _installed_version() -> str:
+    """mounttune's version from the package metadata (as ``mounttune.__version__``)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mounttune")
+    except PackageNotFoundError:  # pragma: no cover - running from a bare source tree
+        return "0+unknown"
+
+
+__version__ = _installed_version()
 STUDY_FILE = "study.toml"
 CANDIDATES_FILE = "candidates.npz"
 

@@ -27,6 +27,8 @@ from ..report.pareto import build_report, summary, write_csv
 from ..report.results import provenance_fields, write_inputs
 from ..report.tables import jsonable, print_json
 
+__all__ = ["add_arguments", "default_study_path", "HELP", "InfeasibleStudy", "run"]
+
 HELP = "optimise the motor mount of a study and write its Pareto front (default: studies/default.toml)"
 
 

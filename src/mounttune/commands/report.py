@@ -14,6 +14,8 @@ from pathlib import Path
 
 from ..errors import InputError
 
+__all__ = ["HELP", "add_arguments", "run"]
+
 HELP = "write the HTML (and with --pdf the PDF) design report of a mounttune pareto results folder"
 
 

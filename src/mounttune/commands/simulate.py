@@ -10,7 +10,6 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, check_positive
-from ..models.quarter import PARAMETERS
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
 from ..report.tables import format_table, print_json
 from ..road.profiles import ROAD_CHOICES, parse_road
@@ -21,7 +20,9 @@ from ..simulate.vehicle_run import (
     simulate_vehicle,
     summary,
 )
-from ._car import add_car_arguments, finite_float, motors_from_args
+from ._car import add_car_arguments, as_flag_error, finite_float, motors_from_args
+
+__all__ = ["add_arguments", "CORNER_OVERRIDES", "HELP", "METHOD", "run", "vehicle_from_args"]
 
 HELP = "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road"
 METHOD = "exact discretisation (first-order hold on the sampled road); statistics exact for the sampled traces"
@@ -61,10 +62,7 @@ def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
             return spec.with_(**overrides) if overrides else spec
         return vehicle_preset(args.vehicle, args.car, motor, **overrides)
     except InputError as exc:
-        if exc.field in PARAMETERS:
-            unit = PARAMETERS[exc.field][0]
-            raise InputError(f"--{exc.field}", exc.value, f"be a finite number{' >= 0' if PARAMETERS[exc.field][1] else ' > 0'} {unit}") from None
-        raise
+        raise as_flag_error(exc, args) from None
 
 
 def _modes(spec: VehicleSpec, motor: str) -> list[dict[str, Any]]:
@@ -91,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from ..report.plots_vehicle import save, trace_figure
 
-        outs = ["cg_accel", "wheel_accel_fl", "contact_force_fl"]
+        outs = ["cg_accel", "wheel_accel_fl", "contact_force_total_fl"]
         if any(r.motor == "suspended" for r in runs):
             outs.append("motor_rattle_fl")
         save(trace_figure(runs, outs), args.plot)

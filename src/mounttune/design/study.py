@@ -32,23 +32,19 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import InputError
+from ..metrics.comfort import WK_OUTPUT
+from ..metrics.derived import DERIVED
 from ..models.quarter import (
     MOTOR_POSITIONS,
-    OUTPUT_DESCRIPTIONS,
-    PARAMETERS,
     PRESETS,
     QuarterCar,
     preset,
 )
 from ..optimize.contract import Variable
 from ..road.spectrum import ISO_CLASSES, RoadSpectrum
+from ..units import PARAMETERS
 
 DESIGN_VARIABLES: tuple[str, ...] = ("k3", "c3", "k1", "k2", "c2", "m3")
-DERIVED_METRICS: dict[str, str] = {
-    "dynamic_load_ratio": "RMS dynamic tyre load over the static wheel load (dimensionless)",
-    "mount_sag": "static deflection of the motor mount m3·g/k3 (m), suspended motor only",
-}
-RMS_WK = "body_accel_wk"
 OPTIMIZERS: tuple[str, ...] = ("grid", "ipopt", "optuna", "scipy")
 
 OPTIMIZER_SETTINGS: dict[str, dict[str, type | tuple[type, ...]]] = {
@@ -74,10 +70,7 @@ DEFAULT_TOLERANCE: dict[str, float] = {"k3": 0.15, "c3": 0.20}
 def metric_names(motor: str) -> list[str]:
     """Every metric name a study on the ``motor`` structure may use."""
     car = QuarterCar(motor, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
-    names = car.output_names() + [RMS_WK, "dynamic_load_ratio"]
-    if motor == "suspended":
-        names.append("mount_sag")
-    return names
+    return car.output_names() + [WK_OUTPUT] + [d.name for d in DERIVED.values() if motor in d.motors]
 
 
 @dataclass(frozen=True)
@@ -197,7 +190,7 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     constraints = _constraints(_table("constraints", data.get("constraints", {})), metrics)
     variables = _variables(_table("variables", data.get("variables", {})), car)
     optimizer, settings = _optimizer(_table("optimizer", data.get("optimizer", {})), objectives)
-    baselines = _baselines(_table("baselines", data.get("baselines", {"include": ["integral", "detached"]})), variables)
+    baselines = _baselines(_table("baselines", data.get("baselines", {})), variables, car)
     ref = data.get("reference_point")
     reference: tuple[float, ...] | str | None = None
     if isinstance(ref, str):
@@ -285,7 +278,7 @@ def _car(t: dict[str, Any]) -> tuple[QuarterCar, str]:
     overrides = {}
     for k in PARAMETERS:
         if k in t:
-            zero_ok = PARAMETERS[k][1]
+            zero_ok = PARAMETERS[k].zero_allowed
             overrides[k] = _float(f"car.{k}", t[k], positive=not zero_ok, nonnegative=zero_ok)
     if "preset" in t or not overrides:
         name = _str("car.preset", t.get("preset", "seed-low"))
@@ -374,7 +367,7 @@ def _variables(t: dict[str, Any], car: QuarterCar) -> tuple[Variable, ...]:
         _keys(f"variables.{name}", v, ("low", "high", "scale"))
         if "low" not in v or "high" not in v:
             raise InputError(f"variables.{name}", v, "give both low and high")
-        zero_ok = PARAMETERS[name][1]
+        zero_ok = PARAMETERS[name].zero_allowed
         lo = _float(f"variables.{name}.low", v["low"], positive=not zero_ok, nonnegative=zero_ok)
         hi = _float(f"variables.{name}.high", v["high"], positive=True)
         if not lo < hi:
@@ -439,9 +432,9 @@ def validate_settings(opt: str, s: dict[str, Any], objectives: tuple[str, ...]) 
     return s
 
 
-def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Baseline, ...]:
+def _baselines(t: dict[str, Any], variables: tuple[Variable, ...], car: QuarterCar) -> tuple[Baseline, ...]:
     _keys("baselines", t, ("include", "designs"))
-    inc = t.get("include", ["integral", "detached"])
+    inc = t.get("include", ["integral", "detached"] if car.motor == "suspended" else [car.motor])
     if not isinstance(inc, list):
         raise InputError("baselines.include", inc, "be a list of " + ", ".join(BASELINE_KINDS))
     out = []
@@ -449,6 +442,9 @@ def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Base
         k = _str("baselines.include", k)
         if k not in BASELINE_KINDS:
             raise InputError("baselines.include", k, "be one of " + ", ".join(BASELINE_KINDS))
+        if k in MOTOR_POSITIONS and car.motor != "suspended" and k != car.motor:
+            # the motor mass of a 2-DOF car is lumped into m1 or m2: the other structure is unknown
+            raise InputError("baselines.include", k, f"be {car.motor} or nominal for a {car.motor}-motor study car (use a suspended-motor car to compare structures)")
         out.append(Baseline(k, k if k != "nominal" else "design", {}))
     designs = t.get("designs", [])
     if not isinstance(designs, list):
@@ -468,4 +464,3 @@ def _baselines(t: dict[str, Any], variables: tuple[Variable, ...]) -> tuple[Base
     return tuple(out)
 
 
-_ = OUTPUT_DESCRIPTIONS  # re-exported names documented in quarter.py

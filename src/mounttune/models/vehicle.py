@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any, Mapping, Union
 
@@ -37,8 +37,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
+from ..units import PARAMETERS, describe
 from .network import Network, Output, StateSpace, Term
-from .quarter import MOTOR_POSITIONS, PARAMETERS, PRESETS, CarSpec, G
+from .quarter import MOTOR_POSITIONS, PRESETS, CarSpec, G
+
+__all__ = ["CORNERS", "decoupled_body", "FIELDS", "load_vehicle", "Mode", "PITCH_DYNAMIC_INDEX", "PRESET_NOTES", "ROAD_INPUTS", "ROLL_INDEX", "small_ev_body", "SMALL_EV_GEOMETRY", "Value", "vehicle_preset", "VehicleSpec"]
 
 Value = Union[float, NDArray[np.float64]]
 CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
@@ -54,7 +57,7 @@ FIELDS: dict[str, tuple[str, bool]] = {
     "track": ("m", False),
     "m_wheel": ("kg", False),
     "m_motor": ("kg", False),
-} | {k: PARAMETERS[k] for k in ("k1", "c1", "k2", "c2", "k3", "c3")}  # corner: as the quarter car
+} | {k: (PARAMETERS[k].unit, PARAMETERS[k].zero_allowed) for k in ("k1", "c1", "k2", "c2", "k3", "c3")}  # corner: as the quarter car
 
 
 @dataclass(frozen=True)
@@ -128,9 +131,6 @@ class VehicleSpec:
             raise InputError("vehicle field", sorted(unknown)[0], "be one of " + ", ".join(FIELDS))
         return replace(self, **changes)
 
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
     @property
     def wheelbase(self) -> float:
         """lf + lr (m)."""
@@ -158,10 +158,6 @@ class VehicleSpec:
         iy_c = iy + m * xc**2 + 2.0 * mm * (lf_c**2 + lr_c**2)
         ix_c = ix + 4.0 * mm * (self.track / 2.0) ** 2
         return {"mass": total, "pitch_inertia": iy_c, "roll_inertia": ix_c, "lf": lf_c, "lr": lr_c}
-
-    def body_corner(self, corner: str, motor: str) -> dict[str, Value]:
-        """The point of the body above wheel ``corner`` as coordinate → coefficient (m per unit)."""
-        return self._corner_point(corner, self.body(motor))
 
     # ----- network ------------------------------------------------------------------------
     def network(self, motor: str) -> Network:
@@ -195,8 +191,9 @@ class VehicleSpec:
         """Named outputs (SI units); per-corner names end in ``_fl``, ``_fr``, ``_rl``, ``_rr``.
 
         ``cg_accel`` (m/s²) is the vertical acceleration of the sprung mass centre; ``pitch``,
-        ``roll`` (rad) are absolute angles; ``contact_force_<c>`` is the seed's Ft, the dynamic tyre
-        force k1(x1 − x0) + c1(ẋ1 − ẋ0) (N, on top of the static load); ``suspension_travel_<c>`` is
+        ``roll`` (rad) are absolute angles; ``contact_force_<c>`` is the tyre spring force k1(x1 − x0) and
+        ``contact_force_total_<c>`` the seed's Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0) (N, on top of the static
+        load), with the same meaning as in the quarter car (:mod:`mounttune.units`); ``suspension_travel_<c>`` is
         body corner minus wheel (m); ``motor_rattle_<c>`` motor minus wheel (m, suspended only).
         """
         net = net or self.network(motor)
@@ -211,13 +208,15 @@ class VehicleSpec:
         for c in CORNERS:
             top = self._corner_point(c, b)
             w = f"w_{c}"
-            ft = net.link_force(f"tyre_spring_{c}").terms + net.link_force(f"tyre_damper_{c}").terms
+            spring = net.link_force(f"tyre_spring_{c}").terms
+            ft = spring + net.link_force(f"tyre_damper_{c}").terms
             travel = dict(top)
             travel[w] = -1.0
             outs += [
                 Output(f"wheel_accel_{c}", "m/s²", (Term({w: 1.0}, 2),), f"wheel-centre vertical acceleration, {c}"),
                 Output(f"body_accel_{c}", "m/s²", (Term(top, 2),), f"body vertical acceleration above wheel {c}"),
-                Output(f"contact_force_{c}", "N", ft, f"dynamic tyre force Ft = k1(x1−x0)+c1(ẋ1−ẋ0), {c}"),
+                Output(f"contact_force_{c}", "N", spring, describe(f"contact_force_{c}")),
+                Output(f"contact_force_total_{c}", "N", ft, describe(f"contact_force_total_{c}")),
                 Output(f"suspension_travel_{c}", "m", (Term(travel, 0),), f"suspension travel body − wheel, {c}"),
             ]
             if motor == "suspended":

@@ -20,6 +20,8 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 from ..optimize.front import Front
 
+__all__ = ["pareto_figure", "response_figure", "to_svg", "trace_figure"]
+
 matplotlib.use("Agg")
 
 CHOSEN_COLOURS = ("C1", "C4", "C6", "C8", "C9")

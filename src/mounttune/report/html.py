@@ -19,19 +19,23 @@ import numpy as np
 
 from ..design.baselines import baseline_cars
 from ..design.problem import QuarterCarProblem
-from ..design.study import DERIVED_METRICS, Study
+from ..design.study import Study
 from ..metrics.comfort import WK_OUTPUT, comfort_reaction
 from ..metrics.exact import EXACT
 from ..metrics.response import frequency_response
 from ..metrics.rms import rms
-from ..models.quarter import OUTPUT_DESCRIPTIONS, PARAMETERS, CarSpec, QuarterCar
+from ..models.quarter import CarSpec, QuarterCar
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, small_ev_body
 from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
 from ..simulate.vehicle_run import simulate_vehicle
+from ..units import PARAMETERS
+from ..units import quantity as _quantity
 from .files import atomic_write_text
 from .figures_svg import pareto_figure, response_figure, trace_figure
 from .results import Results, __version__, load_results
 from .robustness import Robustness, robustness
+
+__all__ = ["ACTIVE_TOL", "METHODS", "build_context", "chosen_designs", "quantity", "render", "write_report"]
 
 ACTIVE_TOL = 0.02  # a constraint is active when its value is within 2 % of its limit
 FRF_OUTPUTS = ("body_accel", "contact_force", "suspension_travel", "motor_rattle")
@@ -54,30 +58,15 @@ METHODS = {
 
 
 def quantity(name: str) -> tuple[str, str]:
-    """Unit and description of a parameter, output or metric (the report's one lookup).
-
-    To be served by ``mounttune.units.QUANTITIES`` once that table exists.
-    """
-    from .plots_pareto import UNITS
-
+    """Unit and description of a parameter, output or metric (from :mod:`mounttune.units`)."""
     if name in PARAMETERS:
-        return PARAMETERS[name][0], {
-            "m1": "wheel (unsprung) mass", "m2": "body (sprung) mass", "m3": "motor mass", "k1": "tyre stiffness",
-            "c1": "tyre damping", "k2": "suspension stiffness", "c2": "suspension damping", "k3": "motor mount stiffness",
-            "c3": "motor mount damping",
-        }[name]
-    if name == WK_OUTPUT:
-        return "m/s²", "body acceleration weighted by ISO 2631-1 Wk"
-    if name in OUTPUT_DESCRIPTIONS:
-        return UNITS.get(name, ""), OUTPUT_DESCRIPTIONS[name]
-    if name in DERIVED_METRICS:
-        return UNITS.get(name, ""), DERIVED_METRICS[name]
-    if name.startswith("cg_accel"):
-        return "m/s²", "vertical acceleration of the body's mass centre"
-    for base in ("contact_force", "motor_rattle", "suspension_travel", "wheel_accel"):
-        if name.startswith(base + "_"):
-            return UNITS.get(base, ""), f"{base} at the {name.rsplit('_', 1)[1]} wheel"
-    return "", name
+        return PARAMETERS[name].unit, PARAMETERS[name].description
+    try:
+        q = _quantity(name)
+    except KeyError:
+        return "", name
+    corner = name[len(q.name) + 1 :]
+    return q.unit, q.description + (f" (wheel {corner})" if corner else "")
 
 
 def _label(name: str, prefix: str = "") -> str:
@@ -207,7 +196,7 @@ def build_context(res: Results) -> dict[str, Any]:
         })
 
     # ---- figures
-    labels = {o: _label(o, "RMS ") if o not in DERIVED_METRICS else _label(o) for o in objectives}
+    labels = {o: _label(o, "RMS ") if o not in ("dynamic_load_ratio", "mount_sag") else _label(o) for o in objectives}
     figures = []
     fig_data: dict[str, Any] = {}
     if front.F.shape[1] >= 2 and len(front):

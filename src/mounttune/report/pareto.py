@@ -20,6 +20,8 @@ from ..optimize.pareto import (
 from .files import atomic_write_text
 from .tables import format_table
 
+__all__ = ["build_report", "summary", "write_csv"]
+
 
 def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, Any]:
     """The JSON report of a run (see ``docs/optimisation.md`` for the fields)."""
@@ -110,7 +112,7 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path) -> st
         ]
         lines.append(format_table(list(front.variables) + objectives + ["violation"], rows))
         lines.append("")
-        lines.append(f"constraints: " + "; ".join(f"{c.name}: {c.sigma:g}×{c.metric} ≤ {c.limit:g}" for c in study.constraints))
+        lines.append("constraints: " + "; ".join(f"{c.name}: {c.sigma:g}×{c.metric} ≤ {c.limit:g}" for c in study.constraints))
         return "\n".join(lines)
     knee = report["knee"]["index"]
     picks = sorted({0, knee, len(front) - 1})

@@ -9,6 +9,8 @@ from pathlib import Path
 from ..errors import MounttuneError
 from .files import temporary_path
 
+__all__ = ["BrowserMissing", "find_chromium", "print_pdf"]
+
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "chrome")
 
 

@@ -22,6 +22,8 @@ from numpy.typing import NDArray
 
 from ..design.problem import QuarterCarProblem
 
+__all__ = ["MAX_SAMPLES", "Robustness", "box_samples", "grid_points", "robustness"]
+
 MAX_SAMPLES = 20_000
 
 

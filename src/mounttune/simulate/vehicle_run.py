@@ -15,10 +15,12 @@ if TYPE_CHECKING:
     from ..models.vehicle import VehicleSpec
     from ..road.profiles import RoadProfile
 
+__all__ = ["GROUPED", "simulate_vehicle", "SINGLE", "summary", "VehicleRun"]
+
 
 
 # ----- whole vehicle ----------------------------------------------------------------------------
-GROUPED = ("wheel_accel", "body_accel", "contact_force", "suspension_travel", "motor_rattle")
+GROUPED = ("wheel_accel", "body_accel", "contact_force", "contact_force_total", "suspension_travel", "motor_rattle")
 SINGLE = ("cg_accel", "pitch", "roll", "pitch_accel", "roll_accel")
 
 

@@ -443,3 +443,14 @@ def test_pdf_without_chromium_is_one_line(results, tmp_path: Path) -> None:
     p = mounttune("report", str(results[0]), "--out", str(target), "--pdf", env=env)
     _one_line_exit_2(p, "--pdf needs Chromium")
     assert not target.exists() and not target.with_suffix(".pdf").exists()
+
+
+def test_infeasible_study_still_gets_a_report(tmp_path: Path) -> None:
+    study = tmp_path / "tight.toml"
+    study.write_text(STUDY.replace("points = 40", "points = 12").replace("max = 0.015", "max = 0.0001"))
+    p = mounttune("pareto", str(study), "--out", str(tmp_path / "o"), "--no-plot")
+    assert p.returncode == 2 and "no design satisfies" in p.stderr
+    assert p.stdout.strip().splitlines()[-1] == f"report: {tmp_path / 'o' / 'report.html'}"
+    text = (tmp_path / "o" / "report.html").read_text()
+    assert "No evaluated design satisfies the constraints" in text
+    assert set(table_rows(text, "designs-table")) == {"integral", "detached", "nominal"}

@@ -26,8 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report.html import build_context, render
     from ..report.files import atomic_write_text
+    from ..report.html import build_context, render
     from ..report.results import load_results
 
     res = load_results(args.results)

@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from ..optimize.front import Front
+from ..optimizers.front import Front
 
 __all__ = ["pareto_figure", "response_figure", "to_svg", "trace_figure"]
 

@@ -30,8 +30,8 @@ from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
 from ..simulate.vehicle_run import simulate_vehicle
 from ..units import PARAMETERS
 from ..units import quantity as _quantity
-from .files import atomic_write_text
 from .figures_svg import pareto_figure, response_figure, trace_figure
+from .files import atomic_write_text
 from .results import Results, __version__, load_results
 from .robustness import Robustness, robustness
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..design.study import Study, parse_study
 from ..errors import InputError
-from ..optimize.front import Candidates, Front, Provenance
+from ..optimizers.front import Candidates, Front, Provenance
 from .files import temporary_path
 
 __all__ = ["CANDIDATES_FILE", "FORMAT", "STUDY_FILE", "Results", "atomic_write_bytes", "load_results", "provenance_fields", "study_sha256", "write_inputs"]

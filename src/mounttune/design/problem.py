@@ -34,7 +34,33 @@ __all__ = ["QuarterCarProblem"]
 
 
 class QuarterCarProblem:
-    """The problem of a quarter-car study (see the module docstring). SI units."""
+    """The problem of a quarter-car study (see the module docstring). SI units.
+
+    Parameters
+    ----------
+    study : Study
+        A validated study (:func:`~mounttune.design.study.load_study`).
+
+    Attributes
+    ----------
+    variables : tuple of Variable
+        Design variables with bounds (SI units).
+    objectives, constraint_names : tuple of str
+        Objective metrics (minimised) and constraint names.
+    limits : ndarray, shape (c,)
+        Constraint limits (SI units of each constraint's metric).
+    evaluations : int
+        Designs evaluated so far.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import parse_study
+    >>> problem = QuarterCarProblem(parse_study({"variables": {"k3": {"low": 1e4, "high": 1e5}}}))
+    >>> ev = problem.evaluate(np.array([[32000.0], [1e12]]))
+    >>> ev.F.shape, problem.objectives
+    ((2, 2), ('contact_force', 'body_accel'))
+    """
 
     def __init__(self, study: Study) -> None:
         self.study = study

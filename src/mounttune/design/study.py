@@ -100,7 +100,33 @@ class Baseline:
 
 @dataclass(frozen=True)
 class Study:
-    """A validated study; see the module docstring. SI units throughout."""
+    """A validated study; see the module docstring. SI units throughout.
+
+    Attributes
+    ----------
+    name, description : str
+        Study name (the results folder) and free text.
+    car : QuarterCar
+        The study car at its nominal values; ``car_label`` says where they come from.
+    road : tuple of OperatingPoint
+        ISO 8608 class, speed (m/s) and weight of each operating point.
+    objectives : tuple of str
+        Metric names, all minimised.
+    constraints : tuple of Constraint
+        ``sigma × metric ≤ max`` at every operating point.
+    variables : tuple of Variable
+        Design variables with bounds (SI units) and scale.
+    optimizer, settings, seed
+        The default optimiser, every optimiser's typed settings, and the seed.
+    baselines : tuple of Baseline
+        Designs the front is compared with.
+
+    Examples
+    --------
+    >>> study = parse_study({"variables": {"k3": {"low": 1e4, "high": 1e5}}})
+    >>> study.name, study.car.motor, [b.name for b in study.baselines]
+    ('study', 'suspended', ['integral', 'detached'])
+    """
 
     name: str
     description: str
@@ -149,7 +175,25 @@ TOP_KEYS = (
 
 
 def load_study(path: str | Path) -> Study:
-    """Read and validate a study file; raise :class:`InputError` on any problem."""
+    """Read and validate a study file; raise :class:`InputError` on any problem.
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML study file (layout in the module docstring and ``docs/optimisation.md``).
+
+    Returns
+    -------
+    Study
+        The validated study; its name defaults to the file's stem.
+
+    Examples
+    --------
+    >>> from importlib import resources
+    >>> study = load_study(str(resources.files("mounttune") / "data" / "default.toml"))
+    >>> study.objectives, [v.name for v in study.variables]
+    (('contact_force', 'body_accel'), ['k3', 'c3'])
+    """
     p = Path(path)
     if not p.is_file():
         raise InputError("study", str(path), "be an existing TOML file")
@@ -163,7 +207,29 @@ def load_study(path: str | Path) -> Study:
 
 
 def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path | None = None) -> Study:
-    """Validate a study given as a dict (the parsed TOML)."""
+    """Validate a study given as a dict (the parsed TOML).
+
+    Parameters
+    ----------
+    data : mapping
+        The study's tables as :func:`tomllib.loads` returns them.
+    default_name : str
+        Name used when ``data`` has no ``name``.
+    path : Path, optional
+        The file it came from (kept for provenance).
+
+    Returns
+    -------
+    Study
+        The validated study.
+
+    Examples
+    --------
+    >>> parse_study({"objectives": ["nonsense"], "variables": {"k3": {"low": 1e4, "high": 1e5}}})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    mounttune.errors.InputError: objectives must be one of contact_force, ..., got 'nonsense'
+    """
     _keys("study", data, TOP_KEYS)
     name = _str("name", data.get("name", default_name))
     if not name or any(ch in name for ch in "/\\") or name in (".", ".."):

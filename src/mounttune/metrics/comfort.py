@@ -69,7 +69,24 @@ COMFORT_RANGES: tuple[tuple[float, float, str], ...] = (
 
 
 def comfort_reaction(aw: float) -> str:
-    """ISO 2631-1 Annex C comfort reaction(s) for a weighted RMS acceleration ``aw`` (m/s²)."""
+    """ISO 2631-1 Annex C comfort reaction(s) for a weighted RMS acceleration ``aw`` (m/s²).
+
+    Parameters
+    ----------
+    aw : float
+        Frequency-weighted RMS acceleration (m/s²), e.g. ``body_accel_wk``.
+
+    Returns
+    -------
+    str
+        The label, or two labels joined by " / " where the standard's ranges overlap;
+        ``"undefined"`` for a non-finite value. Ranges are taken as [low, high).
+
+    Examples
+    --------
+    >>> comfort_reaction(0.2), comfort_reaction(0.55)
+    ('not uncomfortable', 'a little uncomfortable / fairly uncomfortable')
+    """
     if not math.isfinite(aw):
         return "undefined"
     labels = [name for lo, hi, name in COMFORT_RANGES if lo <= aw < hi]

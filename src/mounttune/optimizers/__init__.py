@@ -59,6 +59,14 @@ def optimize(
     -------
     Front
         The feasible non-dominated designs, every evaluated candidate, provenance.
+
+    Examples
+    --------
+    >>> from mounttune import QuarterCarProblem, parse_study
+    >>> study = parse_study({"variables": {"k3": {"low": 1e4, "high": 1e5}, "c3": {"low": 100.0, "high": 3000.0}}})
+    >>> front = optimize(QuarterCarProblem(study), "grid", {"points": 30})
+    >>> front.provenance.optimizer, front.provenance.evaluations, bool(len(front) > 5)
+    ('grid', 900, True)
     """
     opt = get_optimizer(method)
     return opt.run(problem, settings_for(method, settings), seed, progress, **run_options)

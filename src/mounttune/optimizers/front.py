@@ -70,7 +70,31 @@ class Candidates:
 
 @dataclass(frozen=True)
 class Front:
-    """A feasible Pareto front; see the module docstring. Rows are sorted by the first objective."""
+    """A feasible Pareto front; see the module docstring. Rows are sorted by the first objective.
+
+    Attributes
+    ----------
+    variables, objectives, constraints : tuple of str
+        Names of the design variables (v), objectives (m) and constraints (c).
+    limits : ndarray, shape (c,)
+        Upper limit of each constraint (SI units).
+    X, F, C : ndarray, shapes (n, v), (n, m), (n, c)
+        The front's designs, objectives and constraint values (SI units).
+    status : tuple of str
+        Per front design, the optimiser's status (``"ok"``, IPOPT's return status, a trial id).
+    candidates : Candidates
+        Every evaluated design, feasible or not; ``candidate_index`` maps front rows into it.
+    provenance : Provenance
+        Optimiser, settings, seed, evaluations, wall time.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cand = Candidates(np.array([[1.0], [2.0], [3.0]]), np.array([[1.0, 3.0], [2.0, 2.0], [3.0, 3.0]]), np.zeros((3, 0)))
+    >>> front = Front.from_candidates(["k3"], ["f1", "f2"], [], [], cand, Provenance("hand", {}, None, 3, 0.0))
+    >>> front.X.ravel().tolist(), len(front.dominated_candidates())
+    ([1.0, 2.0], 1)
+    """
 
     variables: tuple[str, ...]
     objectives: tuple[str, ...]

@@ -39,6 +39,23 @@ def dominates(a: ArrayLike, b: ArrayLike) -> NDArray[np.bool_]:
 def non_dominated(F: ArrayLike, block: int = 2048) -> NDArray[np.bool_]:
     """Mask of the non-dominated rows of ``F`` (n, m). Non-finite rows are excluded.
 
+    Parameters
+    ----------
+    F : array_like, shape (n, m)
+        Objective values (each in its own SI unit), all minimised.
+    block : int
+        Rows compared at once for m ≥ 3 (memory ~ block² booleans).
+
+    Returns
+    -------
+    ndarray of bool, shape (n,)
+        True for the rows on the first front.
+
+    Examples
+    --------
+    >>> non_dominated([[1.0, 4.0], [2.0, 2.0], [3.0, 3.0], [1.0, 4.0]]).tolist()
+    [True, True, False, False]
+
     Of several identical rows only the first is kept, so the mask picks a set of distinct points.
     Two objectives: one lexicographic sort and a running minimum, O(n log n) (1e6 rows in ~0.2 s).
     More: rows are processed in lexicographic order in blocks, each checked against the front so
@@ -116,6 +133,23 @@ def default_reference_point(F: ArrayLike, margin: float = 0.1) -> NDArray[np.flo
     """Nadir of the finite rows of ``F`` pushed out by ``margin`` × (nadir − ideal) per objective.
 
     Where an objective has no spread, the nadir is pushed out by ``margin`` × |nadir| instead.
+
+    Parameters
+    ----------
+    F : array_like, shape (n, m)
+        Objective values; non-finite rows are ignored.
+    margin : float
+        Fraction of each objective's own spread added beyond the nadir (dimensionless).
+
+    Returns
+    -------
+    ndarray, shape (m,)
+        The reference point, in the objectives' units.
+
+    Examples
+    --------
+    >>> default_reference_point([[0.0, 1.0], [100.0, 0.99]]).tolist()
+    [110.0, 1.001]
     """
     F = _as_matrix(F)
     G = F[np.all(np.isfinite(F), axis=1)]
@@ -130,6 +164,23 @@ def hypervolume(F: ArrayLike, ref: ArrayLike) -> float:
     """Exact hypervolume (product of the objectives' units) dominated by ``F`` and bounded by ``ref``.
 
     Only rows strictly better than ``ref`` in every objective contribute.
+
+    Parameters
+    ----------
+    F : array_like, shape (n, m)
+        Objective values, all minimised.
+    ref : array_like, shape (m,)
+        Reference point (the objectives' units).
+
+    Returns
+    -------
+    float
+        The exact dominated volume (2-D sweep; HSO slicing for m ≥ 3).
+
+    Examples
+    --------
+    >>> hypervolume([[1.0, 3.0], [2.0, 1.0]], [4.0, 4.0])  # 3·1 + 2·2
+    7.0
     """
     F = _as_matrix(F)
     ref = np.asarray(ref, dtype=float).ravel()
@@ -168,6 +219,21 @@ def _hv(P: NDArray[np.float64], ref: NDArray[np.float64]) -> float:
 
 def knee_point(F: ArrayLike) -> int:
     """Index of the knee of a front ``F`` (n, m); −1 if ``F`` has no finite row.
+
+    Parameters
+    ----------
+    F : array_like, shape (n, m)
+        A front's objective values.
+
+    Returns
+    -------
+    int
+        Row index of the knee.
+
+    Examples
+    --------
+    >>> knee_point([[0.0, 1.0], [0.2, 0.2], [1.0, 0.0]])
+    1
 
     Objectives are normalised to [0, 1] over the front. With two objectives the knee is the point
     farthest from the straight line through the two extremes (on the side towards the ideal
@@ -213,7 +279,28 @@ class BaselineComparison:
 
 
 def compare_baseline(F: ArrayLike, baseline: ArrayLike, knee: int | None = None) -> BaselineComparison:
-    """Compare a front ``F`` (n, m) with a baseline's objective values (m,); see :class:`BaselineComparison`."""
+    """Compare a front with a baseline design; see :class:`BaselineComparison`.
+
+    Parameters
+    ----------
+    F : array_like, shape (n, m)
+        The front's objective values.
+    baseline : array_like, shape (m,)
+        The baseline's objective values (same units).
+    knee : int, optional
+        Row of the knee design (default :func:`knee_point` of ``F``).
+
+    Returns
+    -------
+    BaselineComparison
+        Dominating designs and the largest reductions in percent.
+
+    Examples
+    --------
+    >>> cmp = compare_baseline([[1.0, 3.0], [2.0, 1.0]], [2.5, 3.5])
+    >>> cmp.dominating.tolist(), cmp.improvement_pct.round(1).tolist()
+    ([0, 1], [60.0, 71.4])
+    """
     F = _as_matrix(F)
     b = np.asarray(baseline, dtype=float).ravel()
     m = F.shape[1]

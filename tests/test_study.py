@@ -158,7 +158,8 @@ BAD = [
     (["optimizer", "optuna", "storage"], 5, r"optimizer.optuna.storage must be a string"),
     (["optimizer", "optuna"], "fast", r"optimizer.optuna must be a table"),
     (["baselines", "include"], ["hub"], r"baselines.include must be one of integral, detached, nominal"),
-    (["seed"], -1, r"seed must be an integer >= 0"),
+    (["seed"], -1, r"seed must be an integer with 0 <= seed < 2\*\*32"),
+    (["seed"], 2**32, r"seed must be an integer with 0 <= seed < 2\*\*32"),
     (["seed"], True, r"seed must be an integer"),
 ]
 

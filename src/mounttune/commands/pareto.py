@@ -9,7 +9,6 @@ printing its least-infeasible candidates.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Callable
@@ -18,13 +17,13 @@ from pathlib import Path
 from typing import Any
 
 from ..design.problem import QuarterCarProblem
-from ..design.study import load_study
+from ..design.study import check_seed, load_study
 from ..errors import InputError, MounttuneError
 from ..optimizers import optimize
 from ..optimizers.contract import get_optimizer
-from ..report.files import atomic_write_text
-from ..report.pareto import build_report, summary, write_csv
-from ..report.tables import jsonable, print_json
+from ..report.files import check_output_dir
+from ..report.pareto import RESULT_FILES, build_report, summary, write_results
+from ..report.tables import print_json
 
 __all__ = ["add_arguments", "default_study_path", "HELP", "InfeasibleStudy", "run"]
 
@@ -80,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
     settings = study.optimizer_settings(method)
     # command-line overrides: each goes through the settings' own validation, named as typed
     flags = {"points": ("--points", ("grid", "ipopt")), "trials": ("--trials", ("optuna",)), "storage": ("--storage", ("optuna",))}
+    names: dict[str, str] = {}
     for key, (flag, methods) in flags.items():
         value = getattr(args, key)
         if value is None:
@@ -87,9 +87,13 @@ def run(args: argparse.Namespace) -> int:
         if method not in methods:
             raise InputError(flag, value, "be used with --optimizer " + " or ".join(methods))
         settings = settings.replace({key: flag}, **{key: value})
-    seed = study.seed if args.seed is None else args.seed
-    out = Path(args.out) if args.out else Path("results") / study.name
-    out.mkdir(parents=True, exist_ok=True)
+        names[key] = flag
+    size_check = getattr(settings, "check_size", None)  # grid, ipopt, scipy: bound the work before it starts
+    if size_check is not None:
+        size_check(len(study.variables), names)
+    seed = study.seed if args.seed is None else check_seed("--seed", args.seed)
+    out_field = "--out" if args.out else "results folder"
+    out = check_output_dir(args.out if args.out else Path("results") / study.name, out_field, RESULT_FILES)
 
     problem = QuarterCarProblem(study)
     hint = getattr(settings, "points", 0) ** len(study.variables) if method == "grid" else getattr(settings, "trials", 0)
@@ -107,22 +111,23 @@ def run(args: argparse.Namespace) -> int:
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall
-    atomic_write_text(out / "front.json", json.dumps(jsonable(report), indent=2, allow_nan=False))
-    write_csv(out / "front.csv", front)
+    figure: Callable[[Path], object] | None = None
     if not args.no_plot and not front.empty:
         from ..report.plots_pareto import save_front_figure
 
-        save_front_figure(
-            str(out / "pareto.png"),
-            front,
-            {k: v.F[0] for k, v in base.items()},
-            title=f"{study.name}: ISO {study.road[0].road_class} at {study.road[0].speed:g} m/s ({method})",
-            knee=report["knee"]["index"] if report.get("knee") else None,
-        )
+        title = f"{study.name}: ISO {study.road[0].road_class} at {study.road[0].speed:g} m/s ({method})"
+        knee = report["knee"]["index"] if report.get("knee") else None
+        base_f = {k: v.F[0] for k, v in base.items()}
+
+        def draw(tmp: Path) -> None:
+            save_front_figure(str(tmp), front, base_f, title=title, knee=knee)
+
+        figure = draw
+    written = write_results(out, report, front, figure, out_field)
     if args.json:
         print_json(report)
     else:
-        print(summary(study, front, report, out))
+        print(summary(study, front, report, out, written))
     if front.empty:
         raise InfeasibleStudy(
             f"no design satisfies the constraints of study {study.name!r} "

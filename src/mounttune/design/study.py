@@ -42,12 +42,50 @@ from ..models.quarter import (
 )
 from ..optimizers.contract import Settings, Variable, get_optimizer, optimizer_names
 from ..road.spectrum import ISO_CLASSES, RoadSpectrum
-from ..units import PARAMETERS
+from ..units import PARAMETERS, QUANTITIES
 
-__all__ = ["Baseline", "BASELINE_KINDS", "Constraint", "DESIGN_VARIABLES", "load_study", "metric_names", "OperatingPoint", "parse_study", "Study", "TOP_KEYS"]
+__all__ = [
+    "Baseline", "BASELINE_KINDS", "check_name", "check_seed", "Constraint", "DESIGN_VARIABLES", "load_study",
+    "metric_names", "NAME_MAX_BYTES", "OperatingPoint", "parse_study", "SEED_LIMIT", "Study", "TOP_KEYS",
+]
 
 DESIGN_VARIABLES: tuple[str, ...] = ("k3", "c3", "k1", "k2", "c2", "m3")
 BASELINE_KINDS: tuple[str, ...] = ("integral", "detached", "nominal")
+SEED_LIMIT = 2**32  # numpy's SeedSequence-free legacy seeding, scipy and optuna all take 0 <= seed < 2**32
+NAME_MAX_BYTES = 255  # a study name becomes a directory name (results/<name>): NAME_MAX of common file systems
+
+
+def check_seed(field: str, value: Any) -> int:
+    """``value`` if it is an integer with 0 ≤ value < 2³², else :class:`InputError` naming ``field``.
+
+    The one seed rule of mounttune: the study parser (``seed``) and the command line (``--seed``)
+    both use it, so a seed the optimisers' random generators reject never reaches them.
+
+    Examples
+    --------
+    >>> check_seed("seed", 7)
+    7
+    >>> check_seed("--seed", -5)
+    Traceback (most recent call last):
+    ...
+    mounttune.errors.InputError: --seed must be an integer with 0 <= seed < 2**32, got -5
+    """
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < SEED_LIMIT:
+        raise InputError(field, value, "be an integer with 0 <= seed < 2**32")
+    return value
+
+
+def check_name(field: str, value: Any) -> str:
+    """``value`` if it can name a results folder: a non-empty string of at most 255 UTF-8 bytes,
+    without path separators or control characters (NUL), other than ``.`` and ``..``."""
+    name = _str(field, value)
+    if not name or any(ch in name for ch in "/\\") or name in (".", ".."):
+        raise InputError(field, name, "be a non-empty name without path separators")
+    if any(ord(ch) < 32 or ord(ch) == 127 for ch in name):
+        raise InputError(field, name, "not contain control characters (it names the results folder)")
+    if len(name.encode("utf-8")) > NAME_MAX_BYTES:
+        raise InputError(field, f"a name of {len(name.encode('utf-8'))} bytes", f"be at most {NAME_MAX_BYTES} bytes long (it names the results folder)")
+    return name
 
 
 def metric_names(motor: str) -> list[str]:
@@ -156,16 +194,15 @@ def load_study(path: str | Path) -> Study:
 def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path | None = None) -> Study:
     """Validate a study given as a dict (the parsed TOML)."""
     _keys("study", data, TOP_KEYS)
-    name = _str("name", data.get("name", default_name))
-    if not name or any(ch in name for ch in "/\\") or name in (".", ".."):
-        raise InputError("name", name, "be a non-empty name without path separators")
+    name = check_name("name", data.get("name", default_name))
     description = _str("description", data.get("description", ""))
-    seed = _int("seed", data.get("seed", 0), minimum=0)
+    seed = check_seed("seed", data.get("seed", 0))
     car, label = _car(_table("car", data.get("car", {})))
     road = _road(_table("road", data.get("road", {"class": "C", "speed": 20.0})))
     metrics = metric_names(car.motor)
     objectives = _objectives(data.get("objectives", ["contact_force", "body_accel"]), metrics)
     constraints = _constraints(_table("constraints", data.get("constraints", {})), metrics)
+    _check_finite_metrics(objectives, constraints, car)
     variables = _variables(_table("variables", data.get("variables", {})), car)
     optimizer, settings = _optimizer(_table("optimizer", data.get("optimizer", {})), objectives)
     baselines = _baselines(_table("baselines", data.get("baselines", {})), variables, car)
@@ -303,6 +340,31 @@ def _constraints(t: dict[str, Any], metrics: list[str]) -> tuple[Constraint, ...
         sigma = _float(f"constraints.{name}.sigma", c.get("sigma", 1.0), positive=True)
         out.append(Constraint(name, metric, limit, sigma, _str(f"constraints.{name}.description", c.get("description", ""))))
     return tuple(out)
+
+
+def _check_finite_metrics(objectives: tuple[str, ...], constraints: tuple[Constraint, ...], car: QuarterCar) -> None:
+    """Reject a metric that is infinite for every design under the study's road.
+
+    A study's road is always white road velocity (ISO 8608, w = 2, no band: the exact H2 path), under
+    which a quantity with a direct road-velocity path through the tyre damper c1 (``white_finite``
+    False in :data:`mounttune.units.QUANTITIES`) has infinite RMS for every design; an optimiser could
+    then only compare infinities (grid and scipy report nothing feasible, IPOPT fails, optuna never
+    completes a trial). With c1 = 0 the path is gone and the metric is finite.
+    """
+    if car.c1 == 0:
+        return
+    uses = [("objectives", o) for o in objectives] + [(f"constraints.{c.name}.metric", c.metric) for c in constraints]
+    for where, metric in uses:
+        sources = DERIVED[metric].sources if metric in DERIVED else (metric,)
+        if any(s in QUANTITIES and QUANTITIES[s].white_finite is False for s in sources):
+            hint = " (contact_force is the finite tyre spring force)" if metric == "contact_force_total" else ""
+            raise InputError(
+                where, metric,
+                f"be finite under the study's road: its RMS is infinite for every design under white road velocity "
+                f"(ISO 8608 w = 2, no band limit), because the tyre damper c1 = {car.c1:g} N·s/m passes road velocity "
+                f"straight through; a band-limited road would make it finite, but studies support only white-velocity "
+                f"roads today, so choose another metric{hint} (`mounttune rms --iso-band` shows band-limited values)",
+            )
 
 
 def _variables(t: dict[str, Any], car: QuarterCar) -> tuple[Variable, ...]:

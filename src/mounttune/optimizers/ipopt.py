@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -31,11 +32,12 @@ from ..errors import InputError
 from .constraints import normalised_constraints
 from .contract import Optimizer, Problem, Progress, Settings
 from .front import Candidates, Front, Provenance, violation
-from .grid import grid_designs
+from .grid import check_grid_size, grid_designs, require_finite
 
-__all__ = ["BACKOFF", "IpoptSettings", "OPTIMIZER", "run"]
+__all__ = ["BACKOFF", "IpoptSettings", "MAX_POINTS", "OPTIMIZER", "run"]
 
 BACKOFF = 1e-9  # normalised constraint back-off, (value − limit)/|limit|
+MAX_POINTS = 1000  # one IPOPT solve per front point (up to max_iter iterations each): bounds the sweep
 
 
 @dataclass(frozen=True)
@@ -49,19 +51,39 @@ class IpoptSettings(Settings):
     max_iter: int = 300
     coarse: int = 40
 
+    def check_size(self, n_variables: int, names: Mapping[str, str] | None = None) -> int:
+        """Designs of the coarse anchor grid (``coarse**v``); :class:`InputError` if it is too large or
+        ``points`` exceeds :data:`MAX_POINTS`, naming the field by ``names`` (default ``optimizer.ipopt.<field>``)."""
+        names = names or {}
+        if self.points > MAX_POINTS:
+            field_ = names.get("points", "optimizer.ipopt.points")
+            raise InputError(field_, self.points, f"be at most {MAX_POINTS} (one IPOPT solve per front point)")
+        return check_grid_size(self.coarse, n_variables, names.get("coarse", "optimizer.ipopt.coarse"))
+
 
 # ----- the sweep -----------------------------------------------------------------------------------
 def run(problem: Problem, settings: IpoptSettings, seed: int | None = None, progress: Progress | None = None) -> Front:
     """Epsilon-constraint front with IPOPT; ``progress(point, points)`` per front point; see the module docstring."""
-    import casadi as ca
-
     t0 = time.perf_counter()
     m = len(problem.objectives)
     if m > 2:
         raise InputError("optimizer", "ipopt", f"be used with one or two objectives (the study has {m}); use grid or optuna")
+    settings.check_size(len(problem.variables))
+    import casadi as ca
+
     points = settings.points if m == 2 else 1
     tol, max_iter, coarse = settings.tol, settings.max_iter, settings.coarse
     v = len(problem.variables)
+
+    # coarse grid for the anchors' starting points, evaluated before any solver is built
+    limits = np.asarray(problem.limits, dtype=float)
+    Xc = grid_designs(problem, coarse, "optimizer.ipopt.coarse")
+    ev = problem.evaluate(Xc)
+    require_finite(problem, ev.F, f"the coarse {coarse}**{v} anchor grid")  # IPOPT would fail on every point
+    evaluations = Xc.shape[0]
+    feas = np.all(np.isfinite(ev.F), axis=1) & (violation(ev.C, limits) == 0)
+    pool = np.flatnonzero(feas) if feas.any() else np.argsort(violation(ev.C, limits))[:1]
+    Zc = np.stack([var.to_unit(Xc[:, j]) for j, var in enumerate(problem.variables)], axis=1)
 
     z = ca.SX.sym("z", v)
     xs = []
@@ -71,7 +93,6 @@ def run(problem: Problem, settings: IpoptSettings, seed: int | None = None, prog
         else:
             xs.append(var.low + (var.high - var.low) * z[j])
     F, C = problem.symbolic(ca.vertcat(*xs))
-    limits = np.asarray(problem.limits, dtype=float)
     gcons = normalised_constraints(list(C), limits)
     logf = [ca.log(f) for f in F]
     opts: dict[str, Any] = {
@@ -90,13 +111,6 @@ def run(problem: Problem, settings: IpoptSettings, seed: int | None = None, prog
     solvers = [ca.nlpsol(f"front{k}", "ipopt", {"x": z, "f": logf[k], "g": g_all}, opts) for k in range(m)]
     ncons = len(gcons)
 
-    # coarse grid for the anchors' starting points
-    Xc = grid_designs(problem, coarse)
-    ev = problem.evaluate(Xc)
-    evaluations = Xc.shape[0]
-    feas = np.all(np.isfinite(ev.F), axis=1) & (violation(ev.C, limits) == 0)
-    pool = np.flatnonzero(feas) if feas.any() else np.argsort(violation(ev.C, limits))[:1]
-    Zc = np.stack([var.to_unit(Xc[:, j]) for j, var in enumerate(problem.variables)], axis=1)
 
     def solve(k: int, z0: np.ndarray, eps: float) -> tuple[np.ndarray, str]:
         nonlocal evaluations

@@ -28,13 +28,14 @@ from ..errors import InputError
 from .constraints import normalised_constraints
 from .contract import Optimizer, Problem, Progress, Settings
 from .front import Candidates, Front, Provenance, violation
-from .grid import grid_designs
+from .grid import MAX_DESIGNS, grid_designs, require_finite
 
-__all__ = ["METHODS", "OPTIMIZER", "PENALTY", "run", "ScipySettings", "START_GRID"]
+__all__ = ["max_evaluations", "METHODS", "OPTIMIZER", "PENALTY", "run", "ScipySettings", "START_DESIGNS", "START_GRID", "start_points"]
 
 PENALTY = 1e6
 METHODS: tuple[str, ...] = ("differential_evolution", "L-BFGS-B", "SLSQP", "Nelder-Mead", "Powell", "trust-constr")
 START_GRID = 20  # coarse-grid points per variable for the local methods' starting point
+START_DESIGNS = 100_000  # ... but at most this many start designs in all (20**4 would be 160 000)
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,20 @@ class ScipySettings(Settings):
     def check_together(cls, values: Mapping[str, Any], where: str) -> None:
         if values.get("objective") is not None and values.get("weights") is not None:
             raise InputError(where, "objective and weights", "give one of objective or weights")
+
+    def check_size(self, n_variables: int, names: Mapping[str, str] | None = None) -> int:
+        """The most designs a run may evaluate (every one is kept as a candidate); :class:`InputError`
+        naming ``names["maxiter"]`` (default ``optimizer.scipy.maxiter``) if that exceeds
+        :data:`~mounttune.optimizers.grid.MAX_DESIGNS`."""
+        total = max_evaluations(self, n_variables)
+        if total > MAX_DESIGNS:
+            what = "(maxiter + 1)·popsize·variables" if self.method == "differential_evolution" else "start grid + maxiter"
+            raise InputError(
+                (names or {}).get("maxiter", "optimizer.scipy.maxiter"), self.maxiter,
+                f"keep {what} at most {MAX_DESIGNS:.0e} evaluated designs (every one is kept in memory; "
+                f"this run could evaluate {total:.3g})",
+            )
+        return total
 
     def check_objectives(self, objectives: tuple[str, ...], where: str | None = None) -> None:
         """:class:`InputError` unless ``objective`` and the ``weights`` keys are among ``objectives``."""
@@ -79,6 +94,20 @@ class ScipySettings(Settings):
         return w
 
 
+def start_points(n_variables: int) -> int:
+    """Start-grid points per variable of the local methods: :data:`START_GRID`, fewer when
+    ``START_GRID**v`` would exceed :data:`START_DESIGNS`."""
+    return max(2, min(START_GRID, int(START_DESIGNS ** (1.0 / max(n_variables, 1)) + 1e-9)))
+
+
+def max_evaluations(settings: ScipySettings, n_variables: int) -> int:
+    """An upper estimate of the designs a run evaluates (differential evolution: every generation
+    of popsize·v designs; the local methods: the start grid plus maxiter iterations)."""
+    if settings.method == "differential_evolution":
+        return (settings.maxiter + 1) * settings.popsize * n_variables
+    return start_points(n_variables) ** n_variables + settings.maxiter
+
+
 def run(problem: Problem, settings: ScipySettings, seed: int | None = 0, progress: Progress | None = None) -> Front:
     """Minimise the scalar objective; see the module docstring.
 
@@ -93,10 +122,7 @@ def run(problem: Problem, settings: ScipySettings, seed: int | None = 0, progres
     w = settings.scalar_weights(problem.objectives)
     limits = np.asarray(problem.limits, dtype=float)
     v = len(problem.variables)
-    if method == "differential_evolution":
-        estimate = (maxiter + 1) * popsize * v
-    else:
-        estimate = START_GRID**v + maxiter
+    estimate = settings.check_size(v)
     hist_x: list[NDArray[np.float64]] = []
     hist_f: list[NDArray[np.float64]] = []
     hist_c: list[NDArray[np.float64]] = []
@@ -120,6 +146,8 @@ def run(problem: Problem, settings: ScipySettings, seed: int | None = 0, progres
             return cache[key]
         X = unit_to_x(Z)
         ev = problem.evaluate(X)
+        if not hist_x:  # the first population or start point: stop at once if nothing can be ranked
+            require_finite(problem, ev.F, "the first evaluation call")
         hist_x.append(X)
         hist_f.append(ev.F)
         hist_c.append(ev.C)
@@ -158,8 +186,9 @@ def run(problem: Problem, settings: ScipySettings, seed: int | None = 0, progres
         )
         z_best, msg = res.x, str(res.message)
     else:
-        Xc = grid_designs(problem, START_GRID)
+        Xc = grid_designs(problem, start_points(v))
         ev = problem.evaluate(Xc)
+        require_finite(problem, ev.F, "the start grid")
         hist_x.append(Xc)
         hist_f.append(ev.F)
         hist_c.append(ev.C)

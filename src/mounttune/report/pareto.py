@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import io
+import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -17,10 +19,12 @@ from ..optimizers.pareto import (
     hypervolume,
     knee_point,
 )
-from .files import atomic_write_text
-from .tables import format_table
+from .files import atomic_write_text, write_set
+from .tables import format_table, jsonable
 
-__all__ = ["build_report", "summary", "write_csv"]
+__all__ = ["build_report", "csv_text", "RESULT_FILES", "summary", "write_csv", "write_results"]
+
+RESULT_FILES: tuple[str, ...] = ("front.json", "front.csv", "pareto.png")  # one run's result set
 
 
 def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, Any]:
@@ -85,18 +89,44 @@ def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarr
     return report
 
 
-def write_csv(path: Path, front: Front) -> None:
+def csv_text(front: Front) -> str:
     """One row per front design: variables, objectives, constraint values (SI units), status."""
     buf = io.StringIO(newline="")
     w = csv.writer(buf)
     w.writerow(list(front.variables) + list(front.objectives) + list(front.constraints) + ["status"])
     for i in range(len(front)):
         w.writerow([repr(float(x)) for x in front.X[i]] + [repr(float(x)) for x in front.F[i]] + [repr(float(x)) for x in front.C[i]] + [front.status[i]])
-    atomic_write_text(path, buf.getvalue())
+    return buf.getvalue()
 
 
-def summary(study: Study, front: Front, report: dict[str, Any], out: Path) -> str:
-    """The human-readable summary: front extremes and knee, baselines, improvement, files."""
+def write_csv(path: Path, front: Front) -> None:
+    """Write :func:`csv_text` of ``front`` to ``path`` atomically."""
+    atomic_write_text(path, csv_text(front))
+
+
+def write_results(
+    out: Path, report: dict[str, Any], front: Front, figure: Callable[[Path], object] | None, field: str = "--out"
+) -> list[Path]:
+    """Write the result set of a run to folder ``out`` all-or-nothing: ``front.json``, ``front.csv``
+    and, when ``figure`` is given, ``pareto.png`` (``figure(path)`` writes it).
+
+    A ``pareto.png`` of an older run that this one does not replace (``--no-plot``, an infeasible
+    study) is removed with the commit, so the folder never holds a figure of another front.
+    """
+    text = json.dumps(jsonable(report), indent=2, allow_nan=False)
+    table = csv_text(front)
+    writers: dict[Path, Callable[[Path], object]] = {
+        out / "front.json": lambda tmp: tmp.write_text(text, encoding="utf-8"),
+        out / "front.csv": lambda tmp: tmp.write_text(table, encoding="utf-8"),
+    }
+    if figure is not None:
+        writers[out / "pareto.png"] = figure
+    return write_set(writers, field, remove=[out / "pareto.png"])
+
+
+def summary(study: Study, front: Front, report: dict[str, Any], out: Path, written: list[Path] | None = None) -> str:
+    """The human-readable summary: front extremes and knee, baselines, improvement, the files ``written``
+    (default: the whole result set in ``out``)."""
     objectives = list(front.objectives)
     prov = front.provenance
     lines = [
@@ -135,5 +165,6 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path) -> st
         brow.append([name, *(b[o] for o in objectives), b.get("dominated_by", 0), *(imp.get(o, float("nan")) for o in objectives)])
     lines.append(format_table(["baseline"] + objectives + ["dominated by"] + [f"best gain {o} %" for o in objectives], brow))
     lines.append("")
-    lines.append(f"wrote {out / 'front.csv'}, {out / 'front.json'}, {out / 'pareto.png'}")
+    files = written if written is not None else [out / name for name in ("front.csv", "front.json", "pareto.png")]
+    lines.append("wrote " + ", ".join(str(f) for f in files))
     return "\n".join(lines)

@@ -74,7 +74,7 @@ def test_bad_input_exit_2(args: list[str], message: str) -> None:
 
 @pytest.mark.parametrize(
     "text, message",
-    [("0,0\n1,0\n0.5,0\n", "strictly increasing"), ("0,0\n1,nan\n2,0\n", "must be finite")],
+    [("0,0\n1,0\n0.5,0\n", "bad.csv line 3 must have a distance greater"), ("0,0\n1,nan\n2,0\n", "bad.csv line 2 must hold finite numbers")],
 )
 def test_bad_csv_exit_2(tmp_path, text: str, message: str) -> None:
     p = tmp_path / "bad.csv"

@@ -122,12 +122,14 @@ def test_measured_profile(tmp_path) -> None:
 @pytest.mark.parametrize(
     "text, match",
     [
-        ("0,0\n1,0.1\n1,0.2\n", r"profile distance must be strictly increasing \(m\), got '1.0 after 1.0 at row 3'"),
-        ("0,0\n2,0.1\n1,0.2\n", "profile distance must be strictly increasing"),
-        ("0,0\n1,nan\n2,0\n", r"profile left height must be finite \(m\), got 'nan at row 2'"),
+        # file line numbers in every message: header and blank lines count
+        ("0,0\n1,0.1\n1,0.2\n", r"road.csv line 3 must have a distance greater than the previous row's 1 m \(line 2\)"),
+        ("d,h\n0,0\n\n2,0.1\n1,0.2\n", r"road.csv line 5 must have a distance greater than .* \(line 4\).*, got '1,0.2'"),
+        ("0,0\n1,nan\n2,0\n", r"road.csv line 2 must hold finite numbers \(m\), got '1,nan'"),
         ("0,0\n", "hold at least 2 rows"),
-        ("d,h\n0,0\n1,x\n", "row 3 must hold numbers"),
-        ("0,0\n1,2,3\n", "have 2 columns"),
+        ("d,h\n0,0\n1,x\n", "road.csv line 3 must hold numbers"),
+        ("d,h\n\n0,0\n1,x\n", "road.csv line 4 must hold numbers"),
+        ("0,0\n1,2,3\n", "road.csv line 2 must have 2 columns"),
     ],
 )
 def test_measured_profile_bad(tmp_path, text: str, match: str) -> None:

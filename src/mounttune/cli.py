@@ -4,6 +4,9 @@ Sub-commands live in :mod:`mounttune.commands`, one module each, exposing
 ``HELP: str``, ``add_arguments(parser)`` and ``run(args) -> int``.
 
 Exit status: 0 success, 2 user error (one line on stderr, no traceback), 1 a bug.
+Every error message is printed on one line (:func:`one_line`): a library's multi-line message (an
+SQLite storage error, a TOML parse error) has its line breaks collapsed. An ``OSError`` that no
+command mapped itself (a file system refusing a write) is printed as its path and reason, exit 2.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from typing import NoReturn, Sequence
 
 from .errors import MounttuneError
 
-__all__ = ["build_parser", "COMMANDS", "main", "UsageError"]
+__all__ = ["build_parser", "COMMANDS", "main", "one_line", "UsageError"]
 
 COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate")
 
@@ -31,6 +34,15 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def one_line(text: str) -> str:
+    """``text`` with every line break (and the blanks around it) collapsed to one space.
+
+    >>> one_line("storage error\\n  (sqlite3.OperationalError) unable to open database file")
+    'storage error (sqlite3.OperationalError) unable to open database file'
+    """
+    return " ".join(part.strip() for part in text.splitlines() if part.strip())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,16 +63,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         return int(args._run(args))
     except MounttuneError as exc:
-        print(f"mounttune: error: {exc}", file=sys.stderr)
+        print(f"mounttune: error: {one_line(str(exc))}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("mounttune: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:
         # the reader (e.g. `| head`) went away: silence the final flush, as the Python docs advise
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 1
+    except OSError as exc:  # a file-system refusal no command anticipated: the path and the reason
+        where = f"{exc.filename}: " if exc.filename is not None else ""
+        print(f"mounttune: error: {one_line(where + (exc.strerror or str(exc)))}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mounttune: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import math
+from typing import Any
 
 from ..errors import InputError
 from ..models.quarter import MOTOR_POSITIONS, PRESETS, QuarterCar, preset
@@ -34,8 +36,13 @@ def add_car_arguments(parser: argparse.ArgumentParser, multiple_motors: bool = F
         parser.add_argument(f"--{name}", type=finite_float, metavar=unit.replace("·", ""), help=f"override {name} ({unit})")
 
 
-def motors_from_args(args: argparse.Namespace) -> list[str]:
-    chosen = args.motor or ["all"]
+def motors_from_args(args: argparse.Namespace, default: str = "all") -> list[str]:
+    """The motor positions chosen by ``--motor`` (repeatable; ``all``), ``default`` when none is given.
+
+    A parameter flag that none of the chosen structures has (``--motor integral --k3 -1``) is an
+    error, not silently ignored: the one place where "a flag that cannot apply" is decided.
+    """
+    chosen = args.motor or [default]
     if isinstance(chosen, str):
         chosen = [chosen]
     out: list[str] = []
@@ -46,6 +53,15 @@ def motors_from_args(args: argparse.Namespace) -> list[str]:
             raise InputError("--motor", m, "be one of " + ", ".join(MOTOR_POSITIONS + ("all",)))
         elif m not in out:
             out.append(m)
+    used = {name for m in out for name in QuarterCar(m, 1, 1, 1, 1, 1, 1, 1, 1, 1).parameter_names()}
+    for name in PARAMETERS:
+        value = getattr(args, name, None)
+        if value is not None and name not in used:
+            having = [m for m in MOTOR_POSITIONS if name in QuarterCar(m, 1, 1, 1, 1, 1, 1, 1, 1, 1).parameter_names()]
+            raise InputError(
+                f"--{name}", value,
+                f"be used with --motor {' or '.join(having)} (the {' and '.join(out)} motor has no {name})",
+            )
     return out
 
 
@@ -58,12 +74,28 @@ def car_from_args(args: argparse.Namespace, motor: str | None = None) -> Quarter
         raise as_flag_error(exc, args) from None
 
 
-def as_flag_error(exc: InputError, args: argparse.Namespace) -> InputError:
-    """A parameter error from a model, renamed to the flag (``--k3``) when the user gave that flag.
+FLAG_FIELDS = {"car": "--car", "vehicle": "--vehicle", "motor": "--motor"} | {name: f"--{name}" for name in PARAMETERS}
 
-    A bad value that came from a preset or a file keeps its own name, so the message points at
-    where the user wrote it.
+
+def _same(a: Any, b: Any) -> bool:
+    try:
+        return bool(a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)))
+    except (TypeError, ValueError):  # an array value: not a flag's scalar
+        return False
+
+
+def as_flag_error(exc: InputError, args: argparse.Namespace, source: str | None = None) -> InputError:
+    """A model's error, renamed to where the user wrote the value.
+
+    * to the flag (``--k3``, ``--car``) when the user gave that flag *with that value*;
+    * otherwise, when the values came from a file ``source``, to ``<field> in <source>``
+      (``k3 in car.toml``), unless the message already names the file;
+    * else unchanged (a preset's own value keeps its own name).
     """
-    if exc.field in PARAMETERS and getattr(args, exc.field, None) is not None:
-        return InputError(f"--{exc.field}", exc.value, exc.rule)
+    flag = FLAG_FIELDS.get(exc.field)
+    given = getattr(args, exc.field, None) if flag else None
+    if flag and given is not None and _same(given, exc.value):
+        return InputError(flag, exc.value, exc.rule)
+    if source is not None and not exc.field.startswith("vehicle file"):
+        return InputError(f"{exc.field} in {source}", exc.value, exc.rule)
     return exc

@@ -9,10 +9,14 @@ from typing import Any
 from ..errors import InputError, check_positive
 from ..metrics.response import FrequencyResponse, frequency_response, modes
 from ..models.quarter import PRESET_NOTES
+from ..report.files import check_output_file
 from ..report.tables import format_table, print_json
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
-__all__ = ["add_arguments", "HELP", "METHOD", "run"]
+__all__ = ["add_arguments", "default_plot", "HELP", "MAX_POINTS", "METHOD", "MIN_POINTS", "run"]
+
+MIN_POINTS = 10
+MAX_POINTS = 1_000_000
 
 HELP = "steady-state amplitudes for a sine road swept in frequency (the seed's Figs. 6-15)"
 METHOD = (
@@ -38,8 +42,21 @@ def _validate(args: argparse.Namespace) -> None:
     if not args.fmin < args.fmax:
         raise InputError("--fmin", args.fmin, f"be < --fmax ({args.fmax} Hz)")
     check_positive("--amplitude", args.amplitude, "m")
-    if args.points < 10:
-        raise InputError("--points", args.points, "be >= 10")
+    if not MIN_POINTS <= args.points <= MAX_POINTS:
+        # each frequency costs one complex polynomial evaluation per output and motor, and the table,
+        # JSON and figure hold them all: 1e6 takes seconds, 1e8 minutes and gigabytes
+        raise InputError("--points", args.points, f"be an integer with {MIN_POINTS} <= points <= {MAX_POINTS}")
+    if args.plot is not None:
+        if args.no_plot:
+            raise InputError("--plot", str(args.plot), "not be combined with --no-plot")
+        check_output_file(args.plot, "--plot")
+    elif not args.no_plot:
+        check_output_file(default_plot(args), "plot path (default; set --plot or --no-plot)")
+
+
+def default_plot(args: argparse.Namespace) -> Path:
+    """Where the figure goes without ``--plot``: ``results/response-<car>.png``."""
+    return Path("results") / f"response-{args.car}.png"
 
 
 def _summary(fr: FrequencyResponse) -> dict[str, Any]:
@@ -63,8 +80,8 @@ def _summary(fr: FrequencyResponse) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    _validate(args)
     motors = motors_from_args(args)
+    _validate(args)
     cars = {m: car_from_args(args, m) for m in motors}
     responses = {
         m: frequency_response(car, amplitude=args.amplitude, fmin=args.fmin, fmax=args.fmax, points=args.points)
@@ -80,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         ordered = [o for o in ("contact_force", "body_accel", "body_force", "suspension_travel", "wheel_accel", "motor_rattle") if any(o in fr.amplitude for fr in responses.values())]
         ordered += [o for o in outputs if o not in ordered]
         title = f"{args.car}: sine road {args.amplitude * 1000:g} mm, {args.fmin:g}-{args.fmax:g} Hz"
-        plot_path = save_figure(response_figure(responses, ordered, title), args.plot or Path("results") / f"response-{args.car}.png")
+        plot_path = save_figure(response_figure(responses, ordered, title), args.plot or default_plot(args), field="--plot")
     common = {
         "road_amplitude": args.amplitude,
         "band_hz": [args.fmin, args.fmax],

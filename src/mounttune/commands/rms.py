@@ -63,6 +63,8 @@ def _detail(res: RmsResult) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.detail and not args.json:
+        raise InputError("--detail", True, "be used with --json (the table always shows methods and road holding)")
     spectrum = spectrum_from_args(args)
     motors = motors_from_args(args)
     cars = {m: car_from_args(args, m) for m in motors}

@@ -11,8 +11,9 @@ import numpy as np
 
 from ..errors import InputError, check_positive
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
+from ..report.files import check_output_file
 from ..report.tables import format_table, print_json
-from ..road.profiles import ROAD_CHOICES, parse_road
+from ..road.profiles import ROAD_CHOICES, MeasuredRoad, RoadProfile, parse_road
 from ..simulate.vehicle_run import (
     GROUPED,
     SINGLE,
@@ -56,11 +57,16 @@ def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
             if math.isnan(value):
                 raise InputError(f"--{name}", value, "be a number, not NaN")
             overrides[name] = value
-    try:
-        if args.vehicle.lower().endswith(".toml"):
+    from_file = args.vehicle.lower().endswith(".toml")
+    try:  # the body and corners: a bad value is named where it was written (the file, or a flag)
+        if from_file:
             spec = load_vehicle(args.vehicle, motor)
-            return spec.with_(**overrides) if overrides else spec
-        return vehicle_preset(args.vehicle, args.car, motor, **overrides)
+        else:
+            spec = vehicle_preset(args.vehicle, args.car, motor)
+    except InputError as exc:
+        raise as_flag_error(exc, args, source=args.vehicle if from_file else None) from None
+    try:  # the corner flags on top
+        return spec.with_(**overrides) if overrides else spec
     except InputError as exc:
         raise as_flag_error(exc, args) from None
 
@@ -72,18 +78,41 @@ def _modes(spec: VehicleSpec, motor: str) -> list[dict[str, Any]]:
     ]
 
 
+def _check_window(args: argparse.Namespace, road: RoadProfile, spec: VehicleSpec, speed: float) -> None:
+    """The time window, checked with the user's flags before anything is simulated.
+
+    Without ``--duration`` a measured profile sets it: the profile must then be longer than the
+    wheelbase (both axles start on it) by at least two steps.
+    """
+    if args.duration is None and isinstance(road, MeasuredRoad):
+        length = float(road.distance[-1] - road.distance[0])
+        need = spec.wheelbase + 2 * args.dt * speed
+        if length < need:
+            raise InputError(
+                f"profile length of --road {args.road}", length,
+                f"be at least the wheelbase {spec.wheelbase:g} m plus two steps ({need:g} m), or give --duration",
+            )
+    duration = args.duration if args.duration is not None else road.default_duration(speed, spec.wheelbase)
+    if args.t_from > duration:
+        raise InputError("--from", args.t_from, f"be at most the simulated time {duration:g} s (--duration)")
+
+
 def run(args: argparse.Namespace) -> int:
-    motors = motors_from_args(args) if args.motor else ["suspended"]
+    motors = motors_from_args(args, default="suspended")
     speed = check_positive("--speed", args.speed, "m/s")
     check_positive("--dt", args.dt, "s")
     if args.duration is not None:
         check_positive("--duration", args.duration, "s")
     if not (math.isfinite(args.t_from) and args.t_from >= 0):
         raise InputError("--from", args.t_from, "be a finite number >= 0 s")
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot")
     road = parse_road(args.road)
+    specs = {motor: vehicle_from_args(args, motor) for motor in motors}
+    for spec in specs.values():
+        _check_window(args, road, spec, speed)
     runs: list[VehicleRun] = []
-    for motor in motors:
-        spec = vehicle_from_args(args, motor)
+    for motor, spec in specs.items():
         runs.append(simulate_vehicle(spec, motor, road, speed, args.duration, args.dt, t_from=args.t_from))
     reports = {run_.motor: _report(run_) for run_ in runs}
     if args.plot:
@@ -92,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         outs = ["cg_accel", "wheel_accel_fl", "contact_force_total_fl"]
         if any(r.motor == "suspended" for r in runs):
             outs.append("motor_rattle_fl")
-        save(trace_figure(runs, outs), args.plot)
+        save(trace_figure(runs, outs), args.plot)  # the path was checked before the runs
     if args.json:
         common = {
             "road": road.description,

@@ -131,7 +131,10 @@ def check_output_file(path: str | Path, field: str, suffixes: tuple[str, ...] = 
     try:
         check_output_dir(p.parent, field)
     except InputError as exc:  # report the path the user gave, not its folder
-        raise InputError(field, shown, exc.rule) from None
+        rule = exc.rule
+        if rule.startswith("name a folder"):
+            rule = f"be in a folder, but {_text(p.parent)!r} is a file"
+        raise InputError(field, shown, rule) from None
     return p
 
 

@@ -249,11 +249,11 @@ class MeasuredRoad:
                 raise InputError(f"profile {name}", arr.shape, f"be a 1-D array of >= 2 values, as long as distance ({d.size})")
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
-                raise InputError(f"profile {name}", f"{arr[bad[0]]} at row {bad[0] + 1}", "be finite (m)")
+                raise InputError(f"profile {name}", f"{arr[bad[0]]} at point {bad[0] + 1}", "be finite (m)")
         steps = np.diff(d)
         if np.any(steps <= 0):
             i = int(np.flatnonzero(steps <= 0)[0])
-            raise InputError("profile distance", f"{d[i + 1]} after {d[i]} at row {i + 2}", "be strictly increasing (m)")
+            raise InputError("profile distance", f"{d[i + 1]} after {d[i]} at point {i + 2}", "be strictly increasing (m)")
         object.__setattr__(self, "description", f"measured profile {self.source or ''} ({d[0]:g}–{d[-1]:g} m, {d.size} points)".replace("  ", " "))
 
     @classmethod
@@ -266,20 +266,45 @@ class MeasuredRoad:
             raise InputError("road file", str(p), "exist") from None
         except (OSError, UnicodeDecodeError) as exc:
             raise InputError("road file", str(p), f"be a readable text file ({exc})") from None
-        rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+        # every message names the file and its line number (1-based, blank lines and header counted)
         values: list[list[float]] = []
-        for i, row in enumerate(rows):
+        lines: list[int] = []
+        texts: list[str] = []
+        first = True
+        for lineno, line in enumerate(text.splitlines(), 1):
+            row = next(csv.reader([line]), [])
+            if not row or not any(c.strip() for c in row):
+                continue
             try:
                 values.append([float(c) for c in row])
             except ValueError:
-                if i == 0:
+                if first:
+                    first = False
                     continue  # header
-                raise InputError(f"{p.name} row {i + 1}", ",".join(row), "hold numbers: distance (m), height (m)") from None
+                raise InputError(f"{p.name} line {lineno}", ",".join(row), "hold numbers: distance (m), height (m)") from None
+            first = False
+            lines.append(lineno)
+            texts.append(",".join(row))
         if len(values) < 2:
             raise InputError("road file", str(p), "hold at least 2 rows of distance (m), height (m)")
-        widths = {len(v) for v in values}
-        if widths not in ({2}, {3}):
-            raise InputError("road file", str(p), "have 2 columns (distance, height) or 3 (distance, left, right) in every row")
+        odd = [k for k, v in enumerate(values) if len(v) not in (2, 3) or len(v) != len(values[0])]
+        if odd:
+            k = odd[0]
+            raise InputError(
+                f"{p.name} line {lines[k]}", texts[k],
+                f"have 2 columns (distance, height) or 3 (distance, left, right), as many as line {lines[0]}",
+            )
+        table = np.array(values)
+        bad = np.flatnonzero(~np.all(np.isfinite(table), axis=1))
+        if bad.size:
+            raise InputError(f"{p.name} line {lines[bad[0]]}", texts[bad[0]], "hold finite numbers (m)")
+        back = np.flatnonzero(np.diff(table[:, 0]) <= 0)
+        if back.size:
+            i = int(back[0]) + 1
+            raise InputError(
+                f"{p.name} line {lines[i]}", texts[i],
+                f"have a distance greater than the previous row's {table[i - 1, 0]:g} m (line {lines[i - 1]}): distances increase strictly",
+            )
         arr = np.array(values)
         right = arr[:, 2] if arr.shape[1] == 3 else arr[:, 1]
         return cls(arr[:, 0], arr[:, 1], right, source=str(p))

@@ -94,6 +94,14 @@ class ScipySettings(Settings):
         return w
 
 
+class _Stop(Exception):
+    """Carries an :class:`InputError` out of scipy's callbacks (not a ValueError, so scipy lets it pass)."""
+
+    def __init__(self, error: InputError) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
 def start_points(n_variables: int) -> int:
     """Start-grid points per variable of the local methods: :data:`START_GRID`, fewer when
     ``START_GRID**v`` would exceed :data:`START_DESIGNS`."""
@@ -147,7 +155,10 @@ def run(problem: Problem, settings: ScipySettings, seed: int | None = 0, progres
         X = unit_to_x(Z)
         ev = problem.evaluate(X)
         if not hist_x:  # the first population or start point: stop at once if nothing can be ranked
-            require_finite(problem, ev.F, "the first evaluation call")
+            try:
+                require_finite(problem, ev.F, "the first evaluation call")
+            except InputError as exc:  # scipy turns a ValueError of the callback into a RuntimeError
+                raise _Stop(exc) from None
         hist_x.append(X)
         hist_f.append(ev.F)
         hist_c.append(ev.C)
@@ -180,10 +191,13 @@ def run(problem: Problem, settings: ScipySettings, seed: int | None = 0, progres
 
     constraints = [NonlinearConstraint(cons, -np.inf, 0.0)] if limits.size else []
     if method == "differential_evolution":
-        res = differential_evolution(
-            fun, [(0.0, 1.0)] * v, seed=seed, maxiter=maxiter, popsize=popsize, tol=tol,
-            constraints=constraints, vectorized=True, updating="deferred", polish=False,
-        )
+        try:
+            res = differential_evolution(
+                fun, [(0.0, 1.0)] * v, seed=seed, maxiter=maxiter, popsize=popsize, tol=tol,
+                constraints=constraints, vectorized=True, updating="deferred", polish=False,
+            )
+        except _Stop as stop:
+            raise stop.error from None
         z_best, msg = res.x, str(res.message)
     else:
         Xc = grid_designs(problem, start_points(v))

@@ -74,6 +74,9 @@ def check_output_dir(path: str | Path, field: str, names: Iterable[str] = ()) ->
     shown = _text(path)
     if "\0" in shown:
         raise InputError(field, shown, "not contain a NUL byte")
+    for part in p.parts:  # before any system call: they fail with ENAMETOOLONG on such a path
+        if len(part.encode("utf-8", "surrogateescape")) > NAME_MAX:
+            raise InputError(field, shown, f"have path components of at most {NAME_MAX} bytes")
     try:
         if p.exists() and not p.is_dir():
             raise InputError(field, shown, "name a folder, not an existing file")
@@ -84,10 +87,6 @@ def check_output_dir(path: str | Path, field: str, names: Iterable[str] = ()) ->
             existing = existing.parent
         if not existing.is_dir():
             raise InputError(field, shown, f"be a folder path, but {_text(existing)!r} is a file")
-        missing = p.relative_to(existing).parts if p != existing else ()
-        for part in missing:
-            if len(part.encode("utf-8", "surrogateescape")) > NAME_MAX:
-                raise InputError(field, shown, f"have path components of at most {NAME_MAX} bytes")
         for name in names:
             if (p / name).is_dir():
                 raise InputError(field, shown, f"not hold a folder named {name!r} (a result file goes there)")

@@ -1,0 +1,410 @@
+"""Issue 13's fault table: bad inputs and file-system faults end in one line, exit 2, and change nothing.
+
+Every CLI case runs in a fresh working directory holding a copy of ``studies/default.toml``, a prior
+result set in ``results/default/`` and the fixture files below; the directory's content (names and
+sha256 of every file) must be byte-for-byte the same afterwards. The cases marked ``SUBPROCESS`` run
+the installed ``mounttune`` command (as users do); the others call :func:`mounttune.cli.main`
+in-process, which is the same code without the ~0.7 s start-up. API cases assert the documented
+:class:`~mounttune.errors.InputError` and its message.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from mounttune.cli import main, one_line
+from mounttune.design.problem import QuarterCarProblem
+from mounttune.design.study import check_seed, load_study, parse_study
+from mounttune.errors import InputError, MounttuneError
+from mounttune.models.quarter import preset
+from mounttune.optimizers import optimize
+from mounttune.optimizers.contract import Evaluation, Variable
+from mounttune.optimizers.grid import GridSettings, check_grid_size, grid_designs
+from mounttune.optimizers.ipopt import IpoptSettings
+from mounttune.optimizers.scipy import ScipySettings
+from mounttune.report.files import check_output_dir, check_output_file, write_set
+from mounttune.road.profiles import MeasuredRoad
+from mounttune.road.spectrum import RoadSpectrum
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT = ROOT / "studies" / "default.toml"
+EXE = Path(sys.executable).with_name("mounttune")
+PRIOR = {"front.json": b'{"prior": true}\n', "front.csv": b"k3,c3\n1.0,2.0\n", "pareto.png": b"\x89PNG prior figure"}
+
+
+def _study_text(**replace: str) -> str:
+    text = DEFAULT.read_text()
+    for old, new in replace.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    return text
+
+
+INF_OBJECTIVE = {'objectives = ["contact_force", "body_accel"]': 'objectives = ["contact_force_total", "body_accel"]',
+                 "weights = { contact_force = 0.0015, body_accel = 1.0 }": ""}
+FIXTURES: dict[str, str] = {
+    "afile": "a regular file where a folder is expected\n",
+    "inf.toml": _study_text(**INF_OBJECTIVE),
+    "inf_constraint.toml": _study_text(**{'metric = "suspension_travel"': 'metric = "wheel_accel"'}),
+    "bigseed.toml": _study_text(**{"seed = 1": "seed = 4294967296"}),
+    "negseed.toml": _study_text(**{"seed = 1": "seed = -5"}),
+    "floatseed.toml": _study_text(**{"seed = 1": "seed = 1.5"}),
+    "nul.toml": _study_text(**{'name = "default"': 'name = "a\\u0000b"'}),
+    "long.toml": _study_text(**{'name = "default"': f'name = "{"x" * 300}"'}),
+    "hugegrid.toml": _study_text(**{"points = 400 ": "points = 100000 "}),
+    "scipyhuge.toml": _study_text(**{'method = "differential_evolution"': 'method = "differential_evolution"\nmaxiter = 1000000000'}),
+    "ipopthuge.toml": _study_text(**{"[optimizer.ipopt]\npoints = 50": "[optimizer.ipopt]\npoints = 50\ncoarse = 100000"}),
+    "badtoml.toml": "k3 = = 1\n",
+    "v_k3zero.toml": '[vehicle]\npreset = "small-ev"\nk3 = 0\n',
+    "v_field.toml": '[vehicle]\npreset = "small-ev"\nwheelbase = 2.5\n',
+    "v_text.toml": '[vehicle]\npreset = "small-ev"\nk1 = "stiff"\n',
+    "v_car.toml": '[vehicle]\npreset = "small-ev"\ncar = "seed-mid"\n',
+    "short.csv": "distance,height\n0,0\n1,0\n",
+    "letters.csv": "distance,height\n0,0\n\n1,0\nx,2\n",
+    "back.csv": "distance,height\n0,0\n5,0\n5,0.1\n10,0\n",
+    "nan.csv": "0,0\n5,nan\n10,0\n",
+    "cols.csv": "0,0\n5,0,1\n10,0\n",
+}
+
+
+def snapshot(root: Path) -> dict[str, str]:
+    """Every file and folder below ``root``: relative name → sha256 of the content (or 'dir')."""
+    out = {}
+    for p in sorted(root.rglob("*")):
+        rel = str(p.relative_to(root))
+        out[rel] = "dir" if p.is_dir() else hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+@pytest.fixture
+def work(tmp_path: Path) -> Path:
+    """A working directory as a user has it: the default study, a prior result set, fixture files."""
+    (tmp_path / "studies").mkdir()
+    shutil.copy(DEFAULT, tmp_path / "studies" / "default.toml")
+    prior = tmp_path / "results" / "default"
+    prior.mkdir(parents=True)
+    for name, data in PRIOR.items():
+        (prior / name).write_bytes(data)
+    for name, text in FIXTURES.items():
+        (tmp_path / name).write_text(text)
+    return tmp_path
+
+
+# ----- the table -------------------------------------------------------------------------------------
+# (command line, text the one stderr line must contain); ids are the command lines
+SUBPROCESS: list[tuple[str, str]] = [
+    # 1. a study that never stops: rejected at load, for every optimiser (optuna would never finish)
+    ("pareto inf.toml --optimizer optuna --trials 50", "objectives must be finite under the study's road"),
+    ("pareto inf.toml --optimizer ipopt", "studies support only white-velocity roads today"),
+    ("pareto inf_constraint.toml", "constraints.suspension_travel.metric must be finite under the study's road"),
+    # 4. file-system faults: checked before any work
+    ("pareto --points 5 --out afile", "--out must name a folder, not an existing file, got 'afile'"),
+    ("pareto --points 5 --out afile/sub", "--out must be a folder path, but 'afile' is a file"),
+    ("pareto --points 5 --out /proc/mounttune-x", "--out must be in a writable folder ('/proc'"),
+    ("pareto nul.toml --points 5", "name must not contain control characters"),
+    ("pareto long.toml --points 5", "name must be at most 255 bytes long"),
+    ("response --plot a.xyz", "--plot must end in .png, .pdf, .svg, got 'a.xyz'"),
+    ("response --plot afile/r.png", "--plot must be in a folder, but 'afile' is a file"),
+    ("response --plot /proc/r.png", "--plot must be in a writable folder"),
+    ("simulate --plot a.xyz", "--plot must end in .png, .pdf, .svg"),
+    ("simulate --plot afile/x/t.png", "--plot must be a folder path, but 'afile' is a file"),
+    # 5. seeds out of range: one rule for the study file and the flag
+    ("pareto --points 5 --seed -5", "--seed must be an integer with 0 <= seed < 2**32, got -5"),
+    ("pareto --optimizer scipy --seed 4294967296", "--seed must be an integer with 0 <= seed < 2**32"),
+    ("pareto bigseed.toml --optimizer optuna --trials 2", "seed must be an integer with 0 <= seed < 2**32, got 4294967296"),
+    # 7. unbounded sizes
+    ("pareto --points 100000", "--points must be at most 3162 for 2 variables"),
+    ("pareto hugegrid.toml", "optimizer.grid.points must be at most 3162 for 2 variables"),
+    ("response --points 100000000", "--points must be an integer with 10 <= points <= 1000000"),
+    # 9. messages that name what the user wrote, where
+    ("rms --motor integral --k3 -1", "--k3 must be used with --motor suspended (the integral motor has no k3)"),
+    ("rms --detail", "--detail must be used with --json"),
+    ("response --plot r.png --no-plot", "--plot must not be combined with --no-plot"),
+    ("simulate --vehicle v_k3zero.toml", "k3 in v_k3zero.toml must be a finite number > 0 N/m, got 0.0"),
+    ("simulate --vehicle v_k3zero.toml --k3 5000", "k3 in v_k3zero.toml must be a finite number > 0 N/m, got 0.0"),
+    ("simulate --from 50", "--from must be at most the simulated time 10 s"),
+    ("simulate --road short.csv", "profile length of --road short.csv must be at least the wheelbase"),
+    ("simulate --road letters.csv", "letters.csv line 5 must hold numbers"),
+    ("pareto --optimizer optuna --trials 2 --storage sqlite:////nonexistent-dir/x/s.db", "--storage must be a reachable optuna storage"),
+]
+
+IN_PROCESS: list[tuple[str, str]] = [
+    # pareto: study files, overrides, sizes, seeds
+    ("pareto nope.toml", "study must be an existing TOML file"),
+    ("pareto badtoml.toml", "study must be valid TOML"),
+    ("pareto inf.toml --points 5", "objectives must be finite under the study's road"),
+    ("pareto inf.toml --optimizer scipy", "(contact_force is the finite tyre spring force)"),
+    ("pareto negseed.toml", "seed must be an integer with 0 <= seed < 2**32, got -5"),
+    ("pareto floatseed.toml", "seed must be an integer with 0 <= seed < 2**32, got 1.5"),
+    ("pareto --seed 4294967296 --points 5", "--seed must be an integer with 0 <= seed < 2**32"),
+    ("pareto --seed 1.5", "argument --seed: invalid int value: '1.5'"),
+    ("pareto --optimizer anneal", "--optimizer must be one of grid, ipopt, optuna, scipy"),
+    ("pareto --points 1", "--points must be an integer >= 2, got 1"),
+    ("pareto --points 3163", "--points must be at most 3162 for 2 variables"),
+    ("pareto --optimizer ipopt --points 5000", "--points must be at most 1000 (one IPOPT solve per front point)"),
+    ("pareto ipopthuge.toml --optimizer ipopt", "optimizer.ipopt.coarse must be at most 3162 for 2 variables"),
+    ("pareto scipyhuge.toml --optimizer scipy", "optimizer.scipy.maxiter must keep (maxiter + 1)·popsize·variables at most"),
+    ("pareto --trials 5", "--trials must be used with --optimizer optuna, got 5"),
+    ("pareto --optimizer optuna --points 8", "--points must be used with --optimizer grid or ipopt, got 8"),
+    ("pareto --optimizer optuna --trials 0", "--trials must be an integer >= 1, got 0"),
+    ("pareto --points 5 --out results/default/front.json", "--out must name a folder, not an existing file"),
+    ("pareto --points 5 --out results/default/front.json/x", "is a file"),
+    ("pareto --points 5 --out " + "y" * 300, "--out must have path components of at most 255 bytes"),
+    ("pareto --points 5 --colour red", "unrecognized arguments: --colour (see 'mounttune --help')"),
+    # rms
+    ("rms --road-class Z", "--road-class must be one of A, B, C, D, E, F, G, H, got 'Z'"),
+    ("rms --motor hub", "--motor must be one of integral, detached, suspended, all, got 'hub'"),
+    ("rms --car seed-mid", "--car must be one of seed-high, seed-low, consistent-high, consistent-low"),
+    ("rms --motor detached --m3 5", "--m3 must be used with --motor suspended (the detached motor has no m3)"),
+    ("rms --motor integral --motor detached --c3 10", "(the integral and detached motor has no c3)"),
+    ("rms --k3 0", "--k3 must be a finite number > 0 N/m, got 0.0"),
+    ("rms --m1 -30", "--m1 must be a finite number > 0 kg, got -30.0"),
+    ("rms --c2 nan", "--c2 must be a finite number >= 0 N·s/m, got nan"),
+    ("rms --k1 abc", "argument --k1: expected a number, got 'abc'"),
+    ("rms --band 0.1 1 --iso-band", "--band must not be combined with --iso-band"),
+    ("rms --detail --motor suspended", "--detail must be used with --json"),
+    # response
+    ("response --fmin 0", "--fmin must be a finite number > 0 Hz, got 0.0"),
+    ("response --fmin 10 --fmax 5", "--fmin must be < --fmax (5.0 Hz), got 10.0"),
+    ("response --amplitude -1", "--amplitude must be a finite number > 0 m, got -1.0"),
+    ("response --points 5", "--points must be an integer with 10 <= points <= 1000000, got 5"),
+    ("response --points 1000001", "--points must be an integer with 10 <= points <= 1000000, got 1000001"),
+    ("response --plot results", "--plot must end in .png, .pdf, .svg, got 'results'"),
+    ("response --plot studies/default.toml", "--plot must end in .png, .pdf, .svg"),
+    ("response --no-plot --plot r.svg", "--plot must not be combined with --no-plot, got 'r.svg'"),
+    ("response --motor integral --k3 1e4 --no-plot", "--k3 must be used with --motor suspended"),
+    ("response --car nope --no-plot", "--car must be one of"),
+    ("response --c3 -1 --no-plot", "--c3 must be a finite number >= 0 N·s/m, got -1.0"),
+    # simulate
+    ("simulate --speed 0", "--speed must be a finite number > 0 m/s, got 0.0"),
+    ("simulate --dt -1", "--dt must be a finite number > 0 s, got -1.0"),
+    ("simulate --duration 0", "--duration must be a finite number > 0 s, got 0.0"),
+    ("simulate --from -1", "--from must be a finite number >= 0 s, got -1.0"),
+    ("simulate --duration 2 --from 3", "--from must be at most the simulated time 2 s"),
+    ("simulate --road bumpy", "--road must be jump, jump-left, sine10"),
+    ("simulate --road nope.csv", "road file must exist, got 'nope.csv'"),
+    ("simulate --road back.csv", "back.csv line 4 must have a distance greater than the previous row's 5 m (line 3)"),
+    ("simulate --road nan.csv", "nan.csv line 2 must hold finite numbers (m), got '5,nan'"),
+    ("simulate --road cols.csv", "cols.csv line 2 must have 2 columns (distance, height) or 3"),
+    ("simulate --vehicle nope.toml", "vehicle file must exist, got 'nope.toml'"),
+    ("simulate --vehicle small-suv", "--vehicle must be one of small-ev, decoupled, got 'small-suv'"),
+    ("simulate --vehicle v_field.toml", "vehicle field in v_field.toml must be one of"),
+    ("simulate --vehicle v_text.toml", "k1 in v_text.toml must be a number (N/m), got 'stiff'"),
+    ("simulate --vehicle v_car.toml --car seed-low", "car in v_car.toml must be one of"),
+    ("simulate --m1 40", "--m1 must not be given to simulate; set masses in a --vehicle file"),
+    ("simulate --k3 nan", "--k3 must be a number, not NaN"),
+    ("simulate --k2 -1", "--k2 must be a finite number > 0 N/m, got -1.0"),
+    ("simulate --motor integral --c3 100", "--c3 must be used with --motor suspended"),
+    ("simulate --plot out", "--plot must end in .png, .pdf, .svg, got 'out'"),
+    ("simulate --plot results/default", "--plot must end in .png, .pdf, .svg"),
+    ("simulate --plot results/default/front.json/t.png", "--plot must be in a folder, but 'results/default/front.json' is a file"),
+    # usage
+    ("rms --speed", "argument --speed: expected one argument"),
+    ("frobnicate", "argument command: invalid choice: 'frobnicate'"),
+]
+
+
+def _check(code: int, stderr: str, expected: str, before: dict[str, str], work: Path) -> None:
+    assert code == 2, stderr
+    lines = stderr.splitlines()
+    assert len(lines) == 1, stderr
+    assert lines[0].startswith("mounttune: error: ") and expected in lines[0], lines[0]
+    assert "Traceback" not in stderr
+    assert snapshot(work) == before, "the working directory changed"
+
+
+@pytest.mark.parametrize("line, expected", SUBPROCESS, ids=[c for c, _ in SUBPROCESS])
+def test_subprocess_fault(work: Path, line: str, expected: str) -> None:
+    before = snapshot(work)
+    cmd = [str(EXE)] if EXE.exists() else [sys.executable, "-m", "mounttune.cli"]
+    proc = subprocess.run(
+        cmd + line.split(), cwd=work, capture_output=True, text=True, timeout=120, env=dict(os.environ, MPLBACKEND="Agg")
+    )
+    _check(proc.returncode, proc.stderr, expected, before, work)
+    assert proc.stdout == ""
+
+
+@pytest.mark.parametrize("line, expected", IN_PROCESS, ids=[c for c, _ in IN_PROCESS])
+def test_in_process_fault(work: Path, line: str, expected: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(work)
+    before = snapshot(work)
+    code = main(line.split())
+    captured = capsys.readouterr()
+    _check(code, captured.err, expected, before, work)
+    assert captured.out == ""
+
+
+# ----- the Python API --------------------------------------------------------------------------------
+def _study(**changes: Any) -> dict[str, Any]:
+    import tomllib
+
+    data = tomllib.loads(DEFAULT.read_text())
+    for key, value in changes.items():
+        if value is None:
+            data.pop(key)
+        else:
+            data[key] = value
+    return data
+
+
+class _AllInf:
+    """A toy problem whose objectives are infinite everywhere (no physics: the optimisers' own guard)."""
+
+    variables = (Variable("a", 1.0, 10.0), Variable("b", 1.0, 10.0, "linear"))
+    objectives = ("f1", "f2")
+    constraint_names = ()
+    limits = np.zeros(0)
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        X = np.atleast_2d(X)
+        return Evaluation(np.full((X.shape[0], 2), np.inf), np.zeros((X.shape[0], 0)))
+
+    def symbolic(self, x: Any) -> tuple[list[Any], list[Any]]:
+        raise AssertionError("IPOPT must not start on an all-inf problem")
+
+
+def _scipy_settings() -> dict[str, Any]:
+    return {"method": "differential_evolution", "maxiter": 5, "popsize": 5}
+
+
+API: list[tuple[str, Callable[[], object], str]] = [
+    ("load_study missing", lambda: load_study("/nonexistent/study.toml"), "study must be an existing TOML file"),
+    ("parse_study seed -1", lambda: parse_study(_study(seed=-1)), "seed must be an integer with 0 <= seed < 2**32, got -1"),
+    ("parse_study seed 2**32", lambda: parse_study(_study(seed=2**32)), "seed must be an integer with 0 <= seed < 2**32"),
+    ("parse_study seed True", lambda: parse_study(_study(seed=True)), "seed must be an integer with 0 <= seed < 2**32, got True"),
+    ("parse_study name NUL", lambda: parse_study(_study(name="a\0b")), "name must not contain control characters"),
+    ("parse_study name 300", lambda: parse_study(_study(name="n" * 300)), "name must be at most 255 bytes long"),
+    ("parse_study name slash", lambda: parse_study(_study(name="a/b")), "name must be a non-empty name without path separators"),
+    ("parse_study wheel_accel objective",
+     lambda: parse_study(_study(objectives=["wheel_accel", "body_accel"], optimizer={"method": "grid"})),
+     "objectives must be finite under the study's road"),
+    ("check_seed -5", lambda: check_seed("--seed", -5), "--seed must be an integer with 0 <= seed < 2**32, got -5"),
+    ("check_seed float", lambda: check_seed("seed", 3.0), "seed must be an integer with 0 <= seed < 2**32, got 3.0"),
+    ("preset unknown", lambda: preset("seed-mid", "suspended"), "car must be one of"),
+    ("preset bad k3", lambda: preset("seed-low", "suspended", k3=-1.0).validated(), "k3 must be a finite number > 0 N/m"),
+    ("RoadSpectrum.iso class", lambda: RoadSpectrum.iso("Z", 20.0), "road class must be one of"),
+    ("RoadSpectrum.iso speed", lambda: RoadSpectrum.iso("C", -1.0), "must be a finite number > 0 m/s"),
+    ("check_grid_size", lambda: check_grid_size(216, 3, "points"), "points must be at most 215 for 3 variables"),
+    ("GridSettings.check_size", lambda: GridSettings(points=100000).check_size(2), "optimizer.grid.points must be at most 3162"),
+    ("IpoptSettings.check_size", lambda: IpoptSettings(points=1001).check_size(2), "optimizer.ipopt.points must be at most 1000"),
+    ("ScipySettings.check_size", lambda: ScipySettings(maxiter=10**9).check_size(2), "optimizer.scipy.maxiter must keep"),
+    ("grid_designs", lambda: grid_designs(_AllInf(), 4000, "coarse"), "coarse must be at most 3162 for 2 variables"),
+    ("optimize grid huge", lambda: optimize(QuarterCarProblem(load_study(DEFAULT)), "grid", {"points": 100000}),
+     "optimizer.grid.points must be at most 3162"),
+    ("optimize grid all-inf", lambda: optimize(_AllInf(), "grid", {"points": 3}), "objectives must be finite for at least one design"),
+    ("optimize ipopt all-inf", lambda: optimize(_AllInf(), "ipopt", {"coarse": 3}), "every one of the 9 designs of the coarse 3**2 anchor grid gives inf or NaN"),
+    ("optimize scipy all-inf", lambda: optimize(_AllInf(), "scipy", _scipy_settings()), "every one of the 10 designs of the first evaluation call"),
+    ("optimize scipy local all-inf", lambda: optimize(_AllInf(), "scipy", {"method": "Powell"}), "designs of the start grid"),
+    ("check_output_dir file", lambda: check_output_dir(DEFAULT, "out"), "out must name a folder, not an existing file"),
+    ("check_output_dir NUL", lambda: check_output_dir("a\0b", "out"), "out must not contain a NUL byte"),
+    ("check_output_file suffix", lambda: check_output_file("fig.jpeg", "plot"), "plot must end in .png, .pdf, .svg"),
+    ("check_output_file /proc", lambda: check_output_file("/proc/x.png", "plot"), "plot must be in a writable folder ('/proc'"),
+    ("MeasuredRoad arrays", lambda: MeasuredRoad(np.array([0.0, 1.0, 1.0]), np.zeros(3), np.zeros(3)), "got '1.0 after 1.0 at point 3'"),
+]
+
+
+@pytest.mark.parametrize("name, call, expected", API, ids=[a for a, _, _ in API])
+def test_api_fault(name: str, call: Callable[[], object], expected: str) -> None:
+    with pytest.raises(InputError) as info:
+        call()
+    assert expected in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_table_size() -> None:
+    """Issue 13 asks for at least 80 cases, at least 25 of them through the installed command."""
+    assert len(SUBPROCESS) >= 25 and len(SUBPROCESS) + len(IN_PROCESS) + len(API) >= 80
+
+
+# ----- all-or-nothing result sets ----------------------------------------------------------------------
+def _fail_on_second(exc: BaseException) -> dict[Path, Callable[[Path], object]]:
+    def boom(tmp: Path) -> None:
+        tmp.write_bytes(b"half")
+        raise exc
+
+    return {Path("front.json"): lambda tmp: tmp.write_bytes(b"new json"), Path("front.csv"): boom}
+
+
+@pytest.mark.parametrize("exc", [OSError(28, "No space left on device"), KeyboardInterrupt()], ids=["ENOSPC", "SIGINT"])
+def test_result_set_is_all_or_nothing(work: Path, exc: BaseException, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A later file that fails leaves the previous set whole and no temporary behind."""
+    out = work / "results" / "default"
+    monkeypatch.chdir(out)
+    before = snapshot(work)
+    expected = InputError if isinstance(exc, OSError) else KeyboardInterrupt
+    with pytest.raises(expected) as info:
+        write_set(_fail_on_second(exc), "--out")
+    if expected is InputError:
+        assert str(info.value) == "--out must be writable (No space left on device), got 'front.csv'"
+    assert snapshot(work) == before
+
+
+def test_result_set_into_new_folders_removes_them_on_failure(tmp_path: Path) -> None:
+    target = tmp_path / "a" / "b"
+    with pytest.raises(InputError):
+        write_set({target / "f.txt": lambda tmp: (_ for _ in ()).throw(OSError(5, "Input/output error"))}, "--out")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_pareto_replaces_the_whole_set(work: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A run writes front.json, front.csv, pareto.png anew; with --no-plot the old figure goes too."""
+    monkeypatch.chdir(work)
+    out = work / "results" / "default"
+    assert main(["pareto", "--points", "8"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["front.csv", "front.json", "pareto.png"]
+    assert all((out / n).read_bytes() != data for n, data in PRIOR.items())
+    assert main(["pareto", "--points", "8", "--no-plot"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["front.csv", "front.json"]
+    assert "wrote results/default/front.json, results/default/front.csv\n" in capsys.readouterr().out
+
+
+def test_unwritable_folder(work: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    if os.geteuid() == 0:
+        pytest.skip("root ignores permission bits (the /proc cases cover unwritable folders)")
+    locked = work / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        monkeypatch.chdir(work)
+        before = snapshot(work)
+        assert main(["pareto", "--points", "5", "--out", "locked/run"]) == 2
+        err = capsys.readouterr().err
+        assert "--out must be in a writable folder ('locked': Permission denied)" in err
+        assert snapshot(work) == before
+    finally:
+        locked.chmod(0o700)
+
+
+# ----- one line for every message ----------------------------------------------------------------------
+def test_multiline_library_message_printed_on_one_line(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    import mounttune.commands.rms as rms_command
+
+    def explode(args: Any) -> int:
+        raise MounttuneError("storage failed:\n(sqlite3.OperationalError) unable to open database file\n  (Background on this error)")
+
+    monkeypatch.setattr(rms_command, "run", explode)
+    assert main(["rms"]) == 2
+    err = capsys.readouterr().err
+    assert err == "mounttune: error: storage failed: (sqlite3.OperationalError) unable to open database file (Background on this error)\n"
+    assert one_line("a\n\n  b\n") == "a b"
+
+
+def test_stray_os_error_is_one_line_exit_2(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    import mounttune.commands.rms as rms_command
+
+    def refuse(args: Any) -> int:
+        raise PermissionError(13, "Permission denied", "/somewhere/file")
+
+    monkeypatch.setattr(rms_command, "run", refuse)
+    assert main(["rms"]) == 2
+    assert capsys.readouterr().err == "mounttune: error: /somewhere/file: Permission denied\n"

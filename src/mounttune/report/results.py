@@ -17,8 +17,8 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import os
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,9 +28,8 @@ import numpy as np
 from ..design.study import Study, parse_study
 from ..errors import InputError
 from ..optimizers.front import Candidates, Front, Provenance
-from .files import temporary_path
 
-__all__ = ["CANDIDATES_FILE", "FORMAT", "STUDY_FILE", "Results", "atomic_write_bytes", "load_results", "provenance_fields", "study_sha256", "write_inputs"]
+__all__ = ["CANDIDATES_FILE", "FORMAT", "STUDY_FILE", "Results", "load_results", "provenance_fields", "study_sha256", "input_writers", "INPUT_FILES"]
 
 FORMAT = "mounttune-results/1"
 
@@ -48,6 +47,7 @@ def _installed_version() -> str:
 __version__ = _installed_version()
 STUDY_FILE = "study.toml"
 CANDIDATES_FILE = "candidates.npz"
+INPUT_FILES: tuple[str, ...] = (STUDY_FILE, CANDIDATES_FILE)  # what a report reads beside front.json
 
 
 def study_sha256(data: bytes) -> str:
@@ -65,21 +65,9 @@ def provenance_fields(study_bytes: bytes) -> dict[str, Any]:
     }
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary sibling renamed into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = temporary_path(path)
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
-
-
-def write_inputs(out: Path, study_bytes: bytes, front: Front) -> None:
-    """Write ``study.toml`` and ``candidates.npz`` into the results folder ``out``."""
-    atomic_write_bytes(out / STUDY_FILE, study_bytes)
+def input_writers(out: Path, study_bytes: bytes, front: Front) -> dict[Path, Callable[[Path], object]]:
+    """Writers of ``study.toml`` and ``candidates.npz`` for the results folder ``out``, to go into
+    the run's all-or-nothing result set (:func:`mounttune.report.files.write_set`)."""
     cand = front.candidates
     buf = io.BytesIO()
     np.savez_compressed(
@@ -89,7 +77,8 @@ def write_inputs(out: Path, study_bytes: bytes, front: Front) -> None:
         C=np.asarray(cand.C, dtype=float),
         front_index=np.asarray(front.candidate_index, dtype=np.int64),
     )
-    atomic_write_bytes(out / CANDIDATES_FILE, buf.getvalue())
+    data = buf.getvalue()
+    return {out / STUDY_FILE: lambda tmp: tmp.write_bytes(study_bytes), out / CANDIDATES_FILE: lambda tmp: tmp.write_bytes(data)}
 
 
 @dataclass(frozen=True)

@@ -60,7 +60,7 @@ def test_table_output_and_csv_road(tmp_path) -> None:
         (["--speed", "-5"], "--speed must be a finite number > 0 m/s, got -5.0"),
         (["--road", "iso:Q"], "--road must be"),
         (["--motor", "hover"], "--motor must be one of"),
-        (["--k3", "-1"], "--k3 must be a finite number > 0 N/m"),
+        (["--k3", "-1"], "--k3 must be a finite number in [1, 1e10] N/m"),
         (["--m1", "40"], "--m1 must not be given to simulate"),
         (["--duration", "0"], "--duration must be a finite number > 0 s"),
     ],

@@ -97,8 +97,8 @@ def test_time_and_distance_variance_agree() -> None:
     "kwargs, match",
     [
         (dict(road_class="Z", speed=20.0), "road class must be one of A, B"),
-        (dict(road_class="C", speed=0.0), "speed must be a finite number > 0 m/s, got 0.0"),
-        (dict(road_class="C", speed=float("nan")), "speed must be a finite number > 0"),
+        (dict(road_class="C", speed=0.0), r"speed must be a finite number in \[0.001, 1000\] m/s, got 0.0"),
+        (dict(road_class="C", speed=float("nan")), r"speed must be a finite number in \[0.001, 1000\] m/s"),
         (dict(road_class="C", speed=20.0, band=(2.0, 1.0)), "band must have lower < upper"),
         (dict(road_class="C", speed=20.0, waviness=-1.0), "waviness must be a finite number > 0"),
     ],

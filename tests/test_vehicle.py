@@ -243,12 +243,14 @@ def test_batch_of_designs() -> None:
 @pytest.mark.parametrize(
     "change, match",
     [
-        ({"sprung_mass": -1.0}, r"sprung_mass must be a finite number > 0 kg, got -1.0"),
-        ({"track": 0.0}, r"track must be a finite number > 0 m, got 0.0"),
-        ({"c2": -5.0}, r"c2 must be a finite number >= 0 N·s/m, got -5.0"),
-        ({"k1": math.nan}, r"k1 must be a finite number > 0 N/m"),
+        ({"sprung_mass": -1.0}, r"sprung_mass must be a finite number in \[0.001, 1e6\] kg, got -1.0"),
+        ({"track": 0.0}, r"track must be a finite number in \[0.001, 1000\] m, got 0.0"),
+        ({"c2": -5.0}, r"c2 must be a finite number in \[0, 1e8\] N·s/m, got -5.0"),
+        ({"k1": math.nan}, r"k1 must be a finite number in \[1, 1e10\] N/m"),
         ({"lf": np.array([1.0, 1.2])}, r"lf must be a scalar"),
-        ({"k3": np.array([1.0, np.inf])}, r"k3 must be finite for every design"),
+        ({"k1": 1e300}, r"k1 must be a finite number in \[1, 1e10\] N/m, got 1e\+300"),
+        ({"k3": np.array([1.0, 2.0j])}, r"k3 must be an array of real numbers"),
+        # a NaN or inf inside a batch array is not rejected: tests/test_batches.py checks NaN for that design only
     ],
 )
 def test_validation(change: dict, match: str) -> None:
@@ -276,7 +278,7 @@ def test_vehicle_file(tmp_path) -> None:
     bad = {
         '[vehicle]\npreset = "small-ev"\nmass = 3\n': "vehicle field must be one of",
         '[vehicle]\npreset = "small-ev"\nk2 = "soft"\n': "k2 must be a number",
-        '[vehicle]\npreset = "small-ev"\nk2 = -1\n': "k2 must be a finite number > 0 N/m",
+        '[vehicle]\npreset = "small-ev"\nk2 = -1\n': "k2 must be a finite number in \\[1, 1e10\\] N/m",
         "[vehicle]\nlf = 1.0\n": "missing sprung_mass",
         "[car]\n": "have a \\[vehicle\\] table",
         "[vehicle\n": "be valid TOML",

@@ -22,21 +22,57 @@ True
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["CORNERS", "PARAMETERS", "QUANTITIES", "Parameter", "Quantity", "describe", "quantity", "title", "unit_of"]
+from .errors import InputError
+
+__all__ = ["BODY_PARAMETERS", "check_parameter", "CORNERS", "PARAMETERS", "QUANTITIES", "ROAD_PARAMETERS", "Parameter", "Quantity", "describe", "quantity", "title", "unit_of"]
 
 CORNERS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
 
 
+# Plausible ranges (SI). They are generous on purpose: every real car, motor and mount lies well
+# inside. Beyond them the network matrices mix magnitudes so far apart (e.g. k3 = 1e300 next to
+# m3 = 20) that double precision keeps no correct digit of the state space, the transfer
+# polynomials or their H2 integral (they overflow to inf or lose every digit), so a value outside
+# is rejected with this rule rather than computed into a meaningless inf or NaN.
+MASS_RANGE = (1e-3, 1e6)  # kg
+STIFFNESS_RANGE = (1.0, 1e10)  # N/m
+DAMPING_RANGE = (0.0, 1e8)  # N·s/m
+
+
 @dataclass(frozen=True)
 class Parameter:
-    """A model parameter by its seed name: SI unit, description, and whether zero is allowed."""
+    """A model parameter by its seed name: SI unit, description, whether zero is allowed, and its
+    plausible range ``[low, high]`` (SI units; see :func:`check_parameter`)."""
 
     name: str
     unit: str
     description: str
     zero_allowed: bool = False
+    low: float = 0.0
+    high: float = math.inf
+
+    @property
+    def rule(self) -> str:
+        """The rule a scalar value must meet, in words (for messages)."""
+        lo, hi = (re.sub(r"e\+?(-?)0*(\d)", r"e\1\2", f"{x:g}") for x in (self.low, self.high))
+        return f"be a finite number in [{lo}, {hi}]{' ' + self.unit if self.unit else ''}"
+
+
+def _mass(name: str, description: str) -> Parameter:
+    return Parameter(name, "kg", description, False, *MASS_RANGE)
+
+
+def _stiffness(name: str, description: str) -> Parameter:
+    return Parameter(name, "N/m", description, False, *STIFFNESS_RANGE)
+
+
+def _damping(name: str, description: str) -> Parameter:
+    return Parameter(name, "N·s/m", description, True, *DAMPING_RANGE)
 
 
 @dataclass(frozen=True)
@@ -58,17 +94,71 @@ class Quantity:
 PARAMETERS: dict[str, Parameter] = {
     p.name: p
     for p in (
-        Parameter("m1", "kg", "unsprung (wheel) mass; includes the motor for the integral motor"),
-        Parameter("m2", "kg", "sprung (body) mass of the corner; includes the motor for the detached motor"),
-        Parameter("m3", "kg", "motor mass, suspended motor only"),
-        Parameter("k1", "N/m", "tyre vertical stiffness"),
-        Parameter("c1", "N·s/m", "tyre vertical damping", zero_allowed=True),
-        Parameter("k2", "N/m", "suspension stiffness"),
-        Parameter("c2", "N·s/m", "suspension damping", zero_allowed=True),
-        Parameter("k3", "N/m", "motor mount stiffness, suspended motor only"),
-        Parameter("c3", "N·s/m", "motor mount damping, suspended motor only", zero_allowed=True),
+        _mass("m1", "unsprung (wheel) mass; includes the motor for the integral motor"),
+        _mass("m2", "sprung (body) mass of the corner; includes the motor for the detached motor"),
+        _mass("m3", "motor mass, suspended motor only"),
+        _stiffness("k1", "tyre vertical stiffness"),
+        _damping("c1", "tyre vertical damping"),
+        _stiffness("k2", "suspension stiffness"),
+        _damping("c2", "suspension damping"),
+        _stiffness("k3", "motor mount stiffness, suspended motor only"),
+        _damping("c3", "motor mount damping, suspended motor only"),
     )
 }
+
+# The whole vehicle's body and corner masses (its corner springs and dampers are PARAMETERS).
+BODY_PARAMETERS: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        _mass("sprung_mass", "body mass without the motors"),
+        Parameter("pitch_inertia", "kg·m²", "body pitch inertia about its mass centre, without motors", False, 1e-3, 1e8),
+        Parameter("roll_inertia", "kg·m²", "body roll inertia about its mass centre, without motors", False, 1e-3, 1e8),
+        Parameter("lf", "m", "mass centre to front axle", False, 1e-3, 1e3),
+        Parameter("lr", "m", "mass centre to rear axle", False, 1e-3, 1e3),
+        Parameter("track", "m", "lateral distance between left and right wheel centres", False, 1e-3, 1e3),
+        _mass("m_wheel", "unsprung mass of one corner without its motor"),
+        _mass("m_motor", "mass of one motor"),
+    )
+}
+
+# A road's level and the driving speed. ISO 8608's classes span Gd(n0) = 8e-6 … 0.52 m³ (A's mean
+# halved to H's upper bound); 1e-12 … 10 m³ covers any measured road with room to spare, and
+# beyond it the variances (∝ Gd(n0)) leave the range of double precision after squaring.
+ROAD_PARAMETERS: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        Parameter("gd_n0", "m³", "ISO 8608 displacement PSD at n0 = 0.1 cycles/m (single-sided)", False, 1e-12, 10.0),
+        Parameter("speed", "m/s", "vehicle speed", False, 1e-3, 1e3),
+    )
+}
+
+
+def check_parameter(name: str, value: Any, field: str | None = None) -> float:
+    """A scalar parameter value as float if it is finite and in its plausible range, else InputError.
+
+    ``name`` is the parameter's name in :data:`PARAMETERS`, :data:`BODY_PARAMETERS` or
+    :data:`ROAD_PARAMETERS`; ``field``
+    (default ``name``) is how the message names it, e.g. ``k3 must be a finite number in
+    [1, 1e10] N/m, got 1e+300``.
+
+    >>> check_parameter("c3", 0.0)
+    0.0
+    >>> check_parameter("k3", 1e300)
+    Traceback (most recent call last):
+    ...
+    mounttune.errors.InputError: k3 must be a finite number in [1, 1e10] N/m, got 1e+300
+    """
+    p = {**PARAMETERS, **BODY_PARAMETERS, **ROAD_PARAMETERS}[name]
+    field = field or name
+    if isinstance(value, bool):
+        raise InputError(field, value, p.rule)
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(field, value, p.rule) from None
+    if not (math.isfinite(v) and p.low <= v <= p.high):
+        raise InputError(field, v, p.rule)
+    return v
 
 QUANTITIES: dict[str, Quantity] = {
     q.name: q
@@ -121,6 +211,8 @@ def unit_of(name: str) -> str:
     """Display unit of a parameter, output or metric name ('' if unknown)."""
     if name in PARAMETERS:
         return PARAMETERS[name].unit
+    if name in BODY_PARAMETERS:
+        return BODY_PARAMETERS[name].unit
     try:
         return quantity(name).unit
     except KeyError:

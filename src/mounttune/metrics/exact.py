@@ -6,7 +6,7 @@ import math
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
 from ..models.polynomials import Poly
@@ -15,7 +15,73 @@ from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
 from .selection import select_outputs
 
-__all__ = ["astrom_recursion", "EXACT", "exact_variance", "h2_integral", "h2_integral_casadi", "rescaled_descending", "symbolic_variances"]
+__all__ = ["astrom_recursion", "EXACT", "exact_variance", "h2_integral", "h2_integral_casadi", "hurwitz", "regular", "rescaled_descending", "steady_or_unbounded", "symbolic_variances"]
+
+
+def _routh(den: NDArray[np.float64]) -> tuple[list[Any], Any, Any, Any]:
+    """Åström's normalised descending coefficients of A (and the scale factors) for a batch.
+
+    Returns ``(a, scale, w, lead)``: ``a`` as :func:`astrom_recursion` takes it, for A(wσ)·sign/lead/wⁿ
+    with the frequency scale ``w = |A(0)/a_lead|^(1/n)`` per design (1 where that is not finite or 0).
+    """
+    n = den.shape[-1] - 1
+    lead = den[..., n]
+    sign = np.where(lead < 0, -1.0, 1.0)
+    w = np.abs(den[..., 0] / lead) ** (1.0 / n)
+    w = np.where((w > 0) & np.isfinite(w), w, 1.0)
+    a, _ = rescaled_descending([den[..., i] for i in range(n + 1)], [0.0] * n, sign / lead, w)
+    return a, sign / lead, w, lead
+
+
+def _all_positive(pivots: Sequence[Any], shape: tuple[int, ...]) -> NDArray[np.bool_]:
+    stable = np.ones(shape, dtype=bool)
+    for pivot in pivots:
+        stable &= np.asarray(pivot > 0)
+    return stable
+
+
+def regular(den: ArrayLike) -> NDArray[np.bool_]:
+    """True (batch shape) where a transfer denominator A (ascending coefficients, (..., n+1)) is usable.
+
+    False where a coefficient is not finite (a NaN or inf parameter, or overflow), the leading
+    coefficient is 0 (a zero mass: the network's order drops) or A(0) = 0 (a singular stiffness
+    matrix, e.g. k3 = 0: the network has no static position). Such designs get NaN from every
+    metric; ``~regular`` is the "cannot be computed" case, :func:`hurwitz` the "unstable" one.
+    """
+    den = np.asarray(den, dtype=float)
+    with np.errstate(all="ignore"):
+        return np.all(np.isfinite(den), axis=-1) & (den[..., -1] != 0) & (den[..., 0] != 0)
+
+
+def hurwitz(den: ArrayLike) -> NDArray[np.bool_]:
+    """True (batch shape) where every root of A(s) lies in the open left half plane.
+
+    ``den`` (..., n+1) holds ascending coefficients. The test is Routh's: every pivot of the Routh
+    table (the same pivots as in :func:`h2_integral`'s recursion, on the same frequency-rescaled
+    coefficients) is > 0. Non-finite coefficients give False. O(n²) elementwise operations.
+
+    >>> hurwitz(np.array([[2.0, 3.0, 1.0], [-2.0, -1.0, 1.0]]))  # (s+1)(s+2), (s+1)(s-2)
+    array([ True, False])
+    """
+    den = np.asarray(den, dtype=float)
+    with np.errstate(all="ignore"):
+        a, _, _, _ = _routh(den)
+        _, pivots = astrom_recursion(a, [0.0] * len(a))
+        return _all_positive(pivots, den.shape[:-1]) & np.all(np.isfinite(den), axis=-1)
+
+
+def steady_or_unbounded(values: ArrayLike, den: ArrayLike) -> NDArray[np.float64]:
+    """``values`` where the design of ``den`` is stable, ``inf`` where it is unstable, NaN where it
+    is not :func:`regular`: the one rule by which every quarter-car metric path (exact, quadrature,
+    frequency response) reports designs that have no steady state or cannot be computed.
+
+    ``den`` (..., n+1) broadcasts against ``values`` by its batch shape (leading axes).
+    """
+    den = np.asarray(den, dtype=float)
+    v = np.asarray(values)
+    ok, stable = regular(den), hurwitz(den)
+    extra = (None,) * (v.ndim - ok.ndim)
+    return np.asarray(np.where(ok[(...,) + extra], np.where(stable[(...,) + extra], v, np.inf), np.nan))
 
 
 def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -31,8 +97,9 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
     Returns
     -------
     array (...)
-        The integral; ``inf`` where A is not Hurwitz (a Routh pivot <= 0) or where B/A is not
-        strictly proper with a nonzero direct term; NaN where the inputs are NaN.
+        The integral; ``inf`` where A is not Hurwitz (a Routh pivot <= 0, see :func:`hurwitz`) or
+        where B/A is not strictly proper with a nonzero direct term; NaN where A is not
+        :func:`regular` (non-finite, zero leading coefficient, A(0) = 0) or B is not finite.
 
     The frequency axis is first rescaled per design by ``ω_s = |A(0)/a_lead|^(1/n)`` (the geometric mean
     of the pole magnitudes) so that every coefficient is of order one; this keeps the recursion
@@ -54,17 +121,12 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
         else:
             direct = np.zeros(batch, dtype=bool)
             num = np.concatenate([num, np.zeros(batch + (n - 1 - m,))], axis=-1)
-        lead = den[..., n]
-        sign = np.where(lead < 0, -1.0, 1.0)
-        w = np.abs(den[..., 0] / lead) ** (1.0 / n)
-        w = np.where((w > 0) & np.isfinite(w), w, 1.0)
-        a, b = rescaled_descending([den[..., i] for i in range(n + 1)], [num[..., i] for i in range(n)], sign / lead, w)
+        a, scale, w, _ = _routh(den)
+        _, b = rescaled_descending([den[..., i] for i in range(n + 1)], [num[..., i] for i in range(n)], scale, w)
         total, pivots = astrom_recursion(a, b)
-        stable = np.ones(batch, dtype=bool)
-        for pivot in pivots:
-            stable &= pivot > 0
+        stable = _all_positive(pivots, batch)
         result = np.where(stable & ~direct, total * w, np.inf)
-        bad = np.isnan(den).any(axis=-1) | np.isnan(num).any(axis=-1)
+        bad = ~regular(den) | ~np.all(np.isfinite(num), axis=-1)
         return np.where(bad, np.nan, result)
 
 

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
+from .exact import hurwitz, regular, steady_or_unbounded
 from .selection import with_frequency_axis, select_outputs
 
 __all__ = ["QUADRATURE", "quadrature_variance"]
@@ -21,13 +22,30 @@ QUADRATURE = "quadrature"
 def quadrature_variance(
     car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str], rtol: float
 ) -> tuple[dict[str, NDArray[np.float64]], dict[str, float]]:
-    """∫ |H(j2πf)|² Gq(f) df by Gauss–Legendre on log-f panels, doubling until converged."""
+    """∫ |H(j2πf)|² Gq(f) df by Gauss–Legendre on log-f panels, doubling until converged.
+
+    Returns the variances (SI units², batch shape) and per output the relative error bound (the
+    largest over the stable designs). An unstable design has no stationary response: its variance
+    is ``inf`` although the integrand over a finite band is finite; a design that cannot be
+    computed (:func:`mounttune.metrics.exact.regular`) is NaN. Both are decided per design by the
+    Routh test on the transfer denominator (:func:`mounttune.metrics.exact.hurwitz`) and take no
+    part in the convergence test.
+    """
     f_lo, f_hi = spectrum.frequency_band
     tails = not math.isfinite(f_hi)
     if tails:
         f_lo, f_hi = 1e-3, 1e3
     big = with_frequency_axis(car)
     outs, tr = select_outputs(big, names)
+    den_coefs = tr.den.dense()[..., 0, :]  # batch + (n+1,): the frequency axis has length 1
+    good = regular(den_coefs) & hurwitz(den_coefs)
+
+    def rel_change(cur: NDArray[np.float64], prev: NDArray[np.float64]) -> float:
+        with np.errstate(all="ignore"):
+            r = np.abs(cur - prev) / np.abs(cur)
+        r = np.broadcast_to(r, good.shape)[good]
+        r = r[~np.isnan(r)]
+        return float(np.max(r)) if r.size else 0.0
     wn, wd = wk_polynomials()
     x_nodes, w_nodes = np.polynomial.legendre.leggauss(16)
 
@@ -57,7 +75,7 @@ def quadrature_variance(
     while True:
         panels *= 2
         cur, ends = integrate(panels)
-        err = {n: float(np.nanmax(np.abs(cur[n] - prev[n]) / np.abs(cur[n]))) if np.size(cur[n]) else 0.0 for n in names}
+        err = {n: rel_change(cur[n], prev[n]) for n in names}
         if all(e <= rtol for e in err.values()) or panels >= 8192:
             break
         prev = cur
@@ -75,6 +93,7 @@ def quadrature_variance(
                 tail = t_lo + t_hi
                 cur[n] = cur[n] + tail
                 # an infinite value is exact (a divergent tail), so it adds no error
-                rel = np.where(np.isfinite(cur[n]), tail / cur[n], 0.0)
-            err[n] = err[n] + float(np.nanmax(rel)) if np.size(rel) else err[n]
-    return cur, err
+                rel = np.broadcast_to(np.where(np.isfinite(cur[n]), tail / cur[n], 0.0), good.shape)[good]
+            rel = rel[~np.isnan(rel)]
+            err[n] = err[n] + (float(np.max(rel)) if rel.size else 0.0)
+    return {n: steady_or_unbounded(v, den_coefs) for n, v in cur.items()}, err

@@ -11,7 +11,9 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError, check_positive
 from ..models.network import Transfer
 from ..models.quarter import QuarterCar
+from ..models.linalg import batched_eigvals
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
+from .exact import steady_or_unbounded
 from .selection import batch_shape, with_frequency_axis, select_outputs
 
 __all__ = ["frequency_response", "FrequencyResponse", "modes", "Peak"]
@@ -31,7 +33,10 @@ class Peak:
 class FrequencyResponse:
     """Steady-state amplitudes for a sine road of amplitude ``road_amplitude`` (m).
 
-    ``amplitude[name]`` has shape ``batch + (F,)``, SI units given by ``units[name]``.
+    ``amplitude[name]`` has shape ``batch + (F,)``, SI units given by ``units[name]``. An unstable
+    design has no steady state (its response to a sine grows without bound): its amplitudes are
+    ``inf`` at every frequency. A design that cannot be computed (a NaN or inf parameter, a zero
+    mass, k3 = 0) has NaN amplitudes. The other designs of the batch are unaffected.
     """
 
     freqs_hz: NDArray[np.float64]
@@ -47,13 +52,17 @@ class FrequencyResponse:
         src = WK_SOURCE if name == WK_OUTPUT else name
         with np.errstate(all="ignore"):
             g = np.abs(self.transfer.num[src](s) / self.transfer.den(s)) * self.road_amplitude
-        if name == WK_OUTPUT:
-            wn, wd = wk_polynomials()
-            g = g * np.abs(wn(s) / wd(s))
-        return g
+            if name == WK_OUTPUT:
+                wn, wd = wk_polynomials()
+                g = g * np.abs(wn(s) / wd(s))
+        return _steady(g, self.transfer)
 
     def peaks(self, rounds: int = 4, points: int = 33) -> dict[str, Peak]:
-        """Peak amplitude and its frequency for every output, refined around the grid maximum."""
+        """Peak amplitude and its frequency for every output, refined around the grid maximum.
+
+        An unstable design's peak is ``inf`` at frequency NaN (there is no steady state, so no
+        resonance frequency either); a design that cannot be computed gives NaN for both.
+        """
         f = self.freqs_hz
         out: dict[str, Peak] = {}
         for name, amp in self.amplitude.items():
@@ -73,6 +82,10 @@ class FrequencyResponse:
                 lo = np.take_along_axis(grid, np.maximum(j - 1, 0)[..., None], axis=-1)[..., 0]
                 hi = np.take_along_axis(grid, np.minimum(j + 1, points - 1)[..., None], axis=-1)[..., 0]
             shape = batch_shape(self.car)
+            finite = np.all(np.isfinite(amp), axis=-1)
+            best_v = np.where(finite, best_v, amp[..., 0])  # inf (unstable) or NaN at every frequency
+            best_f = np.where(finite, best_f, np.nan)
+            edge = edge & finite
             out[name] = Peak(best_v.reshape(shape), best_f.reshape(shape), edge.reshape(shape))
         return out
 
@@ -89,8 +102,8 @@ def frequency_response(
     """Steady-state output amplitudes for a sine road of ``amplitude`` (m), the seed's 5 mm default.
 
     Frequencies are ``freqs_hz`` (Hz) or ``points`` log-spaced values in [fmin, fmax]. Returns
-    amplitudes of shape ``batch + (F,)``; an unstable design gives its (meaningless but finite)
-    forced response.
+    amplitudes of shape ``batch + (F,)``; an unstable design has ``inf`` amplitudes (no steady
+    state exists), a design that cannot be computed NaN (see :class:`FrequencyResponse`).
     """
     check_positive("amplitude", amplitude, "m")
     if freqs_hz is None:
@@ -106,10 +119,10 @@ def frequency_response(
     s = 2j * np.pi * freqs
     with np.errstate(all="ignore"):
         den = tr.den(s)
-        amp = {o.name: np.abs(tr.num[o.name](s) / den) * amplitude for o in outs}
-    if names is None or WK_OUTPUT in names:
-        wn, wd = wk_polynomials()
-        amp[WK_OUTPUT] = amp[WK_SOURCE] * np.abs(wn(s) / wd(s))
+        amp = {o.name: _steady(np.abs(tr.num[o.name](s) / den) * amplitude, tr) for o in outs}
+        if names is None or WK_OUTPUT in names:
+            wn, wd = wk_polynomials()
+            amp[WK_OUTPUT] = amp[WK_SOURCE] * np.abs(wn(s) / wd(s))
     if names is not None:
         amp = {n: amp[n] for n in names}
     shape = batch_shape(car) + freqs.shape
@@ -118,12 +131,27 @@ def frequency_response(
     return FrequencyResponse(freqs, amplitude, amp, {n: units[n] for n in amp}, car, tr)
 
 
+def _steady(amp: NDArray[np.float64], tr: Transfer) -> NDArray[np.float64]:
+    """Amplitudes with inf for unstable and NaN for non-computable designs (one rule for all paths:
+    :func:`mounttune.metrics.exact.steady_or_unbounded` on the transfer denominator)."""
+    den = tr.den.dense()  # batch + (1, n+1): the car carries a trailing frequency axis
+    return steady_or_unbounded(amp, den[..., 0, :])
+
+
 def modes(car: QuarterCar) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Natural frequencies (Hz) and damping ratios of a single design, sorted by frequency."""
+    """Natural frequencies (Hz) and damping ratios (–) of a single design, sorted by frequency.
+
+    A mode with damping ratio ζ <= 0 does not decay: the design is unstable (ζ < 0 grows). A design
+    whose state space cannot be formed (k3 = 0, a NaN parameter) returns NaN for every mode.
+    """
     net = car.network()
     ss = net.state_space(car.outputs(net)[:1])
-    lam = np.linalg.eigvals(ss.A)
+    lam = batched_eigvals(ss.A)
+    if not np.all(np.isfinite(lam)):
+        nan = np.full(len(net.coordinates), np.nan)
+        return nan, nan.copy()
     lam = lam[np.imag(lam) >= 0]
     wn = np.abs(lam)
     order = np.argsort(wn)
-    return wn[order] / (2 * np.pi), -np.real(lam[order]) / wn[order]
+    with np.errstate(all="ignore"):
+        return wn[order] / (2 * np.pi), -np.real(lam[order]) / wn[order]

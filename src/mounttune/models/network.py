@@ -30,9 +30,10 @@ from typing import Literal, Mapping, Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .linalg import batched_solve, stable_matrix
 from .polynomials import Poly, adjugate_columns, determinant
 
-__all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "Term", "Transfer", "Value"]
+__all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "steady_state_only", "Term", "Transfer", "Value"]
 
 PointLike = Union[str, Mapping[str, float]]
 Value = Union[float, NDArray[np.float64]]
@@ -157,19 +158,39 @@ class Network:
         return mats
 
     def quasi_static_gain(self) -> NDArray[np.float64]:
-        """G = K⁻¹ K_in (…, n, r): the coordinates' static following of the road inputs."""
-        mats = self.matrices()
-        with np.errstate(all="ignore"):
-            try:
-                return np.asarray(np.linalg.solve(mats["K"], mats["K_in"]), dtype=np.float64)
-            except np.linalg.LinAlgError:
-                return np.full(mats["K_in"].shape, np.nan)
+        """G = K⁻¹ K_in (…, n, r): the coordinates' static following of the road inputs.
 
-    def first_design(self) -> "Network":
-        """The same network with every parameter taken from the first design of the batch."""
-        first = lambda v: float(np.ravel(np.asarray(v, dtype=float))[0])  # noqa: E731
-        net = Network({q: first(m) for q, m in self.coordinates.items()}, self.inputs)
-        net.links = [Link(lk.name, lk.kind, lk.a, lk.b, first(lk.value)) for lk in self.links]
+        NaN for a design whose stiffness matrix is singular or not finite (the others unaffected).
+        """
+        mats = self.matrices()
+        return np.asarray(batched_solve(mats["K"], mats["K_in"]), dtype=np.float64)
+
+    def first_design(self, index: int = 0) -> "Network":
+        """The same network with every parameter taken from design ``index`` of the flattened batch."""
+        shape = self.batch_shape()
+
+        def pick(v: Value) -> float:
+            return float(np.broadcast_to(np.asarray(v, dtype=float), shape).ravel()[index])
+
+        net = Network({q: pick(m) for q, m in self.coordinates.items()}, self.inputs)
+        net.links = [Link(lk.name, lk.kind, lk.a, lk.b, pick(lk.value)) for lk in self.links]
+        return net
+
+    def representative_design(self) -> "Network":
+        """One design of the batch that shows the topology: the first whose inertias and link values
+        are all finite and > 0 (so its stiffness matrix is regular when the topology allows it);
+        if there is none, the topology with every inertia and link value set to 1."""
+        shape = self.batch_shape()
+        good = np.ones(shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            for v in list(self.coordinates.values()) + [lk.value for lk in self.links]:
+                arr = np.asarray(v, dtype=float)
+                good &= np.broadcast_to(np.isfinite(arr) & (arr > 0), shape)
+        hits = np.flatnonzero(good.ravel())
+        if hits.size:
+            return self.first_design(int(hits[0]))
+        net = Network({q: 1.0 for q in self.coordinates}, self.inputs)
+        net.links = [Link(lk.name, lk.kind, lk.a, lk.b, 1.0) for lk in self.links]
         return net
 
     def stationary_flags(self, outputs: Sequence[Output]) -> list[bool]:
@@ -177,9 +198,11 @@ class Network:
 
         That holds for relative quantities: the order-0 part of the output must vanish when the
         network follows the road quasi-statically (DC gain zero). The topology, not the parameter
-        values, decides it, so it is checked on the first design of the batch.
+        values, decides it, so it is checked on one regular design of the batch
+        (:meth:`representative_design`): a singular or NaN design elsewhere in the batch cannot
+        change the answer for the others.
         """
-        net = self.first_design()
+        net = self.representative_design()
         g = net.quasi_static_gain()
         flags = []
         for out in outputs:
@@ -204,20 +227,21 @@ class Network:
         mats = self.matrices()
         shape = self.batch_shape()
         n, r = len(self.coordinates), len(self.inputs)
+        # one solve with M for K, C and C_in, one with K for the quasi-static gain; a design with a
+        # singular or non-finite M or K gets NaN matrices, the others are unaffected
+        mk = batched_solve(mats["M"], np.concatenate([mats["K"], mats["C"], mats["C_in"]], axis=-1))
+        g = batched_solve(mats["K"], mats["K_in"])
         with np.errstate(all="ignore"):
-            try:
-                minv = np.linalg.inv(mats["M"])
-                g = np.linalg.solve(mats["K"], mats["K_in"])
-            except np.linalg.LinAlgError:
-                minv = np.full(mats["M"].shape, np.nan)
-                g = np.full(mats["K_in"].shape, np.nan)
             a = np.zeros(shape + (2 * n, 2 * n))
             a[..., :n, n:] = np.eye(n)
-            a[..., n:, :n] = -minv @ mats["K"]
-            a[..., n:, n:] = -minv @ mats["C"]
+            a[..., n:, :n] = -mk[..., :n]
+            a[..., n:, n:] = -mk[..., n : 2 * n]
             b = np.zeros(shape + (2 * n, r))
             b[..., :n, :] = -g
-            b[..., n:, :] = minv @ mats["C_in"]
+            b[..., n:, :] = mk[..., 2 * n :]
+            bad = ~(np.all(np.isfinite(a), axis=(-2, -1)) & np.all(np.isfinite(b), axis=(-2, -1)))
+            a[bad] = np.nan
+            b[bad] = np.nan
             c, d, _ = self.output_matrices(outputs, a, b)
             for row, ok in enumerate(self.stationary_flags(outputs)):
                 if not ok:
@@ -359,12 +383,25 @@ class StateSpace:
     outputs: tuple[str, ...]
 
     def frequency_response(self, freqs_hz: ArrayLike) -> NDArray[np.complex128]:
-        """Complex gain from road velocity, shape (..., F, outputs, inputs), by batched solves."""
+        """Complex gain from road velocity, shape (..., F, outputs, inputs), by batched solves.
+
+        A steady state exists only for a stable design: an unstable (or marginally stable) design
+        gets ``inf`` gains (its response grows without bound), a design with non-finite matrices
+        NaN; the other designs are unaffected.
+        """
         w = 2j * np.pi * np.asarray(freqs_hz, dtype=float)
         n = self.A.shape[-1]
-        eye = np.eye(n)
-        a = self.A[..., None, :, :]
-        lhs = w[:, None, None] * eye - a
+        lhs = w[:, None, None] * np.eye(n) - self.A[..., None, :, :]
+        x = batched_solve(lhs, self.B[..., None, :, :])
         with np.errstate(all="ignore"):
-            x = np.linalg.solve(lhs, np.broadcast_to(self.B[..., None, :, :], lhs.shape[:-1] + self.B.shape[-1:]))
-        return np.asarray(self.C[..., None, :, :] @ x + self.D[..., None, :, :], dtype=np.complex128)
+            h = np.asarray(self.C[..., None, :, :] @ x + self.D[..., None, :, :], dtype=np.complex128)
+        return steady_state_only(h, self.A, 3)
+
+
+def steady_state_only(h: NDArray[np.complex128], a: NDArray[np.float64], trailing: int) -> NDArray[np.complex128]:
+    """``h`` with inf where the design of ``a`` (batch, n, n) is unstable (no steady state) and NaN
+    where ``a`` is not finite; ``h`` has ``trailing`` axes after the batch axes."""
+    finite = np.all(np.isfinite(a), axis=(-2, -1))
+    stable = stable_matrix(a)
+    sel = (...,) + (None,) * trailing
+    return np.where(finite[sel], np.where(stable[sel], h, np.inf), np.nan)

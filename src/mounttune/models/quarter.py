@@ -26,8 +26,8 @@ from typing import Any, Callable, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError, check_choice, check_nonnegative, check_positive
-from ..units import PARAMETERS, QUANTITIES
+from ..errors import InputError, check_choice
+from ..units import PARAMETERS, QUANTITIES, check_parameter
 from .network import Network, Output, Term
 
 __all__ = ["CarSpec", "G", "MOTOR_POSITIONS", "preset", "PRESET_NOTES", "PRESETS", "QuarterCar", "Value"]
@@ -56,16 +56,21 @@ class QuarterCar:
     c3: Value = 0.0
 
     def validated(self) -> "QuarterCar":
-        """Check every scalar parameter at the edge; raise :class:`InputError` naming the first bad one."""
+        """Check every scalar parameter at the edge; raise :class:`InputError` naming the first bad one.
+
+        A scalar must be finite and inside its plausible range (:data:`mounttune.units.PARAMETERS`,
+        :func:`mounttune.units.check_parameter`). An array is a batch of designs and is not
+        rejected for the values of single designs: a design with a negative stiffness or damping
+        gives ``inf`` (unstable), one with a NaN, inf or singular value (k3 = 0, m = 0) gives NaN,
+        and the other designs of the batch are unaffected.
+        """
         check_choice("motor", self.motor, MOTOR_POSITIONS)
-        used = self.parameter_names()
-        for name in used:
-            unit, zero_ok = PARAMETERS[name].unit, PARAMETERS[name].zero_allowed
+        for name in self.parameter_names():
             value = getattr(self, name)
             if np.ndim(value) == 0:
-                (check_nonnegative if zero_ok else check_positive)(name, value, unit)
-            elif not np.all(np.isfinite(value)):
-                raise InputError(name, value, "be finite for every design")
+                check_parameter(name, value)
+            elif not np.issubdtype(np.asarray(value).dtype, np.number) or np.iscomplexobj(value):
+                raise InputError(name, value, "be an array of real numbers (one per design)")
         return self
 
     def parameter_names(self) -> tuple[str, ...]:

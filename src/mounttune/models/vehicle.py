@@ -36,8 +36,9 @@ from typing import Any, Mapping, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError, check_choice, check_nonnegative, check_positive
-from ..units import PARAMETERS, describe
+from ..errors import InputError, check_choice
+from ..units import BODY_PARAMETERS, PARAMETERS, check_parameter, describe
+from .linalg import batched_eig, batched_solve
 from .network import Network, Output, StateSpace, Term
 from .quarter import MOTOR_POSITIONS, PRESETS, CarSpec, G
 
@@ -49,14 +50,7 @@ ROAD_INPUTS: tuple[str, ...] = tuple(f"road_{c}" for c in CORNERS)
 
 # field -> (unit, zero allowed)
 FIELDS: dict[str, tuple[str, bool]] = {
-    "sprung_mass": ("kg", False),
-    "pitch_inertia": ("kg·m²", False),
-    "roll_inertia": ("kg·m²", False),
-    "lf": ("m", False),
-    "lr": ("m", False),
-    "track": ("m", False),
-    "m_wheel": ("kg", False),
-    "m_motor": ("kg", False),
+    k: (BODY_PARAMETERS[k].unit, BODY_PARAMETERS[k].zero_allowed) for k in BODY_PARAMETERS
 } | {k: (PARAMETERS[k].unit, PARAMETERS[k].zero_allowed) for k in ("k1", "c1", "k2", "c2", "k3", "c3")}  # corner: as the quarter car
 
 
@@ -99,16 +93,20 @@ class VehicleSpec:
     source: str = ""
 
     def __post_init__(self) -> None:
-        for fname, (unit, zero_ok) in FIELDS.items():
+        """Scalars must be finite and in their plausible range (:func:`mounttune.units.check_parameter`).
+
+        A corner parameter given as an array is a batch of designs: it is not rejected for the
+        values of single designs (a NaN, inf or singular value gives NaN for that design, an
+        unstable one ``stable = False``), as for :meth:`QuarterCar.validated`.
+        """
+        for fname in FIELDS:
             value = getattr(self, fname)
             if np.ndim(value) == 0:
-                (check_nonnegative if zero_ok else check_positive)(fname, value, unit)
-            else:
-                arr = np.asarray(value, dtype=float)
-                if fname in ("sprung_mass", "pitch_inertia", "roll_inertia", "lf", "lr", "track"):
-                    raise InputError(fname, value, "be a scalar (body and geometry are not batched)")
-                if not np.all(np.isfinite(arr)):
-                    raise InputError(fname, value, f"be finite for every design ({unit})")
+                check_parameter(fname, value)
+            elif fname in BODY_PARAMETERS and fname not in ("m_wheel", "m_motor"):
+                raise InputError(fname, value, "be a scalar (body and geometry are not batched)")
+            elif not np.issubdtype(np.asarray(value).dtype, np.number) or np.iscomplexobj(value):
+                raise InputError(fname, value, "be an array of real numbers (one per design)")
 
     # ----- construction -------------------------------------------------------------------
     @classmethod
@@ -244,7 +242,7 @@ class VehicleSpec:
         heave = np.array([1.0 if (n == "z" or n.startswith(("w_", "m_"))) else 0.0 for n in names])
         masses = np.stack([np.broadcast_to(np.asarray(net.coordinates[n], dtype=float), net.batch_shape()) for n in names], -1)
         f = -G * masses * heave
-        q = np.linalg.solve(mats["K"], f[..., None])[..., 0]
+        q = batched_solve(mats["K"], f[..., None])[..., 0]  # NaN for a design with a singular K
         return {c: -np.asarray(self.k1) * q[..., names.index(f"w_{c}")] for c in CORNERS}
 
     def modes(self, motor: str) -> list["Mode"]:
@@ -254,12 +252,14 @@ class VehicleSpec:
         labelled by the group (body, wheel, motor) holding most of its kinetic energy |v_i|²·m_i
         and, for wheels and motors, by the corner pattern its shape projects on most: heave
         (+ + + +), pitch (+ + − −), roll (+ − + −) or warp (+ − − +), in the order fl fr rl rr.
+        A mode with Re λ >= 0 (it does not decay: the design is unstable) has ``(unstable)`` appended
+        to its label and ζ <= 0. A design whose matrices are not finite has no modes (empty list).
         """
         net = self.network(motor).first_design()
         mats = net.matrices()
         names = net.names
         n = len(names)
-        lam, vec = np.linalg.eig(net.state_space([]).A)
+        lam, vec = batched_eig(net.state_space([]).A)
         keep = np.imag(lam) >= 0
         lam, vec = lam[keep], vec[:, keep]
         mdiag = np.diag(mats["M"])
@@ -283,6 +283,8 @@ class VehicleSpec:
                 label = f"{group} hop ({max(proj, key=proj.__getitem__)})" if group == "wheel" else f"motor ({max(proj, key=proj.__getitem__)})"
             wn = abs(lam[i])
             zeta = float(-np.real(lam[i]) / wn) if wn > 0 else math.nan
+            if np.real(lam[i]) >= 0:
+                label += " (unstable)"
             out.append(Mode(wn / (2 * math.pi), zeta, label, float(share[group])))
         return out
 

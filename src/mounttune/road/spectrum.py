@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, check_choice, check_positive
+from ..units import check_parameter
 
 __all__ = ["class_bounds", "ISO_BAND", "ISO_CLASSES", "N0", "RoadSpectrum", "SineRoad", "stepped_sine"]
 
@@ -67,8 +68,8 @@ class RoadSpectrum:
     label: str = ""
 
     def __post_init__(self) -> None:
-        check_positive("gd_n0", self.gd_n0, "m³")
-        check_positive("speed", self.speed, "m/s")
+        check_parameter("gd_n0", self.gd_n0)  # finite, in the plausible range of mounttune.units
+        check_parameter("speed", self.speed)
         w = check_positive("waviness", self.waviness)
         if w > 4.0:
             raise InputError("waviness", self.waviness, "be in (0, 4]")

@@ -33,7 +33,8 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, check_positive
-from ..models.network import Network, Output, StateSpace
+from ..models.linalg import batched_eig, batched_solve, stable_matrix
+from ..models.network import Network, Output, StateSpace, steady_state_only
 
 if TYPE_CHECKING:
     pass
@@ -70,15 +71,18 @@ def displacement_response(ss: StateSpace, omap: OutputMap, freqs_hz: ArrayLike) 
     ``H(jω) = (C (jωI − A)⁻¹ B + D)·jω + E`` (exact, batched solves). Unlike
     :meth:`StateSpace.frequency_response` it covers outputs with a static part (pitch under a
     pitch input, wheel loads under warp), whose velocity-input rows are NaN.
+    An unstable design gets ``inf`` (no steady state), a non-finite one NaN, as in
+    :meth:`StateSpace.frequency_response`; the other designs are unaffected.
     """
     f = np.asarray(freqs_hz, dtype=float)
     w = 2j * np.pi * f
     n = ss.A.shape[-1]
     lhs = w[:, None, None] * np.eye(n) - ss.A[..., None, :, :]
+    x = batched_solve(lhs, ss.B[..., None, :, :])
     with np.errstate(all="ignore"):
-        x = np.linalg.solve(lhs, np.broadcast_to(ss.B[..., None, :, :], lhs.shape[:-1] + ss.B.shape[-1:]))
-    hv = omap.C[..., None, :, :] @ x + omap.D[..., None, :, :]
-    return hv * w[:, None, None] + omap.E[..., None, :, :]
+        hv = omap.C[..., None, :, :] @ x + omap.D[..., None, :, :]
+        h = hv * w[:, None, None] + omap.E[..., None, :, :]
+    return steady_state_only(np.asarray(h, dtype=np.complex128), ss.A, 3)
 
 
 def discretise(a: NDArray[np.float64], b: NDArray[np.float64], dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -139,11 +143,13 @@ def _modal(a: NDArray[np.float64], b: NDArray[np.float64], dt: float):  # type: 
     Returns ``(mu, beta, v, cond)`` with ``mu = e^{λΔt}`` and ``beta = V⁻¹Γ`` computed as
     ``(e^{λΔt} − 1)/λ · V⁻¹B`` (Δt where λ = 0), i.e. the same exact Φ = V e^{ΛΔt} V⁻¹, Γ.
     """
-    lam, v = np.linalg.eig(a)
-    cond = np.linalg.cond(v)
-    ok = np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)
-    vinv = np.zeros_like(v)
-    vinv[ok] = np.linalg.inv(v[ok])
+    lam, v = batched_eig(a)
+    with np.errstate(all="ignore"):
+        finite = np.all(np.isfinite(v), axis=(-2, -1))
+        cond = np.full(finite.shape, np.inf)
+        cond[finite] = np.linalg.cond(v[finite])
+    ok = cond < _MODAL_COND_LIMIT
+    vinv = np.where(ok[..., None, None], batched_solve(v, np.eye(v.shape[-1]), check_condition=False), 0.0)
     ldt = lam * dt
     mu = np.exp(ldt)
     with np.errstate(all="ignore"):
@@ -215,9 +221,8 @@ class SimulationResult:
 
 
 def _unstable(a: NDArray[np.float64]) -> NDArray[np.bool_]:
-    lam = np.linalg.eigvals(a)
-    scale = np.maximum(np.max(np.abs(lam), axis=-1), 1.0)
-    return np.max(np.real(lam), axis=-1) > 1e-9 * scale
+    """A pole in the right half plane (marginal, undamped modes stay bounded and are simulated)."""
+    return ~stable_matrix(a, marginal_ok=True)
 
 
 def road_velocity(t: NDArray[np.float64], road: NDArray[np.float64]) -> NDArray[np.float64]:

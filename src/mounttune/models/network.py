@@ -147,14 +147,15 @@ class Network:
         }
         for i, m in enumerate(self.coordinates.values()):
             mats["M"][..., i, i] = m
-        for lk in self.links:
-            ta, ea = self._vectors(lk.a)
-            tb, eb = self._vectors(lk.b)
-            t, e = ta - tb, ea - eb
-            v = np.asarray(lk.value, dtype=float)[..., None, None]
-            key, key_in = ("K", "K_in") if lk.kind == "spring" else ("C", "C_in")
-            mats[key] += v * np.outer(t, t)
-            mats[key_in] -= v * np.outer(t, e)
+        with np.errstate(all="ignore"):  # an inf value gives NaN entries: NaN for that design only
+            for lk in self.links:
+                ta, ea = self._vectors(lk.a)
+                tb, eb = self._vectors(lk.b)
+                t, e = ta - tb, ea - eb
+                v = np.asarray(lk.value, dtype=float)[..., None, None]
+                key, key_in = ("K", "K_in") if lk.kind == "spring" else ("C", "C_in")
+                mats[key] += v * np.outer(t, t)
+                mats[key_in] -= v * np.outer(t, e)
         return mats
 
     def quasi_static_gain(self) -> NDArray[np.float64]:
@@ -299,6 +300,12 @@ class Network:
             by default computed by :meth:`stationary_flags`. Give it when the parameter values are
             symbolic (casadi), taken from a numeric design of the same topology.
         """
+        with np.errstate(all="ignore"):  # NaN/inf parameters stay NaN/inf for their design, silently
+            return self._transfer(outputs, road, stationary)
+
+    def _transfer(
+        self, outputs: Sequence[Output], road: str | None = None, stationary: Mapping[str, bool] | None = None
+    ) -> "Transfer":
         road = road or self.inputs[0]
         col = self.inputs.index(road)
         names = self.names

@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from .spectrum import ISO_BAND, ISO_CLASSES, RoadSpectrum
 
-__all__ = ["Jump", "JUMP_HEIGHT", "JUMP_RAMP", "MeasuredRoad", "parse_road", "RandomRoad", "ROAD_CHOICES", "RoadProfile", "Sine", "SINE_AMPLITUDE"]
+__all__ = ["check_step", "Jump", "JUMP_HEIGHT", "JUMP_RAMP", "MeasuredRoad", "parse_road", "RandomRoad", "ROAD_CHOICES", "RoadProfile", "SAMPLES_PER_PERIOD", "Sine", "SINE_AMPLITUDE"]
 
 JUMP_HEIGHT = 0.1  # m, seed §V.C
 JUMP_UP, JUMP_DOWN = 6.0, 6.5  # s, seed §V.C
@@ -39,8 +39,20 @@ JUMP_RAMP = 0.05  # s, our choice for "steeply" / "quickly"
 SINE_AMPLITUDE = 0.005  # m, seed §III
 
 
+SAMPLES_PER_PERIOD = 10
+"""Fewest time samples per period of a road's highest frequency. The simulation holds the sampled
+road linearly between samples (exact for that interpolant), so the step must resolve the road:
+with N samples per period the linear interpolant of a sine stays within π²/(2N²) of its amplitude
+(4.9 % at N = 10) and nothing aliases, where N < 2 (above the Nyquist frequency) would turn a
+2000 Hz sine sampled every 1 ms into a near-constant road and a meaningless tiny response."""
+
+
 class RoadProfile(Protocol):
     """What the simulation needs from a road."""
+
+    def max_step(self, speed: float) -> tuple[float, str]:
+        """The largest time step (s) that resolves this road at ``speed`` (m/s), and why (words)."""
+        ...
 
     @property
     def description(self) -> str:
@@ -104,6 +116,10 @@ class Jump:
     def default_duration(self, speed: float, wheelbase: float) -> float:
         return 10.0
 
+    def max_step(self, speed: float) -> tuple[float, str]:
+        ramp = min(self.rise, self.fall)
+        return ramp / SAMPLES_PER_PERIOD, f"{SAMPLES_PER_PERIOD} samples over its shortest ramp of {ramp:g} s"
+
 
 @dataclass(frozen=True)
 class Sine:
@@ -134,6 +150,9 @@ class Sine:
 
     def default_duration(self, speed: float, wheelbase: float) -> float:
         return 5.0
+
+    def max_step(self, speed: float) -> tuple[float, str]:
+        return 1.0 / (SAMPLES_PER_PERIOD * self.frequency), f"{SAMPLES_PER_PERIOD} samples per period of its {self.frequency:g} Hz"
 
 
 @dataclass(frozen=True)
@@ -226,6 +245,13 @@ class RandomRoad:
     def default_duration(self, speed: float, wheelbase: float) -> float:
         return 20.0
 
+    def max_step(self, speed: float) -> tuple[float, str]:
+        f = self.band[1] * speed
+        return 1.0 / (SAMPLES_PER_PERIOD * f), (
+            f"{SAMPLES_PER_PERIOD} samples per period of its highest frequency, band edge "
+            f"{self.band[1]:g} cycles/m × {speed:g} m/s = {f:g} Hz"
+        )
+
 
 @dataclass(frozen=True)
 class MeasuredRoad:
@@ -297,6 +323,30 @@ class MeasuredRoad:
 
     def default_duration(self, speed: float, wheelbase: float) -> float:
         return max((self.distance[-1] - self.distance[0] - wheelbase) / speed, 0.0)
+
+    def max_step(self, speed: float) -> tuple[float, str]:
+        # the profile's own sampling sets its highest frequency: speed/(2·spacing) at its Nyquist
+        # limit; a time step longer than one spacing would skip measured points (aliasing). We
+        # require one sample per smallest spacing, not 10 per Nyquist period: a measured
+        # profile's content near its own Nyquist limit is measurement noise, not road.
+        spacing = float(np.min(np.diff(self.distance)))
+        return spacing / speed, f"one sample per profile spacing of {spacing:g} m at {speed:g} m/s"
+
+
+def check_step(road: RoadProfile, speed: float, dt: float) -> None:
+    """InputError unless the time step ``dt`` (s) resolves ``road`` at ``speed`` (m/s).
+
+    The one check against aliasing for every road (see :data:`SAMPLES_PER_PERIOD` and each road's
+    ``max_step``); the message names the road and the step, and the largest step allowed.
+    """
+    limit, why = road.max_step(speed)
+    if dt > limit * (1.0 + 1e-12):
+        raise InputError(
+            "road",
+            road.description,
+            f"be resolved by the time step: dt = {dt:g} s is above {limit:.3g} s ({why}); "
+            "choose a smaller time step (dt, --dt) or a road of lower frequency (--road)",
+        )
 
 
 ROAD_CHOICES = "jump, jump-left, sine10, sine15, sine:<Hz>, iso:<A..H>[:seed], or a .csv file"

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, check_nonnegative, check_positive
+from ..road.profiles import check_step
 from .engine import SimulationResult, output_map, simulate
 
 if TYPE_CHECKING:
@@ -48,11 +49,14 @@ def simulate_vehicle(
 ) -> VehicleRun:
     """Drive ``spec`` with its motor at ``motor`` over ``road`` at ``speed`` (m/s) for ``duration`` (s).
 
-    Samples every ``dt`` (s, default 1 ms); ``duration`` defaults to the road's own. The response
+    Samples every ``dt`` (s, default 1 ms), which must resolve the road
+    (:func:`mounttune.road.profiles.check_step`: ≥ 10 samples per period of its highest frequency,
+    else InputError); ``duration`` defaults to the road's own. The response
     is exact for the piecewise-linear interpolant of the sampled road (see the module docstring).
     """
     check_positive("speed", speed, "m/s")
     dt = check_positive("dt", dt, "s")
+    check_step(road, speed, dt)  # the one aliasing check: dt must resolve the road
     if duration is None:
         duration = road.default_duration(speed, spec.wheelbase)
     duration = check_positive("duration", duration, "s")

@@ -21,16 +21,17 @@ __all__ = ["astrom_recursion", "EXACT", "exact_variance", "h2_integral", "h2_int
 def _routh(den: NDArray[np.float64]) -> tuple[list[Any], Any, Any, Any]:
     """Åström's normalised descending coefficients of A (and the scale factors) for a batch.
 
-    Returns ``(a, scale, w, lead)``: ``a`` as :func:`astrom_recursion` takes it, for A(wσ)·sign/lead/wⁿ
+    Returns ``(a, scale, w, lead)``: ``a`` as :func:`astrom_recursion` takes it, for A(wσ)/(lead·wⁿ)
     with the frequency scale ``w = |A(0)/a_lead|^(1/n)`` per design (1 where that is not finite or 0).
     """
     n = den.shape[-1] - 1
     lead = den[..., n]
-    sign = np.where(lead < 0, -1.0, 1.0)
     w = np.abs(den[..., 0] / lead) ** (1.0 / n)
     w = np.where((w > 0) & np.isfinite(w), w, 1.0)
-    a, _ = rescaled_descending([den[..., i] for i in range(n + 1)], [0.0] * n, sign / lead, w)
-    return a, sign / lead, w, lead
+    # dividing by the leading coefficient itself (not its magnitude) makes a_0 = 1 > 0 whatever its
+    # sign, as Routh's test requires; B is scaled alike, so |B/A|² is unchanged
+    a, _ = rescaled_descending([den[..., i] for i in range(n + 1)], [0.0] * n, 1.0 / lead, w)
+    return a, 1.0 / lead, w, lead
 
 
 def _all_positive(pivots: Sequence[Any], shape: tuple[int, ...]) -> NDArray[np.bool_]:
@@ -58,7 +59,8 @@ def hurwitz(den: ArrayLike) -> NDArray[np.bool_]:
 
     ``den`` (..., n+1) holds ascending coefficients. The test is Routh's: every pivot of the Routh
     table (the same pivots as in :func:`h2_integral`'s recursion, on the same frequency-rescaled
-    coefficients) is > 0. Non-finite coefficients give False. O(n²) elementwise operations.
+    coefficients) is > 0. Non-finite coefficients and a zero leading coefficient (the degree is
+    that of the array) give False. O(n²) elementwise operations.
 
     >>> hurwitz(np.array([[2.0, 3.0, 1.0], [-2.0, -1.0, 1.0]]))  # (s+1)(s+2), (s+1)(s-2)
     array([ True, False])
@@ -67,7 +69,7 @@ def hurwitz(den: ArrayLike) -> NDArray[np.bool_]:
     with np.errstate(all="ignore"):
         a, _, _, _ = _routh(den)
         _, pivots = astrom_recursion(a, [0.0] * len(a))
-        return _all_positive(pivots, den.shape[:-1]) & np.all(np.isfinite(den), axis=-1)
+        return _all_positive(pivots, den.shape[:-1]) & np.all(np.isfinite(den), axis=-1) & (den[..., -1] != 0)
 
 
 def steady_or_unbounded(values: ArrayLike, den: ArrayLike) -> NDArray[np.float64]:

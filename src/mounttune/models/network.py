@@ -177,19 +177,21 @@ class Network:
         net.links = [Link(lk.name, lk.kind, lk.a, lk.b, pick(lk.value)) for lk in self.links]
         return net
 
-    def representative_design(self) -> "Network":
-        """One design of the batch that shows the topology: the first whose inertias and link values
-        are all finite and > 0 (so its stiffness matrix is regular when the topology allows it);
-        if there is none, the topology with every inertia and link value set to 1."""
+    def representative_design(self, tries: int = 16) -> "Network":
+        """One design of the batch that shows the topology: among the first ``tries`` designs whose
+        inertias and link values are all finite and > 0, the first with a regular stiffness matrix
+        (a finite quasi-static gain); failing that, the topology with every inertia and link value
+        set to 1."""
         shape = self.batch_shape()
         good = np.ones(shape, dtype=bool)
         with np.errstate(invalid="ignore"):
             for v in list(self.coordinates.values()) + [lk.value for lk in self.links]:
                 arr = np.asarray(v, dtype=float)
                 good &= np.broadcast_to(np.isfinite(arr) & (arr > 0), shape)
-        hits = np.flatnonzero(good.ravel())
-        if hits.size:
-            return self.first_design(int(hits[0]))
+        for i in np.flatnonzero(good.ravel())[:tries]:
+            net = self.first_design(int(i))
+            if np.all(np.isfinite(net.quasi_static_gain())):
+                return net
         net = Network({q: 1.0 for q in self.coordinates}, self.inputs)
         net.links = [Link(lk.name, lk.kind, lk.a, lk.b, 1.0) for lk in self.links]
         return net

@@ -25,6 +25,11 @@ __all__ = ["adjugate_columns", "Coef", "determinant", "Poly"]
 
 Coef = Union[None, float, NDArray[np.float64]]
 
+# Coefficient arithmetic never warns: a design with a NaN or inf parameter, or one whose
+# coefficients overflow, gets NaN/inf coefficients, which the metrics turn into NaN for that design
+# (mounttune.metrics.exact.regular); a numpy RuntimeWarning would only leak to the user.
+_quiet = np.errstate(all="ignore")
+
 
 def _add(a: Coef, b: Coef) -> Coef:
     if a is None:
@@ -66,18 +71,21 @@ class Poly:
         """Structural degree (-1 for the zero polynomial)."""
         return len(self.trim().c) - 1
 
+    @_quiet
     def __add__(self, other: "Poly") -> "Poly":
         n = max(len(self.c), len(other.c))
         a = self.c + (None,) * (n - len(self.c))
         b = other.c + (None,) * (n - len(other.c))
         return Poly(tuple(_add(x, y) for x, y in zip(a, b))).trim()
 
+    @_quiet
     def __neg__(self) -> "Poly":
         return Poly(tuple(None if x is None else -x for x in self.c))
 
     def __sub__(self, other: "Poly") -> "Poly":
         return self + (-other)
 
+    @_quiet
     def __mul__(self, other: "Poly") -> "Poly":
         if not self.c or not other.c:
             return Poly.zero()
@@ -89,6 +97,7 @@ class Poly:
                 out[i + j] = _add(out[i + j], _mul(x, y))
         return Poly(tuple(out)).trim()
 
+    @_quiet
     def scale(self, factor: Coef) -> "Poly":
         return Poly(tuple(_mul(x, factor) for x in self.c)).trim()
 
@@ -109,6 +118,7 @@ class Poly:
                 out[..., i] = x
         return out
 
+    @_quiet
     def __call__(self, s: ArrayLike) -> NDArray[np.complex128]:
         """Evaluate at complex ``s`` by Horner's rule; coefficient batch shapes broadcast with s."""
         s = np.asarray(s)

@@ -20,6 +20,14 @@ in front, ``(..., n, n)``. Two equivalent views are produced:
 
 Sign conventions: displacements and forces are positive upwards; the force of a link is
 ``k·(a − b)`` or ``c·(ȧ − ḃ)``, i.e. the tension-positive force that the link exerts on point b.
+
+Inerters and massless nodes (for mount networks, :mod:`mounttune.models.mounts`): an inerter of
+inertance b (kg) between two coordinates exerts ``b·(ä − b̈)``; it adds ``b·t tᵀ`` to M (off-diagonal
+terms included) and ``b·s²`` terms to the impedance matrix ``Z(s) = M s² + C s + K``. A coordinate
+given the inertia ``0`` (a Python or NumPy scalar zero) with no inerter on it is a *massless node*:
+its row of M is structurally zero, so its equation is first order (``C_z q̇ + K_z q = …``, a
+spring and a damper in series), and the state space keeps its position as a first-order state
+(:meth:`Network.state_space`); the transfer polynomials simply have no s² term in its row.
 """
 
 from __future__ import annotations
@@ -44,10 +52,13 @@ def _point(p: PointLike) -> dict[str, float]:
 
 @dataclass(frozen=True)
 class Link:
-    """A spring (N/m) or damper (N·s/m) between two points; ``force = value·(a − b)`` (or rates)."""
+    """A spring (N/m), damper (N·s/m) or inerter (kg) between two points.
+
+    ``force = value·(a − b)``, ``value·(ȧ − ḃ)`` or ``value·(ä − b̈)`` respectively.
+    """
 
     name: str
-    kind: Literal["spring", "damper"]
+    kind: Literal["spring", "damper", "inerter"]
     a: Mapping[str, float]
     b: Mapping[str, float]
     value: Value
@@ -96,6 +107,22 @@ class Network:
         self.links.append(Link(name, "damper", _point(a), _point(b), c))
         return self
 
+    def inerter(self, name: str, a: PointLike, b: PointLike, b_value: Value) -> "Network":
+        """An inerter of inertance ``b_value`` (kg) between two points of coordinates only.
+
+        A road input on an inerter would need road acceleration as an input; it is refused.
+        """
+        pa, pb = _point(a), _point(b)
+        if any(key in self.inputs for key in (*pa, *pb)):
+            raise ValueError(f"inerter {name!r}: an inerter on a road input is not supported")
+        self.links.append(Link(name, "inerter", pa, pb, b_value))
+        return self
+
+    def massless(self) -> list[str]:
+        """Coordinates with structurally zero inertia (scalar 0) and no inerter on them."""
+        on_inerter = {key for lk in self.links if lk.kind == "inerter" for key in (*lk.a, *lk.b)}
+        return [q for q, m in self.coordinates.items() if _is_zero(m) and q not in on_inerter]
+
     def link(self, name: str) -> Link:
         for lk in self.links:
             if lk.name == name:
@@ -105,7 +132,7 @@ class Network:
     def link_force(self, name: str, unit: str = "N", description: str = "") -> Output:
         """Output: the force of link ``name`` (positive in tension a above b)."""
         lk = self.link(name)
-        order = 0 if lk.kind == "spring" else 1
+        order = {"spring": 0, "damper": 1, "inerter": 2}[lk.kind]
         rel = dict(lk.a)
         for key, v in lk.b.items():
             rel[key] = rel.get(key, 0.0) - v
@@ -151,6 +178,9 @@ class Network:
             tb, eb = self._vectors(lk.b)
             t, e = ta - tb, ea - eb
             v = np.asarray(lk.value, dtype=float)[..., None, None]
+            if lk.kind == "inerter":  # no road input on an inerter (refused when built)
+                mats["M"] += v * np.outer(t, t)
+                continue
             key, key_in = ("K", "K_in") if lk.kind == "spring" else ("C", "C_in")
             mats[key] += v * np.outer(t, t)
             mats[key_in] -= v * np.outer(t, e)
@@ -180,7 +210,16 @@ class Network:
         values, decides it, so it is checked on the first design of the batch.
         """
         net = self.first_design()
-        g = net.quasi_static_gain()
+        springless = net.springless()
+        free = np.zeros(len(net.coordinates), dtype=bool)
+        if springless:  # their rows of K are zero: the gain of the stiff ones (their positions are no outputs)
+            ri, _, _ = net._reduced_sets()
+            free[:] = True
+            free[ri] = False
+            g = np.zeros((len(net.coordinates), len(net.inputs)))
+            g[ri] = net._stiff_gain()
+        else:
+            g = net.quasi_static_gain()
         flags = []
         for out in outputs:
             res = np.zeros(len(self.inputs))
@@ -188,6 +227,9 @@ class Network:
             for term in out.terms:
                 if term.order == 0:
                     t, e = self._vectors(term.point)
+                    if np.any(t[free] != 0):
+                        res += np.inf
+                        continue
                     coef = float(np.ravel(np.asarray(term.coef, dtype=float))[0])
                     res += coef * (t @ g + e)
                     scale += abs(coef) * (np.abs(t).sum() + np.abs(e).sum())
@@ -199,8 +241,11 @@ class Network:
         """State-space model with road-velocity inputs; see the module docstring.
 
         Outputs that are not relative quantities (absolute displacements) cannot be written with
-        road velocity as input: their rows are NaN.
+        road velocity as input: their rows are NaN. A network with massless nodes or springless
+        coordinates is reduced by :meth:`_state_space_reduced`.
         """
+        if self.massless() or self.springless():
+            return self._state_space_reduced(outputs)
         mats = self.matrices()
         shape = self.batch_shape()
         n, r = len(self.coordinates), len(self.inputs)
@@ -236,6 +281,8 @@ class Network:
         which a time simulation can still report because it knows the road displacement x0.
         Shapes: C (..., p, 2n); D, E (..., p, r).
         """
+        if self.massless() or self.springless():
+            return self._output_matrices_reduced(outputs, a, b)
         n, r, p = len(self.coordinates), len(self.inputs), len(outputs)
         shape = a.shape[:-2]
         g = -b[..., :n, :]  # the quasi-static gain G: state_space stores B[:n] = −G
@@ -286,19 +333,25 @@ class Network:
         def add(i: int, j: int, p: Poly) -> None:
             z[i][j] = z[i][j] + p
 
+        massless, springless = set(self.massless()), set(self.springless())
         for i, (q, m) in enumerate(self.coordinates.items()):
-            add(i, i, Poly((None, None, m)))
+            if q not in massless:  # a massless node's row has no s² term (structural zero)
+                add(i, i, Poly((None, None, m)))
         for lk in self.links:
             ta, ea = self._vectors(lk.a)
             tb, eb = self._vectors(lk.b)
             t, e = ta - tb, ea - eb
-            power = 0 if lk.kind == "spring" else 1
+            power = {"spring": 0, "damper": 1, "inerter": 2}[lk.kind]
             nz = [int(i) for i in np.flatnonzero(t)]
             for i in nz:
                 for j in nz:
                     add(i, j, Poly((None,) * power + (lk.value * (t[i] * t[j]),)))
                 if e[col] != 0:
                     f[i] = f[i] + Poly((None,) * power + (lk.value * (-t[i] * e[col]),))
+        for i, q in enumerate(names):
+            if q in springless:  # every entry of its row has the factor s: divide it out
+                z[i] = [p.shift(-1) for p in z[i]]
+                f[i] = f[i].shift(-1)
         det = determinant(z)
         forced = [j for j in range(n) if f[j].c]
         adj = adjugate_columns(z, forced)
@@ -324,6 +377,166 @@ class Network:
             nums[out.name] = p
         units = {o.name: o.unit for o in outputs}
         return Transfer(det, nums, stationary, units)
+
+
+    # ----- massless nodes and springless coordinates ------------------------------------------
+    def springless(self) -> list[str]:
+        """Coordinates that no spring touches (their position does not matter, only their velocity).
+
+        Such a coordinate needs inertia (its own or an inerter's): the joint of a damper and an
+        inerter in series is one. Its equation ``Σ (m s² + c s)·X = …`` has the factor s, which
+        :meth:`transfer` divides out; :meth:`state_space` keeps only its velocity as a state.
+        """
+        stiff = {key for lk in self.links if lk.kind == "spring" for key, v in {**lk.a, **lk.b}.items() if v != 0}
+        return [q for q in self.coordinates if q not in stiff]
+
+    def _reduced_sets(self) -> tuple[list[int], list[int], list[int]]:
+        """Indices (stiff r, with inertia a, massless z) for :meth:`_state_space_reduced`."""
+        names = self.names
+        zset, wset = set(self.massless()), set(self.springless())
+        both = sorted(zset & wset)
+        if both:
+            raise ValueError(f"coordinate {both[0]!r} has neither inertia nor a spring: its motion is undetermined")
+        r = [i for i, q in enumerate(names) if q not in wset]
+        a = [i for i, q in enumerate(names) if q not in zset]
+        z = [i for i, q in enumerate(names) if q in zset]
+        return r, a, z
+
+    def _stiff_gain(self, mats: Mapping[str, NDArray[np.float64]] | None = None) -> NDArray[np.float64]:
+        """The quasi-static gain of the stiff coordinates, ``G_r = K_rr⁻¹ K_in,r`` (…, n_r, r)."""
+        mats = mats if mats is not None else self.matrices()
+        ri, _, _ = self._reduced_sets()
+        k = mats["K"][..., ri, :][..., :, ri]
+        return _solve_each(k, mats["K_in"][..., ri, :])
+
+    def _state_space_reduced(self, outputs: Sequence[Output]) -> "StateSpace":
+        """State space of a network with massless nodes z and/or springless coordinates w.
+
+        Positions are kept for the stiff coordinates r (deviations ``p_r = q_r − G_r x0``, with
+        ``G_r = K_rr⁻¹ K_in,r``), velocities for the coordinates with inertia a. A massless node's
+        row of ``M q̈ + C q̇ + K q = K_in x0 + C_in ẋ0`` gives its velocity algebraically,
+        ``v_z = C_zz⁻¹(−K_zr p_r − C_za v_a + C_in,z u)`` (each node needs a damper), so its position
+        is a first-order state; a springless coordinate's position is not a state at all. With
+        ``v = S X + T u``, ``X = [p_r, v_a]``, u = ẋ0:
+        ``ṗ_r = S_r X + (T_r − G_r) u`` and ``M_aa v̇_a = −(K_ar·[I 0] + C_a S) X + (C_in,a − C_a T) u``.
+        With no massless or springless coordinate this is exactly :meth:`state_space`'s system.
+        Designs where C_zz, M_aa or K_rr is singular get NaN matrices (no exception).
+        """
+        mats = self.matrices()
+        shape = self.batch_shape()
+        names = self.names
+        n, r = len(names), len(self.inputs)
+        ri, ai, zi = self._reduced_sets()
+        nr, na = len(ri), len(ai)
+        m, c, k = mats["M"], mats["C"], mats["K"]
+        g = self._stiff_gain(mats)
+        s_mat = np.zeros(shape + (n, nr + na))
+        t_mat = np.zeros(shape + (n, r))
+        for col, i in enumerate(ai):
+            s_mat[..., i, nr + col] = 1.0
+        if zi:
+            czz = c[..., zi, :][..., :, zi]
+            rhs = np.concatenate([-k[..., zi, :][..., :, ri], -c[..., zi, :][..., :, ai], mats["C_in"][..., zi, :]], axis=-1)
+            sol = _solve_each(czz, rhs)  # [P_z | Q_z | R_z]
+            s_mat[..., zi, :] = sol[..., :, : nr + na]
+            t_mat[..., zi, :] = sol[..., :, nr + na :]
+        c_a = c[..., ai, :]
+        k_full = np.zeros(shape + (na, nr + na))
+        k_full[..., :, :nr] = k[..., ai, :][..., :, ri]
+        m_aa = m[..., ai, :][..., :, ai]
+        acc = _solve_each(m_aa, np.concatenate([-(k_full + c_a @ s_mat), mats["C_in"][..., ai, :] - c_a @ t_mat], axis=-1))
+        a = np.concatenate([s_mat[..., ri, :], acc[..., :, : nr + na]], axis=-2)
+        b = np.concatenate([t_mat[..., ri, :] - g, acc[..., :, nr + na :]], axis=-2)
+        cc, d, _ = self._output_matrices_reduced(outputs, a, b, g)
+        for row, ok in enumerate(self.stationary_flags(outputs)):
+            if not ok:
+                cc[..., row, :] = np.nan
+                d[..., row, :] = np.nan
+        states = [f"{names[i]}-static" for i in ri] + [f"d{names[i]}/dt" for i in ai]
+        return StateSpace(a, b, cc, d, tuple(states), tuple(self.inputs), tuple(o.name for o in outputs))
+
+    def _output_matrices_reduced(
+        self,
+        outputs: Sequence[Output],
+        a: NDArray[np.float64],
+        b: NDArray[np.float64],
+        g: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """:meth:`output_matrices` for the states of :meth:`_state_space_reduced`.
+
+        Velocities: a coordinate with inertia has its own state; a massless node's is
+        ``A[p_z] X + (B[p_z] + G_z) u``. Accelerations of coordinates with inertia are the rows
+        ``A[n_r:], B[n_r:]``. The position of a springless coordinate and the acceleration of a
+        massless node are not outputs (ValueError).
+        """
+        names = self.names
+        n, r, p = len(names), len(self.inputs), len(outputs)
+        ri, ai, zi = self._reduced_sets()
+        nr = len(ri)
+        if g is None:
+            g = self._stiff_gain()
+        shape = a.shape[:-2]
+        nx = a.shape[-1]
+        vel_x = np.zeros(shape + (n, nx))
+        vel_u = np.zeros(shape + (n, r))
+        for col, i in enumerate(ai):
+            vel_x[..., i, nr + col] = 1.0
+        pos_row = {i: row for row, i in enumerate(ri)}
+        for i in zi:
+            vel_x[..., i, :] = a[..., pos_row[i], :]
+            vel_u[..., i, :] = b[..., pos_row[i], :] + g[..., pos_row[i], :]
+        acc_x = np.zeros(shape + (n, nx))
+        acc_u = np.zeros(shape + (n, r))
+        acc_x[..., ai, :] = a[..., nr:, :]
+        acc_u[..., ai, :] = b[..., nr:, :]
+        c = np.zeros(shape + (p, nx))
+        d = np.zeros(shape + (p, r))
+        e = np.zeros(shape + (p, r))
+        free = [i for i in range(n) if i not in pos_row]
+        for row, out in enumerate(outputs):
+            for term in out.terms:
+                tq, te = self._vectors(term.point)
+                coef = np.asarray(term.coef, dtype=float)[..., None]
+                if term.order == 0:
+                    if any(tq[i] != 0 for i in free):
+                        raise ValueError(f"output {out.name!r}: the position of a springless coordinate is not an output")
+                    c[..., row, :nr] += coef * tq[ri]
+                    e[..., row, :] += coef * (tq[ri] @ g + te)
+                elif term.order == 1:
+                    c[..., row, :] += coef * (tq @ vel_x)
+                    d[..., row, :] += coef * (tq @ vel_u + te)
+                elif term.order == 2:
+                    if np.any(te != 0):
+                        raise ValueError(f"output {out.name!r}: road acceleration is not an output")
+                    if any(tq[i] != 0 for i in zi):
+                        raise ValueError(f"output {out.name!r}: the acceleration of a massless node is not an output")
+                    c[..., row, :] += coef * (tq @ acc_x)
+                    d[..., row, :] += coef * (tq @ acc_u)
+                else:
+                    raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
+        return c, d, e
+
+
+def _is_zero(value: object) -> bool:
+    """True for a Python or NumPy *scalar* zero (a structural zero inertia), False otherwise."""
+    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+        return bool(value == 0)
+    return isinstance(value, np.ndarray) and value.ndim == 0 and bool(value == 0)
+
+
+def _solve_each(lhs: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``solve(lhs, rhs)`` over a batch; designs whose ``lhs`` is singular or not finite get NaN."""
+    shape = np.broadcast_shapes(lhs.shape[:-2], rhs.shape[:-2])
+    lhs = np.broadcast_to(lhs, shape + lhs.shape[-2:])
+    rhs = np.broadcast_to(rhs, shape + rhs.shape[-2:])
+    with np.errstate(all="ignore"):
+        ok = np.all(np.isfinite(lhs), axis=(-2, -1))
+        if lhs.shape[-1]:
+            cond = np.linalg.cond(np.where(ok[..., None, None], lhs, np.eye(lhs.shape[-1])))
+            ok &= np.isfinite(cond) & (cond < 1e14)
+        safe = np.where(ok[..., None, None], lhs, np.eye(lhs.shape[-1]))
+        out = np.linalg.solve(safe, rhs)
+    return np.asarray(np.where(ok[..., None, None], out, np.nan), dtype=np.float64)
 
 
 @dataclass(frozen=True)

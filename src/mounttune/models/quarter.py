@@ -20,8 +20,8 @@ seed's definitions: ``Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0)`` (contact-force fl
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Any, Callable, Union
+from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING, Any, Callable, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,6 +29,9 @@ from numpy.typing import NDArray
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from ..units import PARAMETERS, QUANTITIES
 from .network import Network, Output, Term
+
+if TYPE_CHECKING:
+    from .mounts import Mount
 
 __all__ = ["CarSpec", "G", "MOTOR_POSITIONS", "preset", "PRESET_NOTES", "PRESETS", "QuarterCar", "Value"]
 
@@ -42,6 +45,11 @@ class QuarterCar:
 
     For the 2-DOF structures ``m3``, ``k3`` and ``c3`` are carried but unused (the motor's mass is
     already inside m1 or m2).
+
+    ``mount`` (suspended motor only) is the mount's layout, a :class:`~mounttune.models.mounts.Mount`;
+    None is today's Kelvin–Voigt k3/c3 mount, built exactly as before. In every layout k3 and c3
+    remain the mount's design parameters (see :mod:`mounttune.models.mounts` for what they mean).
+    ``repr`` shows the mount only when one is set, so existing fingerprints are unchanged.
     """
 
     motor: str
@@ -54,6 +62,12 @@ class QuarterCar:
     m3: Value = 0.0
     k3: Value = 0.0
     c3: Value = 0.0
+    # a Mount or None; annotated Any so that QuarterCar(motor, **{seed name: float}) type-checks
+    mount: Any = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{f.name}={getattr(self, f.name)!r}" for f in fields(self) if f.repr)
+        return f"QuarterCar({shown}" + (f", mount={self.mount!r})" if self.mount is not None else ")")
 
     def validated(self) -> "QuarterCar":
         """Check every scalar parameter at the edge; raise :class:`InputError` naming the first bad one."""
@@ -66,6 +80,8 @@ class QuarterCar:
                 (check_nonnegative if zero_ok else check_positive)(name, value, unit)
             elif not np.all(np.isfinite(value)):
                 raise InputError(name, value, "be finite for every design")
+        if self.mount is not None:
+            self.mount.validated()
         return self
 
     def parameter_names(self) -> tuple[str, ...]:
@@ -98,9 +114,22 @@ class QuarterCar:
         net.damper("suspension_damper", "x1", "x2", self.c2)
         if self.motor == "suspended":
             net.coordinate("x3", self.m3)
-            net.spring("mount_spring", "x1", "x3", self.k3)
-            net.damper("mount_damper", "x1", "x3", self.c3)
+            if self.mount is None:
+                net.spring("mount_spring", "x1", "x3", self.k3)
+                net.damper("mount_damper", "x1", "x3", self.c3)
+            else:
+                self.mount.add_to(net, "x1", "x3", self.k3, self.c3)
         return net
+
+    def mount_force_terms(self, net: Network) -> tuple[Term, ...]:
+        """Terms of the mount's force on the motor in ``net`` (suspended motor), for any layout."""
+        if self.mount is None:
+            return net.link_force("mount_spring").terms + net.link_force("mount_damper").terms
+        return self.mount.force_terms(net)
+
+    def with_mount(self, mount: "Mount") -> "QuarterCar":
+        """The car with ``mount``, and k3, c3 set to the values that reproduce it as written."""
+        return replace(self, mount=mount.validated()).with_(**mount.nominal())
 
     def outputs(self, net: Network | None = None) -> list[Output]:
         """The quarter car's named outputs (descriptions from :data:`mounttune.units.QUANTITIES`)."""
@@ -122,10 +151,8 @@ class QuarterCar:
             Output("tyre_deflection", "m", (Term({"x1": 1.0, "road": -1.0}, 0),), d["tyre_deflection"]),
         ]
         if self.motor == "suspended":
-            fk = net.link_force("mount_spring")
-            fm = net.link_force("mount_damper")
             outs.insert(5, Output("motor_rattle", "m", (Term({"x3": 1.0, "x1": -1.0}, 0),), d["motor_rattle"]))
-            outs.insert(6, Output("mount_force", "N", fk.terms + fm.terms, d["mount_force"]))
+            outs.insert(6, Output("mount_force", "N", self.mount_force_terms(net), d["mount_force"]))
         return outs
 
     def output_names(self) -> list[str]:

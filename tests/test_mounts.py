@@ -1,0 +1,272 @@
+"""Mount networks (Kelvin–Voigt, generalised Maxwell, inerter layouts), the mount fit and ``fit-mount``.
+
+References are independent of the code under test:
+
+* dynamic stiffnesses written out by hand from the layouts' element laws (springs k·x, dampers c·ẋ,
+  inerters b·ẍ; elements in series add compliances);
+* hand-written M, C, K of the quarter car with an inerter, states relative to the road, and
+  scipy's Lyapunov solver for the variance under white road velocity;
+* frequency-domain quadrature of ∫|H(f)|² S_u df with the quarter car's 3×3 complex dynamic
+  stiffness matrix solved per frequency and the mount's K*(f) taken from a function (analytic, or
+  the measured table interpolated by np.interp), not from the fitted network;
+* the road level S_u = (2π n0)² Gd(n0) v, ISO 8608 class C (Gd(n0) = 256e-6 m³, n0 = 0.1 cycles/m)
+  at 20 m/s, written here from the standard.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from mounttune.errors import InputError
+from mounttune.metrics.exact import exact_variance, symbolic_variances
+from mounttune.metrics.rms import rms
+from mounttune.models.mounts import (
+    GeneralisedMaxwell,
+    InerterParallel,
+    InerterSeries,
+    KelvinVoigt,
+    mount_from_table,
+    mount_to_toml,
+)
+from mounttune.models.network import Network, Output, Term
+from mounttune.models.quarter import preset
+from mounttune.road.spectrum import RoadSpectrum
+
+SPECTRUM = RoadSpectrum.iso("C", 20.0)
+S_U = (2 * math.pi * 0.1) ** 2 * 256e-6 * 20.0  # single-sided road-velocity PSD, m²/s²/Hz
+# seed-low suspended car (seed Table I, III, §IV): written out, not read from the presets
+M1, M2, M3, K1, C1, K2, C2 = 30.0, 330.0, 20.0, 180000.0, 50.0, 16000.0, 1496.0
+GM = GeneralisedMaxwell(30000.0, ((20000.0, 200.0), (12000.0, 30.0), (5000.0, 2.0)), c0=150.0)
+
+
+def gm_by_hand(f: np.ndarray) -> np.ndarray:
+    """K*(j2πf) of GM: spring ∥ dashpot ∥ three spring–damper series pairs (compliances add)."""
+    s = 2j * np.pi * f
+    out = 30000.0 + 150.0 * s
+    for k, c in ((20000.0, 200.0), (12000.0, 30.0), (5000.0, 2.0)):
+        out = out + 1.0 / (1.0 / k + 1.0 / (c * s))
+    return out
+
+
+# ----- the network realisations ------------------------------------------------------------------
+def test_spec_constants_match_preset() -> None:
+    car = preset("seed-low", "suspended")
+    assert (car.m1, car.m2, car.m3, car.k1, car.c1, car.k2, car.c2) == (M1, M2, M3, K1, C1, K2, C2)
+    assert SPECTRUM.white_velocity_psd == pytest.approx(S_U, rel=1e-14)
+
+
+def test_default_mount_is_bit_for_bit_the_old_car() -> None:
+    """mount=None and an explicit Kelvin–Voigt build the same matrices; the repr is unchanged."""
+    car = preset("seed-low", "suspended")
+    kv = car.with_(mount=KelvinVoigt())
+    assert "mount" not in repr(car) and "KelvinVoigt" in repr(kv)
+    a, b = car.network().matrices(), kv.network().matrices()
+    for key in a:
+        assert np.array_equal(a[key], b[key])
+    va = exact_variance(car, SPECTRUM, car.output_names())
+    vb = exact_variance(kv, SPECTRUM, car.output_names())
+    assert all(np.array_equal(va[n], vb[n]) for n in va)
+
+
+def _probe(mount, k3, c3):  # type: ignore[no-untyped-def]
+    """A hub on a spring to the road and a motor, with the mount between; outputs F and x1 − x3."""
+    net = Network()
+    net.coordinate("x1", 10.0).coordinate("x3", 20.0)
+    net.spring("ground", "x1", "road", 1.0e5)
+    terms = mount.add_to(net, "x1", "x3", k3, c3)
+    outs = [Output("force", "N", terms), Output("gap", "m", (Term({"x1": 1.0, "x3": -1.0}, 0),))]
+    return net, outs
+
+
+@pytest.mark.parametrize(
+    "mount, k3, c3, by_hand",
+    [
+        (GM, 30000.0, 382.0, gm_by_hand),
+        # the same shape scaled, stiffnesses × 2 and dampings × 1/2: every term of K* doubles at
+        # a quarter of the frequency (k0 → 2k0; c0 s → 2·c0(s/4); 1/(1/2k + 2/cs) = 2/(1/k + 4/cs))
+        (GM, 60000.0, 191.0, lambda f: 2.0 * gm_by_hand(f / 4.0)),
+        (InerterParallel(4.0), 30000.0, 500.0, lambda f: 30000.0 + 500.0 * (2j * np.pi * f) + 4.0 * (2j * np.pi * f) ** 2),
+        (InerterSeries(4.0), 30000.0, 500.0, lambda f: 30000.0 + 1.0 / (1.0 / (500.0 * 2j * np.pi * f) + 1.0 / (4.0 * (2j * np.pi * f) ** 2))),
+    ],
+)
+def test_realisation_matches_dynamic_stiffness(mount, k3, c3, by_hand) -> None:  # type: ignore[no-untyped-def]
+    """Transfer polynomials, state space and ``stiffness`` all give the hand-written K*(s)."""
+    f = np.geomspace(1e-2, 1e3, 60)
+    s = 2j * np.pi * f
+    net, outs = _probe(mount, k3, c3)
+    tr = net.transfer(outs, stationary={"force": True, "gap": True})
+    k_tf = tr.num["force"](s) / tr.num["gap"](s)
+    ss = net.state_space(outs)
+    h = ss.frequency_response(f)[..., 0]
+    k_ss = h[:, 0] / h[:, 1]
+    ref = by_hand(f)
+    np.testing.assert_allclose(k_tf, ref, rtol=1e-9)
+    np.testing.assert_allclose(k_ss, ref, rtol=1e-9)
+    np.testing.assert_allclose(mount.stiffness(f, k3, c3), ref, rtol=1e-12)
+
+
+def test_massless_nodes_are_first_order_states() -> None:
+    """Three Maxwell nodes add three states (positions only), not six; no fictitious mass."""
+    net, outs = _probe(GM, 30000.0, 382.0)
+    assert net.massless() == ["mount_node1", "mount_node2", "mount_node3"]
+    ss = net.state_space(outs)
+    assert ss.A.shape == (2 * 2 + 3, 2 * 2 + 3)
+    assert [s for s in ss.states if "mount_node" in s] == ["mount_node1-static", "mount_node2-static", "mount_node3-static"]
+    # the polynomial denominator has degree 2·2 + 3 = 7: one per first-order node
+    assert net.transfer(outs, stationary={"force": True, "gap": True}).den.degree == 7
+
+
+def _lyapunov_variance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    p = scipy.linalg.solve_continuous_lyapunov(a, -b @ b.T)
+    return 0.5 * S_U * np.diag(c @ p @ c.T)
+
+
+def test_inerter_parallel_exact_rms_matches_lyapunov() -> None:
+    """Hand-written quarter car with an inerter b between hub and motor, states relative to the road.
+
+    M = [[m1+b, 0, −b], [0, m2, 0], [−b, 0, m3+b]] (the inerter's b·(ẍ1 − ẍ3) on both), y = x − x0,
+    v = ẋ: ẏ = v − u, M v̇ = −K y − C v + [c1, 0, 0]ᵀ u (C v includes c1 ẋ1).
+    """
+    k3, c3, b = 40000.0, 800.0, 6.0
+    mm = np.array([[M1 + b, 0, -b], [0, M2, 0], [-b, 0, M3 + b]])
+    kk = np.array([[K1 + K2 + k3, -K2, -k3], [-K2, K2, 0], [-k3, 0, k3]])
+    cc = np.array([[C1 + C2 + c3, -C2, -c3], [-C2, C2, 0], [-c3, 0, c3]])
+    minv = np.linalg.inv(mm)
+    a = np.block([[np.zeros((3, 3)), np.eye(3)], [-minv @ kk, -minv @ cc]])
+    bb = np.concatenate([-np.ones(3), minv @ np.array([C1, 0, 0])])[:, None]
+    outputs = {
+        "contact_force": [K1, 0, 0, 0, 0, 0],
+        "suspension_travel": [-1, 1, 0, 0, 0, 0],
+        "motor_rattle": [-1, 0, 1, 0, 0, 0],
+        "body_accel": (a[4]).tolist(),  # ẍ2 has no road-velocity feedthrough (bb[4] = 0)
+    }
+    assert bb[4, 0] == 0.0
+    ref = _lyapunov_variance(a, bb, np.array(list(outputs.values())))
+    car = preset("seed-low", "suspended", k3=k3, c3=c3).with_(mount=InerterParallel(b))
+    res = rms(car, SPECTRUM, list(outputs))
+    for name, v in zip(outputs, ref):
+        assert res.values[name] ** 2 == pytest.approx(v, rel=1e-10), name
+    # the inerter passes wheel acceleration (with c1 > 0 it has a road-velocity feedthrough) to the motor
+    assert rms(car, SPECTRUM, ["motor_accel"]).values["motor_accel"] == math.inf
+
+
+def test_inerter_series_exact_rms_matches_lyapunov() -> None:
+    """Damper c3 hub→node, inerter b node→motor, spring k3 hub→motor; the node has no spring.
+
+    States: y1, y2, y3 (relative to the road) and v1, v2, v3, vn. M = diag(m1, m2) ⊕ [[m3+b, −b],
+    [−b, b]] on (x3, node); the damper couples x1 and the node. Mount force on the motor
+    k3(x1 − x3) + c3(ẋ1 − ẋn) (the damper's force is the inerter's: the node has no mass).
+    """
+    k3, c3, b = 40000.0, 800.0, 6.0
+    mm = np.array([[M1, 0, 0, 0], [0, M2, 0, 0], [0, 0, M3 + b, -b], [0, 0, -b, b]])
+    ky = np.array([[K1 + K2 + k3, -K2, -k3], [-K2, K2, 0], [-k3, 0, k3], [0, 0, 0]])  # 4 rows × y
+    cc = np.array([[C1 + C2 + c3, -C2, 0, -c3], [-C2, C2, 0, 0], [0, 0, 0, 0], [-c3, 0, 0, c3]])
+    minv = np.linalg.inv(mm)
+    a = np.zeros((7, 7))
+    a[:3, 3:6] = np.eye(3)
+    a[3:, :3] = -minv @ ky
+    a[3:, 3:] = -minv @ cc
+    bb = np.concatenate([-np.ones(3), minv @ np.array([C1, 0, 0, 0])])[:, None]
+    outputs = {
+        "contact_force": [K1, 0, 0, 0, 0, 0, 0],
+        "motor_rattle": [-1, 0, 1, 0, 0, 0, 0],
+        "mount_force": [k3, 0, -k3, c3, 0, 0, -c3],
+        "body_accel": a[4].tolist(),
+    }
+    ref = _lyapunov_variance(a, bb, np.array(list(outputs.values())))
+    car = preset("seed-low", "suspended", k3=k3, c3=c3).with_(mount=InerterSeries(b))
+    res = rms(car, SPECTRUM, list(outputs))
+    for name, v in zip(outputs, ref):
+        assert res.values[name] ** 2 == pytest.approx(v, rel=1e-10), name
+
+
+def quadrature_variance_by_hand(kstar, k3_outputs=("contact_force", "body_accel", "motor_rattle"), fmin=1e-4, fmax=1e7, points=600001):  # type: ignore[no-untyped-def]
+    """∫ |H_v(f)|² S_u df over [fmin, fmax] with the mount's K*(f) from the function ``kstar``.
+
+    Z(f) X = F X0 with Z = −ω²M + jωC + K of wheel and body plus the mount K*(f) between wheel and
+    motor; F = [k1 + jωc1, 0, 0]; H_v = H_x/(jω) (road velocity input). Trapezoid rule in log f.
+    """
+    f = np.geomspace(fmin, fmax, points)
+    w = 2 * np.pi * f
+    jw = 1j * w
+    km = kstar(f)
+    z = np.zeros((f.size, 3, 3), dtype=complex)
+    z[:, 0, 0] = -(w**2) * M1 + jw * (C1 + C2) + K1 + K2 + km
+    z[:, 0, 1] = z[:, 1, 0] = -(jw * C2 + K2)
+    z[:, 0, 2] = z[:, 2, 0] = -km
+    z[:, 1, 1] = -(w**2) * M2 + jw * C2 + K2
+    z[:, 2, 2] = -(w**2) * M3 + km
+    rhs = np.zeros((f.size, 3), dtype=complex)
+    rhs[:, 0] = K1 + jw * C1
+    x = np.linalg.solve(z, rhs[..., None])[..., 0]
+    h = {
+        "contact_force": K1 * (x[:, 0] - 1.0),
+        "body_accel": -(w**2) * x[:, 1],
+        "motor_rattle": x[:, 2] - x[:, 0],
+    }
+    out = {}
+    for name in k3_outputs:
+        g = np.abs(h[name] / jw) ** 2 * S_U * f  # d f = f d(ln f)
+        out[name] = float(np.trapezoid(g, np.log(f)))
+    return out
+
+
+def test_gm_mount_exact_rms_matches_quadrature_with_its_stiffness() -> None:
+    """The massless-node network inside the quarter car against quadrature with the hand K*(f)."""
+    car = preset("seed-low", "suspended").with_mount(GM)
+    assert (car.k3, car.c3) == (30000.0, 382.0)
+    ref = quadrature_variance_by_hand(gm_by_hand)
+    res = rms(car, SPECTRUM, list(ref))
+    for name, v in ref.items():
+        # trapezoid on 6e5 log points over 1e-4..1e7 Hz: ~1e-8 relative; the slowest tail, contact
+        # force ~ k1²·S_u/(2πf)², leaves 4e-7 beyond 1e7 Hz
+        assert res.values[name] ** 2 == pytest.approx(v, rel=1e-6), name
+
+
+def test_gm_mount_casadi_batch_and_simulation_work_unchanged() -> None:
+    """IPOPT's symbolic variances, a batch over k3 and an exact time simulation with a GM mount."""
+    import casadi as ca
+
+    from mounttune.simulate.engine import simulate_network
+
+    car = preset("seed-low", "suspended").with_mount(GM)
+    names = ["contact_force", "body_accel", "motor_rattle", "body_accel_wk"]
+    x = ca.SX.sym("x", 2)
+    sym = symbolic_variances(car.with_(k3=x[0], c3=x[1]), car, SPECTRUM, names)
+    fun = ca.Function("f", [x], [ca.vertcat(*[sym[n] for n in names])])
+    num = exact_variance(car, SPECTRUM, names)
+    np.testing.assert_allclose(fun([30000.0, 382.0]).full().ravel(), [num[n] for n in names], rtol=1e-12)
+    k3 = np.array([20000.0, 30000.0, 60000.0])
+    batch = exact_variance(car.with_(k3=k3), SPECTRUM, ["contact_force"])["contact_force"]
+    single = [exact_variance(car.with_(k3=k), SPECTRUM, ["contact_force"])["contact_force"] for k in k3]
+    np.testing.assert_allclose(batch, np.ravel(single), rtol=1e-13)
+    # a 10 mm road step: the static motor rattle returns to zero and the mount holds the motor
+    net = car.network()
+    outs = [o for o in car.outputs(net) if o.name in ("motor_rattle", "tyre_deflection")]
+    t = np.arange(0.0, 20.0, 2e-3)
+    sim = simulate_network(net, outs, t, np.where(t > 0.1, 0.01, 0.0)[None])
+    assert bool(sim.stable)
+    assert abs(sim.trace("motor_rattle")[-1]) < 1e-6
+    assert np.max(np.abs(sim.trace("motor_rattle"))) > 1e-4
+
+
+def test_mount_validation_and_tables() -> None:
+    with pytest.raises(InputError, match=r"mount.k0 must be a finite number > 0 N/m, got -1.0"):
+        GeneralisedMaxwell(-1.0, ((1.0, 1.0),)).validated()
+    with pytest.raises(InputError, match=r"mount.b3 must be a finite number > 0 kg, got 0.0"):
+        InerterSeries(0.0).validated()
+    with pytest.raises(InputError, match=r"mount must have damping"):
+        GeneralisedMaxwell(1.0).validated()
+    with pytest.raises(InputError, match=r"mount.layout must be one of kelvin-voigt, generalised-maxwell"):
+        mount_from_table({"layout": "hydraulic"})
+    with pytest.raises(InputError, match=r"mount.b3 must not be given for layout 'generalised-maxwell'"):
+        mount_from_table({"layout": "generalised-maxwell", "k0": 1.0, "b3": 1.0})
+    import tomllib
+
+    back = mount_from_table(tomllib.loads(mount_to_toml(GM, ["a header"], {"max_rel_error": 0.01})))
+    assert back == GM
+    assert mount_from_table({"layout": "inerter-series", "b3": 2}) == InerterSeries(2.0)

@@ -16,6 +16,7 @@ References are independent of the code under test:
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -270,3 +271,148 @@ def test_mount_validation_and_tables() -> None:
     back = mount_from_table(tomllib.loads(mount_to_toml(GM, ["a header"], {"max_rel_error": 0.01})))
     assert back == GM
     assert mount_from_table({"layout": "inerter-series", "b3": 2}) == InerterSeries(2.0)
+
+
+# ----- the fit ----------------------------------------------------------------------------------
+from mounttune.models.mount_fit import MountData, fit_generalised_maxwell, read_mount_csv  # noqa: E402
+
+F_DATA = np.geomspace(0.1, 1000.0, 81)
+
+
+def test_known_generalised_maxwell_recovered_from_noisy_data() -> None:
+    """Three Maxwell elements relaxing at 1, 10, 100 Hz (grid points), 1 % noise on K' and K''.
+
+    Tolerances: k0 and the element stiffnesses within 5 %, the relaxation frequencies exact (they
+    are on the grid), K* within 2 % at every frequency. The noise is seeded (rng 7): 1 %
+    Gaussian, so |ΔK*|/|K*| of the data itself reaches ~3 % at a few points; the fit averages it out.
+    """
+    truth = [(8000.0, 1.0), (12000.0, 10.0), (16000.0, 100.0)]  # (k_i N/m, relaxation Hz)
+    s = 2j * np.pi * F_DATA
+    exact = 20000.0 + sum(k * (s / (2 * np.pi * fr)) / (1 + s / (2 * np.pi * fr)) for k, fr in truth)
+    rng = np.random.default_rng(7)
+    noisy = exact.real * (1 + 0.01 * rng.standard_normal(F_DATA.size)) + 1j * exact.imag * (1 + 0.01 * rng.standard_normal(F_DATA.size))
+    fit = fit_generalised_maxwell(MountData.checked(F_DATA, noisy.real, noisy.imag), terms=3, per_decade=4, parallel_damper=False)
+    assert fit.terms == 3 and fit.passive
+    assert fit.mount.k0 == pytest.approx(20000.0, rel=0.05)
+    np.testing.assert_allclose(fit.relaxation_hz, [1.0, 10.0, 100.0], rtol=1e-12)
+    np.testing.assert_allclose([k for k, _ in fit.mount.elements], [k for k, _ in truth], rtol=0.05)
+    np.testing.assert_allclose([c for _, c in fit.mount.elements], [k / (2 * np.pi * fr) for k, fr in truth], rtol=0.05)
+    fitted = fit.mount
+    assert np.max(np.abs(fitted.stiffness(F_DATA, *fitted.nominal().values()) - exact) / np.abs(exact)) < 0.02
+
+
+def test_fit_is_passive_at_every_frequency() -> None:
+    """Non-negative coefficients: K''(f) ≥ 0 on a grid far wider than the data, as well as at it."""
+    k = 30000.0 + 1j * 6000.0 * (F_DATA / 10.0) ** 0.3  # a power-law loss, no exact GM form
+    fit = fit_generalised_maxwell(MountData.checked(F_DATA, k.real, k.imag), terms=6)
+    assert fit.passive
+    m = fit.mount
+    assert m.k0 >= 0 and m.c0 >= 0 and all(kk > 0 and cc > 0 for kk, cc in m.elements)
+    wide = np.geomspace(1e-6, 1e8, 2000)
+    assert np.all(m.stiffness(wide, *m.nominal().values()).imag >= 0)
+
+
+def test_kelvin_voigt_fitted_from_its_own_stiffness_comes_back() -> None:
+    k = 30000.0 + 2j * np.pi * F_DATA * 500.0
+    fit = fit_generalised_maxwell(MountData.checked(F_DATA, k.real, k.imag), terms=6)
+    assert fit.terms == 0
+    assert fit.mount.k0 == pytest.approx(30000.0, rel=1e-9)
+    assert fit.mount.c0 == pytest.approx(500.0, rel=1e-9)
+    assert fit.max_rel_error < 1e-9
+
+
+RUBBER = Path(__file__).resolve().parents[1] / "studies" / "data" / "rubber-mount.csv"
+
+
+def _fractional_zener(f: np.ndarray) -> np.ndarray:
+    """The data set's model, from its header: k0 32 kN/m, k∞ 96 kN/m, τ = 1/(2π·50 Hz), α = 0.45."""
+    x = (2j * np.pi * f / (2 * np.pi * 50.0)) ** 0.45
+    return (32000.0 + 96000.0 * x) / (1 + x)
+
+
+def test_rubber_data_set_is_the_stated_model() -> None:
+    data = read_mount_csv(RUBBER)
+    assert data.freqs_hz[0] == 0.5 and data.freqs_hz[-1] == 500.0 and data.freqs_hz.size == 61
+    np.testing.assert_allclose(data.kstar, _fractional_zener(data.freqs_hz), rtol=1e-9)
+
+
+def test_fitted_rubber_mount_in_the_car_matches_quadrature_with_the_measured_table() -> None:
+    """Exact H2 RMS of the car with the fitted 6-term mount against quadrature with K*(f) taken
+    from the measured table itself (K' and K'' interpolated linearly in log f by np.interp, held
+    at the end values outside 0.5–500 Hz): no fitted network in the reference.
+
+    Tolerance 0.5 %: the fit is within 0.3 % of the table; the hold outside the band differs from
+    the rubber's true K* by up to ~12 % below 0.5 Hz, where the motor moves with the hub.
+    """
+    data = read_mount_csv(RUBBER)
+    fit = fit_generalised_maxwell(data, terms=6)
+    assert fit.max_rel_error < 0.02 and fit.terms <= 6
+    lf = np.log(data.freqs_hz)
+
+    def measured(f: np.ndarray) -> np.ndarray:
+        x = np.log(f)
+        return np.interp(x, lf, data.storage) + 1j * np.interp(x, lf, data.loss)
+
+    ref = quadrature_variance_by_hand(measured)
+    car = preset("seed-low", "suspended").with_mount(fit.mount)
+    res = rms(car, SPECTRUM, list(ref))
+    assert all(res.method[n] == "exact H2" for n in ref)
+    for name, v in ref.items():
+        assert res.values[name] == pytest.approx(math.sqrt(v), rel=5e-3), name
+
+
+# ----- the command ------------------------------------------------------------------------------
+def test_fit_mount_command_json_and_mount_file(cli, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "rubber.toml"
+    res = cli("fit-mount", str(RUBBER), "--json", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    doc = res.json()
+    assert doc["passive"] is True and doc["terms"] <= 6 and doc["max_rel_error"] < 0.02
+    assert {"k0", "elements", "max_rel_error", "passive", "terms"} <= set(doc)
+    from mounttune.models.mounts import load_mount
+
+    mount = load_mount(out)
+    assert isinstance(mount, GeneralisedMaxwell) and mount.k0 == doc["k0"]
+    assert [{"k": k, "c": c} for k, c in mount.elements] == [{"k": e["k"], "c": e["c"]} for e in doc["elements"]]
+
+
+def _csv(tmp_path: Path, text: str) -> str:
+    p = tmp_path / "data.csv"
+    p.write_text(text, encoding="utf-8")
+    return str(p)
+
+
+GOOD = "frequency_hz,storage_n_per_m,loss_n_per_m\n" + "".join(f"{f:g},{30000 + f:g},{100 * f:g}\n" for f in (1, 2, 5, 10, 20, 50, 100))
+
+
+@pytest.mark.parametrize(
+    "text, args, message",
+    [
+        ("", (), r"DATA.csv must have a header line and data rows \(the file is empty\)"),
+        ("frequency_hz,storage_n_per_m\n1,2\n", (), r"DATA.csv columns must include .* \(missing loss_n_per_m\)"),
+        (GOOD.replace("\n5,", "\n2,", 1), (), r"frequency_hz \(row 3\) must increase strictly \(no repeats\), after 2 Hz, got 2.0"),
+        (GOOD.replace("\n10,", "\n1,", 1), (), r"frequency_hz \(row 4\) must increase strictly"),
+        (GOOD.replace(",30005,", ",-5,"), (), r"storage_n_per_m \(row 3\) must be a finite number > 0 N/m, got -5.0"),
+        (GOOD.replace(",500\n", ",nan\n"), (), r"loss_n_per_m \(row 3\) must be a finite number >= 0 N/m .*got nan"),
+        (GOOD.replace(",500\n", ",abc\n"), (), r"loss_n_per_m \(row 3\) must be a number, got 'abc'"),
+        (GOOD, ("--terms", "6"), r"data must have at least 8 points for 6 terms .*got '7 points in 1-100 Hz'"),
+        (GOOD, ("--fmin", "200"), r"--fmax must be a finite number > fmin \(200 Hz\)"),
+    ],
+)
+def test_fit_mount_bad_data_exits_2_with_one_line(cli, tmp_path: Path, text: str, args: tuple[str, ...], message: str) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "m.toml"
+    res = cli("fit-mount", _csv(tmp_path, text), "--out", str(out), *args)
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mounttune: error: "), res.stderr
+    assert __import__("re").search(message, lines[0]), lines[0]
+    assert not out.exists()
+
+
+def test_fit_mount_that_misses_the_accuracy_writes_nothing(cli, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "m.toml"
+    res = cli("fit-mount", str(RUBBER), "--terms", "1", "--out", str(out), "--plot", str(tmp_path / "p.png"))
+    assert res.returncode == 2
+    assert "fit must reach a max relative error <= 2 % with at most 1 terms" in res.stderr
+    assert not out.exists() and not (tmp_path / "p.png").exists()
+    assert list(tmp_path.iterdir()) == []

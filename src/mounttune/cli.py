@@ -19,7 +19,7 @@ from .errors import MounttuneError
 
 __all__ = ["build_parser", "COMMANDS", "main", "UsageError"]
 
-COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate")
+COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "fit-mount")
 
 
 class UsageError(MounttuneError):
@@ -37,9 +37,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="mounttune", description="Tune the mount of an in-wheel motor.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
-        if importlib.util.find_spec(f"mounttune.commands.{name}") is None:
+        module_name = f"mounttune.commands.{name.replace('-', '_')}"  # fit-mount -> commands/fit_mount.py
+        if importlib.util.find_spec(module_name) is None:
             continue
-        module = importlib.import_module(f"mounttune.commands.{name}")
+        module = importlib.import_module(module_name)
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         p.set_defaults(_run=module.run)

@@ -341,8 +341,9 @@ def test_fitted_rubber_mount_in_the_car_matches_quadrature_with_the_measured_tab
     from the measured table itself (K' and K'' interpolated linearly in log f by np.interp, held
     at the end values outside 0.5–500 Hz): no fitted network in the reference.
 
-    Tolerance 0.5 %: the fit is within 0.3 % of the table; the hold outside the band differs from
-    the rubber's true K* by up to ~12 % below 0.5 Hz, where the motor moves with the hub.
+    Tolerance 0.2 % (a run gives 0.03–0.06 %): the fit is within 0.3 % of the table, and the hold
+    outside the band departs from the rubber's own K* mainly below 0.5 Hz, where the motor moves
+    with the hub and the mount hardly matters.
     """
     data = read_mount_csv(RUBBER)
     fit = fit_generalised_maxwell(data, terms=6)
@@ -358,7 +359,7 @@ def test_fitted_rubber_mount_in_the_car_matches_quadrature_with_the_measured_tab
     res = rms(car, SPECTRUM, list(ref))
     assert all(res.method[n] == "exact H2" for n in ref)
     for name, v in ref.items():
-        assert res.values[name] == pytest.approx(math.sqrt(v), rel=5e-3), name
+        assert res.values[name] == pytest.approx(math.sqrt(v), rel=2e-3), name
 
 
 # ----- the command ------------------------------------------------------------------------------

@@ -1,0 +1,57 @@
+"""``mounttune compare DESIGNS.toml [--out DIR] [--pdf]``: the design report for named designs, no optimisation.
+
+Reads a designs file (car preset, motor position and parameter overrides per named design, one
+ISO 8608 road; see ``studies/compare.toml`` and :mod:`mounttune.report.compare`), prints each
+design's metrics as a text table and writes one self-contained HTML report,
+``DIR/compare.html`` (default ``results/<name>/``), whose path is printed last. Bad input
+(missing or malformed file, unknown key, bad value) exits 2 with one line and writes nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["HELP", "add_arguments", "run"]
+
+HELP = "compare named designs (car, motor, mount) on a road: text table and an HTML report, no optimisation"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("designs", metavar="DESIGNS.toml", help="designs file (see studies/compare.toml)")
+    parser.add_argument("--out", metavar="DIR", help="folder for compare.html (default results/<name>)")
+    parser.add_argument("--pdf", action="store_true", help="also print the report to compare.pdf with headless Chromium")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..report.compare import REPORT_FILE, build_compare_context, load_designs
+    from ..report.files import atomic_write_text
+    from ..report.pages import check_out_dir, render_page
+    from ..report.tables import format_table
+
+    comp = load_designs(args.designs)
+    out = Path(args.out) if args.out else Path("results") / comp.name
+    check_out_dir(out)
+    if args.pdf:
+        from ..report.pdf import find_chromium
+
+        find_chromium()  # before any work: a missing browser is one line, nothing written
+    ctx = build_compare_context(comp)
+    html = render_page("compare.html.j2", ctx)
+    p = comp.road
+    print(f"{comp.name}: {len(comp.designs)} designs; road ISO {p.road_class} at {p.speed:g} m/s; exact H2 RMS values")
+    headers = ["design", "motor"] + [m["name"] + (f" ({m['unit']})" if m["unit"] else "") for m in ctx["metrics"]] + ["a_w (m/s²)", "comfort", "lift-off"]
+    rows = [[d["label"], d["motor"]] + [c["text"] for c in d["F"]] + [d["aw"]["text"], d["comfort"], d["lift_off"]["text"]]
+            for d in ctx["designs"]]
+    print(format_table(headers, rows))
+    target = out / REPORT_FILE
+    if args.pdf:
+        from ..report.pdf import print_pdf
+
+        out.mkdir(parents=True, exist_ok=True)
+        print_pdf(html, target.with_suffix(".pdf"))
+    written = atomic_write_text(target, html)
+    if args.pdf:
+        print(f"pdf: {target.with_suffix('.pdf')}")
+    print(f"report: {written}")
+    return 0

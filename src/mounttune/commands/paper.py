@@ -1,0 +1,52 @@
+"""``mounttune paper [--out DIR] [--pdf]``: the seed paper's analysis recomputed as a report.
+
+Regenerates the paper's figures that mounttune's models cover (quarter-car frequency responses of
+Figs. 6–15, whole-vehicle jump and sine traces of §V) beside what the paper's figures show, and its
+claims table (:mod:`mounttune.report.claims`); prints the claims' verdicts as a text table and writes
+``DIR/paper.html`` (default ``results/paper/``), whose path is printed last.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["HELP", "add_arguments", "run"]
+
+HELP = "recompute the seed paper's figures and claims and write them as an HTML report"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", metavar="DIR", help="folder for paper.html (default results/paper)")
+    parser.add_argument("--pdf", action="store_true", help="also print the report to paper.pdf with headless Chromium")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..report.files import atomic_write_text
+    from ..report.pages import check_out_dir, render_page
+    from ..report.paper import REPORT_FILE, build_paper_context
+    from ..report.tables import format_table
+
+    out = Path(args.out) if args.out else Path("results") / "paper"
+    check_out_dir(out)
+    if args.pdf:
+        from ..report.pdf import find_chromium
+
+        find_chromium()
+    ctx = build_paper_context()
+    html = render_page("paper.html.j2", ctx)
+    rows = [[c["id"], f"{c['section']}, {c['figures']}", c["verdict"]] for c in ctx["claims"]]
+    print(format_table(["claim", "where", "reproduced"], rows))
+    n = ctx["counts"]
+    print(f"{len(rows)} claims of the seed paper: {n['yes']} yes, {n['partly']} partly, {n['no']} no (reasons in the report)")
+    target = out / REPORT_FILE
+    if args.pdf:
+        from ..report.pdf import print_pdf
+
+        out.mkdir(parents=True, exist_ok=True)
+        print_pdf(html, target.with_suffix(".pdf"))
+    written = atomic_write_text(target, html)
+    if args.pdf:
+        print(f"pdf: {target.with_suffix('.pdf')}")
+    print(f"report: {written}")
+    return 0

@@ -128,7 +128,8 @@ def build_paper_context() -> dict[str, Any]:
         fig, data = _vehicle_figure(*vspec)
         figures.append(fig)
         fig_data[fig["id"]] = data
-    claims = []
+    claims: list[dict[str, Any]] = []
+    checked: dict[str, Any] = {}
     counts = {"yes": 0, "partly": 0, "no": 0}
     for c in CLAIMS:
         f = c.check()
@@ -138,8 +139,8 @@ def build_paper_context() -> dict[str, Any]:
             "verdict": f.verdict, "numbers": [{"label": lab, "value": _num(v), "unit": u} for lab, v, u in f.numbers],
             "rule": f.rule, "reason": f.reason, "method": f.method,
         })
-    fig_data["claims"] = {c["id"]: {"verdict": c["verdict"], "numbers": [[n["label"], float(n["value"]["value"] or "nan"), n["unit"]] for n in c["numbers"]]}
-                          for c in claims}
+        checked[c.id] = {"verdict": f.verdict, "numbers": [[lab, v, u] for lab, v, u in f.numbers]}
+    fig_data["claims"] = checked
     ramps = []
     for r in JUMP_RAMPS:
         vals = [vehicle_peak(jump_run(m, r), o) for o in VEHICLE_OUTPUTS for m in ("integral", "detached")]

@@ -347,3 +347,26 @@ def test_road_holding_per_wheel() -> None:
     for c in CORNERS:
         assert float(hold[f"dynamic_load_ratio_{c}"]) == pytest.approx(float(res.values[f"contact_force_{c}"]) / float(loads[c]))
     assert float(hold["dynamic_load_ratio"]) == max(float(hold[f"dynamic_load_ratio_{c}"]) for c in CORNERS)
+
+
+# ----- the command ------------------------------------------------------------------------------------------
+def test_cli_vehicle_rms_json_equals_library(cli) -> None:
+    res = cli("rms", "--vehicle", "small-ev", "--motor", "suspended", "--json", "--detail", "--tracks", "correlated", "--k3", "20000")
+    assert res.returncode == 0, res.stderr
+    data = res.json()
+    spec = vehicle_preset("small-ev", "seed-low", "suspended", k3=20000.0)
+    lib = vehicle_rms(spec, "suspended", ROAD, tracks="correlated")
+    assert data["rms"]["pitch"] == pytest.approx(float(lib.values["pitch"]), rel=1e-12)
+    assert data["rms"]["contact_force_total_fl"] is None  # infinite: strict JSON null
+    assert data["method"]["cg_accel"] == "exact H2 (Gramian, wheelbase delay)"
+    assert data["delay_s"] == pytest.approx(2.7 / 20.0)
+    table = cli("rms", "--vehicle", "small-ev", "--motor", "integral")
+    assert table.returncode == 0 and "exact H2 (Gramian, wheelbase delay)" in table.stdout
+    assert "dynamic_load_ratio_rl" in table.stdout
+
+
+def test_cli_vehicle_rms_refuses_band_limited_road(cli) -> None:
+    res = cli("rms", "--vehicle", "small-ev", "--iso-band")
+    assert res.returncode == 2 and "white road velocity" in res.stderr
+    bad = cli("rms", "--vehicle", "small-ev", "--tracks", "left")
+    assert bad.returncode == 2 and "--tracks" in bad.stderr

@@ -30,6 +30,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--iso-band", action="store_true", help="use ISO 8608's 0.011-2.83 cycles/m band")
     p.add_argument("--json", action="store_true", help="print {output: RMS} as JSON")
     p.add_argument("--detail", action="store_true", help="with --json: methods, error bounds, road holding, comfort")
+    # whole vehicle (see _run_vehicle)
+    p.add_argument(
+        "--vehicle", help="whole vehicle: body preset (small-ev, decoupled) or a vehicle TOML file; "
+        "exact RMS with the wheelbase delay (white road velocity only)",
+    )
+    p.add_argument(
+        "--tracks", default="independent",
+        help="with --vehicle: left and right tracks independent (default) or correlated (one signal)",
+    )
 
 
 def spectrum_from_args(args: argparse.Namespace) -> RoadSpectrum:
@@ -63,6 +72,8 @@ def _detail(res: RmsResult) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if getattr(args, "vehicle", None) is not None:
+        return _run_vehicle(args)
     spectrum = spectrum_from_args(args)
     motors = motors_from_args(args)
     cars = {m: car_from_args(args, m) for m in motors}
@@ -103,3 +114,75 @@ def run(args: argparse.Namespace) -> int:
         aw = float(results[m].values[WK_OUTPUT])
         print(f"ISO 2631-1 comfort ({m}): a_w = {aw:.3g} m/s² -> {results[m].comfort()}")
     return 0
+
+
+# ----- whole vehicle ------------------------------------------------------------------------------
+def _run_vehicle(args: argparse.Namespace) -> int:
+    """``mounttune rms --vehicle NAME``: the exact whole-vehicle table (same conventions as above)."""
+    from ..metrics.vehicle_exact import EXACT_DELAY, TRACKS
+    from ..metrics.vehicle_rms import VehicleRmsResult, vehicle_rms
+    from .simulate import vehicle_from_args
+
+    if args.tracks not in TRACKS:
+        raise InputError("--tracks", args.tracks, "be one of " + ", ".join(TRACKS))
+    spectrum = spectrum_from_args(args)
+    if not spectrum.is_white_velocity:
+        raise InputError(
+            "--vehicle", args.vehicle,
+            "be used with white road velocity (w = 2, no --band/--iso-band): the whole-vehicle RMS is exact only there",
+        )
+    motors = motors_from_args(args)
+    results: dict[str, VehicleRmsResult] = {}
+    specs = {}
+    for m in motors:
+        specs[m] = vehicle_from_args(args, m)
+        results[m] = vehicle_rms(specs[m], m, spectrum, tracks=args.tracks)
+    if args.json:
+        if args.detail:
+            payload: Any = {m: _vehicle_detail(r) | {"vehicle": specs[m].name, "vehicle_source": specs[m].source} for m, r in results.items()}
+        else:
+            payload = {m: r.values for m, r in results.items()}
+        print_json(payload[motors[0]] if len(motors) == 1 else payload)
+        return 0
+    first = results[motors[0]]
+    print(f"vehicle: {specs[motors[0]].name} — {specs[motors[0]].source}")
+    print(spectrum.describe())
+    print(
+        f"method: {EXACT_DELAY}: rear wheels {first.delay:.4g} s behind the front (wheelbase/speed), "
+        f"{args.tracks} left and right tracks; inf marks outputs that are infinite under white road velocity "
+        "(tyre damper c1 feedthrough; roll angle on independent tracks)"
+    )
+    names: list[str] = []
+    for r in results.values():
+        names += [n for n in r.values if n not in names]
+    rows: list[list[Any]] = []
+    for n in names:
+        unit = next(r.units[n] for r in results.values() if n in r.units)
+        rows.append([n, unit] + [float(results[m].values[n]) if n in results[m].values else "-" for m in motors])
+    holding = {m: r.road_holding() for m, r in results.items()}
+    for key in holding[motors[0]]:
+        rows.append([key, "-"] + [float(holding[m][key]) for m in motors])
+    print(format_table(["output", "unit"] + motors, rows))
+    print("contact_force_<c> is the tyre spring force k1·(x1−x0); dynamic_load_ratio and lift_off_probability without a corner are the worst wheel's")
+    return 0
+
+
+def _vehicle_detail(res: Any) -> dict[str, Any]:
+    return {
+        "rms": res.values,
+        "units": res.units,
+        "definitions": {n: describe(n) for n in res.values},
+        "method": res.method,
+        "rel_error_estimate": res.rel_error,
+        "variance_parts": {"direct": res.direct, "cross": res.cross},
+        "road_holding": res.road_holding() | {"static_load": res.static_load},
+        "tracks": res.tracks,
+        "delay_s": res.delay,
+        "road": {
+            "gd_n0": res.spectrum.gd_n0,
+            "speed": res.spectrum.speed,
+            "waviness": res.spectrum.waviness,
+            "band": res.spectrum.band,
+            "convention": "single-sided PSD, n0 = 0.1 cycles/m",
+        },
+    }

@@ -96,7 +96,7 @@ def quadrature_reference(spec, motor: str, tracks: str, tau: float, su: float, f
 # ----- exact = spectral quadrature ------------------------------------------------------------------
 @pytest.mark.parametrize("motor", MOTORS)
 def test_exact_equals_spectral_quadrature(motor: str) -> None:
-    # Both tracks models, every output. Tolerance 1e-6 relative (observed ~1e-12: the
+    # Both tracks models, every output. Tolerance 1e-6 relative (observed ≤ 2e-13: the
     # quadrature's own error; its cross-term tail bound is < 6e-7). Dropping the cross term,
     # doubling it or delaying the front instead of the rear changes pitch by > 10 %.
     spec = vehicle_preset("small-ev", "seed-low", motor)
@@ -276,9 +276,10 @@ def test_modal_path_equals_scipy_gramian_path() -> None:
     wr = np.array([t.rear for t in tw]).T
     m = ve._modal_terms(a[None], (b @ wf)[None], (b @ wr)[None], c[None], 0.135)
     g = ve._gramian_terms(a[None], (b @ wf)[None], (b @ wr)[None], c[None], 0.135)
-    for key in ("norms", "cross", "window"):
-        scale = np.max(np.abs(g[key]), axis=(-1,), keepdims=True) + 1e-300
-        assert np.max(np.abs(m[key] - g[key]) / scale) < 1e-8, key
+    for key in ("norms", "cross", "window"):  # per output, relative to its largest term
+        scale = np.max(np.abs(g[key].reshape(g[key].shape[:2] + (-1,))), axis=-1)[..., None] + 1e-300
+        diff = np.abs(m[key] - g[key]).reshape(scale.shape[:2] + (-1,))
+        assert np.max(diff / scale) < 1e-8, key
     # defective: x1' = −x1 + x2, x2' = −x2 + u; y = x1. h(t) = t e^{−t}; front and rear inputs the same column.
     ad = np.array([[-1.0, 1.0], [0.0, -1.0]])
     bd = np.array([[0.0], [1.0]])

@@ -54,7 +54,7 @@ i.e. the Bartels–Stewart solution in the eigenbasis (``X = V Y Vᵀ``, ``Y_ij 
 and ``e^{Aτ} = V e^{Λτ} V⁻¹``, contracted with C at once. The rounding error of these sums is
 estimated per design and output as ``n·ε·cond(V)·Σ|terms| / |Var|`` (``rel_error``; large only
 where the variance itself is near zero, e.g. the roll of a symmetric car on correlated tracks).
-Designs whose eigenvector matrix is ill-conditioned (cond ≥ 1e8, the limit of
+Designs whose eigenvector matrix is ill-conditioned (``‖V‖_F‖V⁻¹‖_F ≥ 1e8``, the limit of
 :mod:`mounttune.simulate.engine`'s modal path; e.g. a near-defective critically damped mode) use
 the real Gramian form above per design (``scipy.linalg.solve_continuous_lyapunov``, ``expm``,
 ``solve``), with ``rel_error`` the relative residual of its Lyapunov equation times ``cond(A)``.
@@ -234,8 +234,8 @@ def delayed_white_variance(
         with np.errstate(all="ignore"):
             e_idx = np.where(infinite[idx][..., None], 0.0, ef[idx])
             win = e_idx**2 * tau + 2.0 * e_idx * part["window"]  # (m, p, K)
-            direct[idx] = level * np.sum(part["norms"] + win, axis=-1)
-            cross[idx] = level * np.sum(2.0 * part["cross"], axis=-1)
+            direct[idx] = level * (part["norms"] + np.sum(win, axis=-1))
+            cross[idx] = level * 2.0 * part["cross"]
             total = direct[idx] + cross[idx]
             abs_err = level * part["abs_error"]
             err[idx] = np.where(np.abs(total) > 0, abs_err / np.abs(total), 0.0)
@@ -253,52 +253,65 @@ def delayed_white_variance(
 def _modal_terms(
     a: NDArray[np.float64], bf: NDArray[np.float64], br: NDArray[np.float64], c: NDArray[np.float64], tau: float
 ) -> dict[str, NDArray]:
-    """Per-track terms by the eigen-decomposition, for m designs and K tracks.
+    """The variance terms by the eigen-decomposition, for m designs and K tracks (unit level).
 
-    a (m, n, n), bf and br (m, n, K), c (m, p, n). Returns ``norms`` = ‖h_f‖² + ‖h_r‖²,
-    ``cross`` = ∫ h_f(s+τ) h_r(s) ds, ``window`` = ∫_0^τ h_f(s) ds, each (m, p, K) per unit level;
-    ``abs_error`` (m, p) the rounding-error estimate of their sum; ``ok`` (m,) whether the modal
-    path is trusted; ``stable`` (m,) whether every eigenvalue has a negative real part.
+    a (m, n, n), bf and br (m, n, K), c (m, p, n). Returns, summed over the tracks,
+    ``norms`` = Σ ‖h_f‖² + ‖h_r‖² and ``cross`` = Σ ∫ h_f(s+τ) h_r(s) ds, each (m, p); per track
+    ``window`` = ∫_0^τ h_f(s) ds (m, p, K); ``abs_error`` (m, p) the rounding-error estimate of
+    ``norms + 2 cross``; ``ok`` (m,) whether the modal path is used; ``stable`` (m,) whether
+    every eigenvalue has a negative real part.
+
+    With C̃ = C V and t = V⁻¹ b the quadratic forms are ``diag(C̃ (M ∘ Σ_k t_f t_fᵀ + …) C̃ᵀ)``,
+    ``M_ij = −1/(λ_i + λ_j)``: the tracks are summed in the n × n matrices first, so each design
+    costs two complex (p × n)·(n × n) products whatever the number of tracks.
     """
     m, n = a.shape[0], a.shape[-1]
     p, k = c.shape[-2], bf.shape[-1]
     lam, v = np.linalg.eig(a)
     scale = np.maximum(np.max(np.abs(lam), axis=-1), 1e-300)
     stable = np.max(np.real(lam), axis=-1) < -1e-12 * scale
+    finite_v = np.all(np.isfinite(v), axis=(-2, -1))
+    cond = np.full(m, np.inf)
+    vinv = np.zeros_like(v)
     with np.errstate(all="ignore"):
-        cond = np.linalg.cond(v)
+        try:
+            vinv[finite_v] = np.linalg.inv(v[finite_v])
+        except np.linalg.LinAlgError:  # an exactly singular eigenvector matrix somewhere: one by one
+            for one in np.flatnonzero(finite_v):
+                try:
+                    vinv[one] = np.linalg.inv(v[one])
+                except np.linalg.LinAlgError:
+                    finite_v[one] = False
+        # ‖V‖_F ‖V⁻¹‖_F: an upper bound of the 2-norm condition number (by at most a factor n)
+        cond[finite_v] = np.linalg.norm(v[finite_v], axis=(-2, -1)) * np.linalg.norm(vinv[finite_v], axis=(-2, -1))
     ok = stable & np.isfinite(cond) & (cond < _COND_LIMIT)
-    norms = np.zeros((m, p, k))
-    cross = np.zeros((m, p, k))
+    norms = np.zeros((m, p))
+    cross = np.zeros((m, p))
     window = np.zeros((m, p, k))
     abs_error = np.zeros((m, p))
     if not np.any(ok):
         return {"norms": norms, "cross": cross, "window": window, "abs_error": abs_error, "ok": ok, "stable": stable}
     i = np.flatnonzero(ok)
-    lam, v = lam[i], v[i]
-    vinv = np.linalg.inv(v)
-    cv = c[i] @ v  # (m, p, n)
+    lam, v, vinv = lam[i], v[i], vinv[i]
+    cv = c[i] @ v  # C̃, (m, p, n)
     tf = vinv @ bf[i]  # (m, n, K)
     tr = vinv @ br[i]
-    inv_sum = 1.0 / (lam[:, :, None] + lam[:, None, :])  # (m, n, n): 1/(λ_i + λ_j)
-    decay = np.exp(lam * tau)  # e^{λ τ}, (m, n)
-    phi = np.where(np.abs(lam * tau) < 1e-8, tau * (1.0 + 0.5 * lam * tau), np.expm1(lam * tau) / lam)  # (e^{λτ} − 1)/λ
-    mag = np.abs(inv_sum)
-    err_sum = np.zeros((i.size, p))
-    for col in range(k):
-        g = cv * tf[:, None, :, col]  # residues of h_f, (m, p, n)
-        rr = cv * tr[:, None, :, col]
-        gd = g * decay[:, None, :]
-        # −Σ_ij x_i y_j /(λ_i + λ_j) as ((x @ M) · y).sum
-        nf = -np.sum((g @ inv_sum) * g, axis=-1)
-        nr = -np.sum((rr @ inv_sum) * rr, axis=-1)
-        xc = -np.sum((gd @ inv_sum) * rr, axis=-1)
-        norms[i, :, col] = (nf + nr).real
-        cross[i, :, col] = xc.real
-        window[i, :, col] = np.sum(g * phi[:, None, :], axis=-1).real
-        ag, ar, agd = np.abs(g), np.abs(rr), np.abs(gd)
-        err_sum += np.sum((ag @ mag) * ag, axis=-1) + np.sum((ar @ mag) * ar, axis=-1) + 2.0 * np.sum((agd @ mag) * ar, axis=-1)
-    abs_error[i] = n * np.finfo(float).eps * cond[i, None] * err_sum
+    neg_inv = -1.0 / (lam[:, :, None] + lam[:, None, :])  # M_ij = −1/(λ_i + λ_j), (m, n, n)
+    decay = np.exp(lam * tau)[:, :, None]  # e^{λ_i τ} on the front side, (m, n, 1)
+    qn = neg_inv * (tf @ np.swapaxes(tf, -1, -2) + tr @ np.swapaxes(tr, -1, -2))
+    qx = neg_inv * ((decay * tf) @ np.swapaxes(tr, -1, -2))
+    norms[i] = np.sum((cv @ qn) * cv, axis=-1).real
+    cross[i] = np.sum((cv @ qx) * cv, axis=-1).real
+    lt = lam * tau
+    with np.errstate(all="ignore"):
+        phi = np.where(np.abs(lt) < 1e-8, tau * (1.0 + 0.5 * lt), np.expm1(lt) / lam)  # (e^{λτ} − 1)/λ
+    window[i] = ((cv * phi[:, None, :]) @ tf).real
+    # rounding: n·ε·cond(V) times the sum of the magnitudes of every term of the sums
+    atf, atr, acv = np.abs(tf), np.abs(tr), np.abs(cv)
+    mag = np.abs(neg_inv) * (
+        atf @ np.swapaxes(atf, -1, -2) + atr @ np.swapaxes(atr, -1, -2) + 2.0 * (np.abs(decay) * atf) @ np.swapaxes(atr, -1, -2)
+    )
+    abs_error[i] = n * np.finfo(float).eps * cond[i, None] * np.sum((acv @ mag) * acv, axis=-1)
     return {"norms": norms, "cross": cross, "window": window, "abs_error": abs_error, "ok": ok, "stable": stable}
 
 
@@ -313,8 +326,8 @@ def _gramian_terms(
     Lyapunov residual relative to ``2‖A‖‖P‖`` times ``cond(A)·|C P Cᵀ|`` (an estimate).
     """
     m, p, k = a.shape[0], c.shape[-2], bf.shape[-1]
-    norms = np.zeros((m, p, k))
-    cross = np.zeros((m, p, k))
+    norms = np.zeros((m, p))
+    cross = np.zeros((m, p))
     window = np.zeros((m, p, k))
     abs_error = np.zeros((m, p))
     for j in range(m):
@@ -325,10 +338,12 @@ def _gramian_terms(
             q = f @ f.T + r @ r.T
             pm = scipy.linalg.solve_continuous_lyapunov(aj, -q)
             x = scipy.linalg.solve_continuous_lyapunov(aj, -(f @ r.T))
-            norms[j, :, col] = np.einsum("pi,ij,pj->p", cj, pm, cj)
-            cross[j, :, col] = np.einsum("pi,ij,pj->p", cj @ ex, x, cj)
+            nj = np.einsum("pi,ij,pj->p", cj, pm, cj)
+            xj = np.einsum("pi,ij,pj->p", cj @ ex, x, cj)
+            norms[j] += nj
+            cross[j] += xj
             window[j, :, col] = (cj @ np.linalg.solve(aj, (ex - np.eye(aj.shape[0])) @ f))[:, 0]
             res = float(np.linalg.norm(aj @ pm + pm @ aj.T + q)) / max(2.0 * float(np.linalg.norm(aj) * np.linalg.norm(pm)), 1e-300)
             rel = max(res, float(np.finfo(float).eps)) * float(np.linalg.cond(aj))
-            abs_error[j] += rel * (np.abs(norms[j, :, col]) + 2.0 * np.abs(cross[j, :, col]))
+            abs_error[j] += rel * (np.abs(nj) + 2.0 * np.abs(xj))
     return {"norms": norms, "cross": cross, "window": window, "abs_error": abs_error}

@@ -139,7 +139,7 @@ def vehicle_rms(
             if name not in known:
                 raise InputError("output", name, f"be one of {', '.join(known)} for the {motor} motor")
         outs = [known[name] for name in outputs]
-    ss = net.state_space(outs)
+    ss = net.state_space([])  # A, B only: the output rows come unmasked from output_matrices
     c, d, e = net.output_matrices(outs, ss.A, ss.B)
     nq = len(net.coordinates)
     gain = -ss.B[..., :nq, :]  # the quasi-static gain G (state_space stores B[:n] = −G)

@@ -1,0 +1,247 @@
+"""The limit front: exact LQ state feedback under variance bounds (mounttune.metrics.limits,
+mounttune.design.limits), checked against independent computations.
+
+References used here, none of them the package's own LQ path:
+
+* the plant written out from the seed's equations (``references.quarter_car_matrices``), scipy's
+  ``solve_continuous_are`` and ``solve_continuous_lyapunov`` (the package uses its own Schur
+  Riccati solver);
+* the exact H2 variances of the passive car by Åström's recursion on transfer polynomials
+  (``metrics.exact``), for the Kelvin–Voigt mount written as a state-feedback gain;
+* an SDP (cvxpy, CLARABEL) of the same constrained problem, for the absence of a duality gap;
+* a closed form derived here for the 1-DOF active suspension (body on a force actuator over a rigid
+  wheel, cost E[a²] + ρE[(x2 − x1)²] under white road velocity of two-sided density W): the
+  double-integrator LQR gives a = −√ρ·(x2 − x1) − √2·ρ^¼·ẋ2 (closed-loop ζ = 1/√2, ω = ρ^¼) and the
+  optimal cost W·√2·ρ^¾. The 2-DOF car must approach it as the tyre becomes rigid;
+* the invariant point of the 2-DOF quarter car with a force between wheel and body and no tyre
+  damping (Hedrick & Butsuen 1990, "Invariant properties of automotive suspensions", Proc. IMechE
+  Part D 204: the body acceleration at the wheel-hop frequency √(k1/m1) is k1/m2 times the road
+  displacement, whatever the control law).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+from references import quarter_car_matrices
+
+from mounttune.design.limits import compare_with_limit, limit_front
+from mounttune.design.problem import QuarterCarProblem
+from mounttune.design.study import load_study
+from mounttune.metrics.exact import exact_variance
+from mounttune.metrics.limits import (
+    FORCE_OUTPUT,
+    care,
+    closed_loop_variances,
+    lmi_limit,
+    lq_gain,
+    passive_mount_gain,
+    plant,
+    solve_constrained,
+)
+from mounttune.models.quarter import QuarterCar, preset
+from mounttune.optimizers import optimize
+from mounttune.optimizers.front import Front
+from mounttune.road.spectrum import RoadSpectrum
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT = ROOT / "studies" / "default.toml"
+SPECTRUM = RoadSpectrum.iso("C", 20.0)
+LEVEL = 0.5 * SPECTRUM.white_velocity_psd  # two-sided density of the road velocity, m²/s²·s
+
+
+@pytest.fixture(scope="module")
+def default_study():
+    return load_study(DEFAULT)
+
+
+@pytest.fixture(scope="module")
+def passive_front(default_study):
+    problem = QuarterCarProblem(default_study)
+    return optimize(problem, "grid", default_study.optimizer_settings("grid"), 1, None)
+
+
+@pytest.fixture(scope="module")
+def mount_limit(default_study, passive_front):
+    return limit_front(default_study, ("mount",), passive=passive_front, weights=21)
+
+
+def _reference_plant(car: QuarterCar):
+    """A, Bw, Bu (mount actuator: + on the motor, − on the wheel) and output rows, from the seed's
+    equations with k3 = c3 = 0; states [x1 − x0, x2 − x0, x3 − x0, ẋ1, ẋ2, ẋ3]."""
+    m = quarter_car_matrices("suspended", *(float(getattr(car, k)) for k in ("m1", "m2", "k1", "c1", "k2", "c2", "m3")), 0.0, 0.0)
+    M, C, K = m["M"], m["C"], m["K"]
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Mi @ K, -Mi @ C]])
+    Bw = np.concatenate([-np.ones(3), Mi @ m["C_in"][:, 0]])[:, None]
+    Bu = np.concatenate([np.zeros(3), Mi @ np.array([-1.0, 0.0, 1.0])])[:, None]
+    k1 = float(car.k1)
+    rows = {
+        "contact_force": (np.array([k1, 0, 0, 0, 0, 0.0]), 0.0),
+        "body_accel": (A[4], Bu[4, 0]),
+        "motor_rattle": (np.array([-1.0, 0, 1.0, 0, 0, 0]), 0.0),
+        "suspension_travel": (np.array([-1.0, 1.0, 0, 0, 0, 0]), 0.0),
+        "actuator_force_mount": (np.zeros(6), 1.0),
+    }
+    return A, Bw, Bu, rows
+
+
+# ----- the Riccati limit against an independent Riccati + Lyapunov solve ---------------------------
+def test_limit_point_equals_independent_riccati_and_lyapunov(default_study, mount_limit):
+    car = default_study.car
+    A, Bw, Bu, rows = _reference_plant(car)
+    s = mount_limit.scales
+    checked = 0
+    for t, pt in zip(mount_limit.weights[::5], mount_limit.points[::5]):
+        w = {o: t[j] * mount_limit.wmean / s[j] ** 2 for j, o in enumerate(mount_limit.objectives)}
+        for name, lam in pt.multipliers.items():
+            w[name] = w.get(name, 0.0) + lam / pt.bounds[name]
+        Q = sum(v * np.outer(rows[k][0], rows[k][0]) for k, v in w.items())
+        N = sum(v * rows[k][0][:, None] * rows[k][1] for k, v in w.items())
+        R = np.array([[sum(v * rows[k][1] ** 2 for k, v in w.items())]])
+        X = sla.solve_continuous_are(A, Bu, Q, R, s=N)
+        K = np.linalg.solve(R, Bu.T @ X + N.T)
+        Acl = A - Bu @ K
+        P = sla.solve_continuous_lyapunov(Acl, -Bw @ Bw.T)
+        for name, (c, d) in rows.items():
+            ck = c - d * K[0]
+            var = LEVEL * ck @ P @ ck
+            assert pt.variances[name] == pytest.approx(var, rel=1e-9), name
+        np.testing.assert_allclose(pt.K, K, rtol=1e-8, atol=1e-9 * np.abs(K).max())
+        checked += 1
+    assert checked >= 4
+
+
+def test_care_matches_scipy_riccati():
+    car = preset("seed-low", "suspended").with_(k3=0.0, c3=0.0)
+    p = plant(car, ("mount", "suspension"), ["contact_force", "body_accel_wk", "motor_rattle"])
+    w = {"contact_force": 1e-6, "body_accel_wk": 1.0, "motor_rattle": 1e6, "actuator_force_mount": 1e-6, "actuator_force_suspension": 1e-6}
+    Q = sum(v * np.outer(p.C[k], p.C[k]) for k, v in w.items())
+    N = sum(v * np.outer(p.C[k], p.Du[k]) for k, v in w.items())
+    R = sum(v * np.outer(p.Du[k], p.Du[k]) for k, v in w.items())
+    X, K = care(p.A, p.Bu, Q, R, N)
+    X2 = sla.solve_continuous_are(p.A, p.Bu, Q, R, s=N)
+    assert np.abs(X - X2).max() <= 1e-9 * np.abs(X2).max()
+
+
+# ----- a passive mount is one state feedback ------------------------------------------------------
+@pytest.mark.parametrize("k3, c3", [(32000.0, 1000.0), (5.0e3, 10.0), (5.0e5, 1.0e4), (19745.0, 413.6)])
+def test_kelvin_voigt_mount_as_gain_reproduces_its_exact_rms(k3, c3):
+    car = preset("seed-low", "suspended").with_(k3=k3, c3=c3)
+    p = plant(car.with_(k3=0.0, c3=0.0), ("mount",))
+    v = closed_loop_variances(p, passive_mount_gain(p, k3, c3), SPECTRUM)
+    names = [n for n in p.outputs if not n.startswith("actuator")]
+    assert {"contact_force", "body_accel", "body_accel_wk", "motor_rattle", "mount_force"} <= set(names)
+    ref = exact_variance(car, SPECTRUM, names)
+    for n in names:
+        assert v[n] == pytest.approx(float(ref[n]), rel=1e-9), n
+    assert v[FORCE_OUTPUT["mount"]] == pytest.approx(float(exact_variance(car, SPECTRUM, ["mount_force"])["mount_force"]), rel=1e-9)
+
+
+def test_mount_actuator_refused_without_rattle_bound():
+    p = plant(preset("seed-low", "suspended").with_(k3=0.0, c3=0.0), ("mount",), ["contact_force", "motor_rattle"])
+    with pytest.raises(Exception, match="motor_rattle"):
+        solve_constrained(p, SPECTRUM, {"contact_force": 1.0}, {"actuator_force_mount": 200.0**2})
+
+
+# ----- no duality gap: the SDP of the same problem ---------------------------------------------------
+def test_multiplier_solution_matches_the_lmi(default_study, mount_limit):
+    k = len(mount_limit.points) // 2
+    pt, t = mount_limit.points[k], mount_limit.weights[k]
+    s = mount_limit.scales
+    w = {o: t[j] * mount_limit.wmean / s[j] ** 2 for j, o in enumerate(mount_limit.objectives)}
+    cost, var = lmi_limit(mount_limit.plant, SPECTRUM, w, pt.bounds)
+    assert cost == pytest.approx(pt.cost, rel=1e-6)  # interior-point accuracy; observed 1e-9
+    for name, b in pt.bounds.items():
+        assert var[name] <= b * (1 + 1e-4), name
+
+
+# ----- every passive design of the default study lies on or above the limit front --------------------
+def test_whole_default_grid_lies_on_or_above_the_limit(default_study, passive_front):
+    problem = QuarterCarProblem(default_study)
+    X = passive_front.candidates.X
+    assert X.shape[0] == 400 * 400
+    ev = problem.evaluate(X)
+    feas = Front.feasibility(ev.F, ev.C, problem.limits)
+    force = np.sqrt(exact_variance(problem.car_for(X[feas]), SPECTRUM, ["mount_force"])["mount_force"])
+    budget = float(force.max())  # every feasible grid design is a feasible point of the limit problem
+    lim = limit_front(default_study, ("mount",), budget=budget, weights=21)
+    viol = lim.lower_bound_violation(ev.F[feas])
+    assert feas.sum() > 10000
+    assert viol.max() <= 1e-9
+    # not vacuous: the limit is strictly below the passive front, and the rattle bound binds
+    assert viol.max() < -1e-3
+    assert all(pt.multipliers["motor_rattle"] > 0 for pt in lim.points)
+    rattle = np.array([pt.variances["motor_rattle"] / pt.bounds["motor_rattle"] for pt in lim.points])
+    np.testing.assert_allclose(rattle, 1.0, atol=1e-8)
+
+
+def test_hypervolume_fraction_and_distances_are_bracketed(default_study, passive_front, mount_limit):
+    problem = QuarterCarProblem(default_study)
+    ref = problem.evaluate_baselines()["integral"].F[0]
+    cmp = compare_with_limit(mount_limit, passive_front.F, ref)
+    lo, hi = cmp.fraction_bracket
+    assert 0 < lo <= hi < 1
+    assert hi - lo < 0.01 * hi
+    assert cmp.limit_hv_reachable <= cmp.limit_hv_bound
+    assert np.all(cmp.distance_pct_low <= cmp.distance_pct_high + 1e-9)
+    assert np.all(cmp.distance_pct_low > 0)
+    # exact ε-constraint solves for two designs fall inside the brackets
+    p, wmean, worst = mount_limit.plant, mount_limit.wmean, mount_limit.worst
+    for i in (0, len(passive_front) - 1):
+        f = passive_front.F[i]
+        for j, o in enumerate(mount_limit.objectives):
+            other = mount_limit.objectives[1 - j]
+            bounds = dict(mount_limit.bounds)
+            bounds[other] = min(bounds.get(other, np.inf), f[1 - j] ** 2 / wmean)
+            r = solve_constrained(p, SPECTRUM, {o: wmean / mount_limit.scales[j] ** 2}, bounds)
+            exact_pct = 100.0 * (1.0 - math.sqrt(wmean * r.variances[o]) / f[j])
+            assert cmp.distance_pct_low[i, j] - 1e-6 <= exact_pct <= cmp.distance_pct_high[i, j] + 1e-6
+    del worst
+
+
+# ----- the 2-DOF active suspension: closed form and invariant point ----------------------------------
+@pytest.mark.parametrize("rho", [1e2, 1e4])
+def test_two_dof_active_suspension_tends_to_the_one_dof_closed_form(rho):
+    m2 = 300.0
+    errors = []
+    for k1 in (1e6, 1e7, 1e8, 1e9):
+        m1 = 1.0
+        car = QuarterCar("detached", m1, m2, k1, math.sqrt(k1 * m1), 0.0, 0.0)  # tyre ζ = 0.5, no passive suspension
+        p = plant(car, ("suspension",), ["body_accel", "suspension_travel"])
+        K, _ = lq_gain(p, {"body_accel": LEVEL, "suspension_travel": rho * LEVEL})
+        v = closed_loop_variances(p, K, SPECTRUM)
+        cost = v["body_accel"] + rho * v["suspension_travel"]
+        errors.append(abs(cost / (LEVEL * math.sqrt(2.0) * rho**0.75) - 1.0))
+        gains = K[0] / m2  # force per body mass: acceleration gains
+    assert errors[-1] < 5e-4
+    assert errors[-1] < errors[0] / 10
+    assert gains[1] == pytest.approx(math.sqrt(rho), rel=1e-3)  # on x2 − x0 ≈ x2 − x1
+    assert gains[3] == pytest.approx(math.sqrt(2.0) * rho**0.25, rel=1e-3)  # on ẋ2
+
+
+def test_two_dof_active_suspension_keeps_the_invariant_point():
+    k1, m1, m2 = 180000.0, 60.0, 330.0
+    car = QuarterCar("integral", m1, m2, k1, 0.0, 16000.0, 1496.0)
+    p = plant(car, ("suspension",), ["body_accel", "suspension_travel", "contact_force"])
+    w1 = math.sqrt(k1 / m1)
+    for weights in ({"body_accel": 1.0, "suspension_travel": 1e4, "contact_force": 1e-5}, {"body_accel": 1.0, "contact_force": 1e-3, "suspension_travel": 1.0}):
+        K, _ = lq_gain(p, weights)
+        Acl = p.A - p.Bu @ K
+        c = p.C["body_accel"] - p.Du["body_accel"] @ K
+        h = c @ np.linalg.solve(1j * w1 * np.eye(4) - Acl, p.Bw[:, 0])  # per road velocity
+        assert h * (1j * w1) == pytest.approx(k1 / m2, rel=1e-9)  # per road displacement
+        # and the optimum really moved the response elsewhere
+        h0 = c @ np.linalg.solve(2j * np.eye(4) - Acl, p.Bw[:, 0])
+        assert abs(h0) > 0
+
+
+def test_second_limit_with_suspension_actuator_is_no_worse(default_study, passive_front, mount_limit):
+    both = limit_front(default_study, ("mount", "suspension"), budget=mount_limit.budgets["mount"], weights=21)
+    # the mount-only solutions are feasible for the two-actuator problem (suspension force 0)
+    assert np.all(both.optimal_costs <= mount_limit.optimal_costs * (1 + 1e-9))
+    assert np.any(both.optimal_costs < 0.9 * mount_limit.optimal_costs)

@@ -245,3 +245,32 @@ def test_second_limit_with_suspension_actuator_is_no_worse(default_study, passiv
     # the mount-only solutions are feasible for the two-actuator problem (suspension force 0)
     assert np.all(both.optimal_costs <= mount_limit.optimal_costs * (1 + 1e-9))
     assert np.any(both.optimal_costs < 0.9 * mount_limit.optimal_costs)
+
+
+# ----- the command -------------------------------------------------------------------------------
+def test_limits_command_json(capsys):
+    import json
+
+    from mounttune.cli import main
+
+    assert main(["limits", str(DEFAULT), "--json", "--weights", "11", "--points", "120"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"passive", "semi_active", "active", "passive_hypervolume_fraction_of_active"} <= set(out)
+    assert out["semi_active"] is None and "not computed" in out["semi_active_note"]
+    front = out["active"]["front"]
+    assert len(front) == 11 and set(front[0]) == {"contact_force", "body_accel"}
+    assert set(out["passive"]["front"][0]) >= {"k3", "c3", "contact_force", "body_accel", "distance_to_limit_pct"}
+    lo, hi = out["passive_hypervolume_fraction_of_active_bracket"]
+    assert 0 < lo <= out["passive_hypervolume_fraction_of_active"] == hi < 1
+    assert "mount_sag" in out["active"]["constraints_not_applied"]
+    assert out["active"]["force_budget_N"]["mount"] > 0
+
+
+def test_limits_command_refuses_a_study_beyond_the_mount(tmp_path, capsys):
+    from mounttune.cli import main
+
+    text = DEFAULT.read_text(encoding="utf-8") + '\n[variables.k2]\nlow = 1.0e4\nhigh = 4.0e4\nscale = "log"\n'
+    study = tmp_path / "wider.toml"
+    study.write_text(text, encoding="utf-8")
+    assert main(["limits", str(study)]) == 2
+    assert "k3 and/or c3" in capsys.readouterr().err

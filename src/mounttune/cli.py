@@ -19,7 +19,7 @@ from .errors import MounttuneError
 
 __all__ = ["build_parser", "COMMANDS", "main", "UsageError"]
 
-COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "report")
+COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "report", "limits")
 
 
 class UsageError(MounttuneError):

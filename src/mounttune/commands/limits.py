@@ -1,0 +1,180 @@
+"""``mounttune limits [STUDY.toml] [--json]``: the passive front against the best linear active force.
+
+Computes the study's passive front (the tensor grid of ``[optimizer.grid]``, exact H2), the limit
+front of an actuator between motor and hub (``active``) and of that actuator together with one
+between wheel and body (``active_with_suspension``) — exact LQ state feedback under the study's
+variance constraints and an RMS force budget per actuator (:mod:`mounttune.design.limits`) — and
+prints them side by side with the passive front's hypervolume as a fraction of the limit's (same
+reference point) and each passive design's distance to the limit. ``--json`` prints
+``{"passive": …, "semi_active": null, "active": …, "passive_hypervolume_fraction_of_active": x, …}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..design.limits import LimitComparison, LimitFront, compare_with_limit, limit_front
+from ..design.problem import QuarterCarProblem
+from ..design.study import Study, load_study
+from ..errors import InputError
+from ..optimizers import optimize
+from ..optimizers.front import Front
+from ..optimizers.pareto import default_reference_point, hypervolume
+from ..report.tables import format_table, print_json
+from .pareto import default_study_path
+
+__all__ = ["add_arguments", "HELP", "run", "SEMI_ACTIVE_NOTE"]
+
+HELP = "the study's passive front against the exact limit of an active mount (LQ state feedback under the study's constraints)"
+
+SEMI_ACTIVE_NOTE = (
+    "not computed: a clipped (dissipative) skyhook/groundhook mount is nonlinear, so its front needs "
+    "random-road time simulation with a stated statistical error; that is not implemented yet"
+)
+MOUNT_VARIABLES = {"k3", "c3"}
+SUSPENSION_VARIABLES = {"k3", "c3", "k2", "c2"}
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("study", nargs="?", help="study file (TOML); default studies/default.toml")
+    p.add_argument("--json", action="store_true", help="print the fronts and figures as JSON")
+    p.add_argument("--budget", type=float, help="RMS force budget per actuator, N (default: the largest RMS mount force on the passive front)")
+    p.add_argument("--weights", type=int, default=41, help="weight vectors per simplex edge on the limit front (default 41)")
+    p.add_argument("--points", type=int, help="grid points per variable for the passive front (default: the study's [optimizer.grid])")
+
+
+def _reference(study: Study, problem: QuarterCarProblem, passive: Front) -> np.ndarray:
+    if isinstance(study.reference_point, str):
+        return np.asarray(problem.evaluate_baselines()[study.reference_point].F[0], dtype=float)
+    if study.reference_point:
+        return np.asarray(study.reference_point, dtype=float)
+    return default_reference_point(passive.F)
+
+
+def _limit_block(lim: LimitFront, cmp: LimitComparison) -> dict[str, Any]:
+    lo, hi = cmp.limit_hv_reachable, cmp.limit_hv_bound
+    return {
+        "front": lim.records(),
+        "actuators": list(lim.actuators),
+        "method": lim.method,
+        "force_budget_N": lim.budgets,
+        "force_handling": "bounded in RMS (a budget per actuator, at every operating point); no force penalty",
+        "constraints_applied": {k: float(np.sqrt(lim.worst * b)) for k, b in lim.bounds.items()},
+        "constraints_applied_note": "RMS bounds at the worst operating point (SI units); actuator_force_* are the budgets",
+        "constraints_not_applied": lim.not_applied,
+        "hypervolume": lo,
+        "hypervolume_bracket": [lo, hi],
+        "hypervolume_note": "lower value: points on chords between computed points (reachable by convexity); upper: tangent lines (a bound)"
+        if hi is not None
+        else "computed points only (a lower bound)",
+        "points": lim.details(),
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    t0 = time.perf_counter()
+    path = Path(args.study) if args.study else default_study_path()
+    study = load_study(path)
+    names = {v.name for v in study.variables}
+    if not names <= MOUNT_VARIABLES:
+        raise InputError(
+            "study variables", sorted(names),
+            "be k3 and/or c3 for the limit front (with k1, k2, c2 or m3 varied the passive front spans other cars, "
+            "which one active limit of the study car does not bound)",
+        )
+    if args.weights is not None and args.weights < 3:
+        raise InputError("--weights", args.weights, "be at least 3")
+    settings = study.optimizer_settings("grid")
+    if args.points is not None:
+        settings = settings.replace({"points": "--points"}, points=args.points)
+    problem = QuarterCarProblem(study)
+    passive = optimize(problem, "grid", settings, study.seed, None)
+    if passive.empty:
+        raise InputError("study", study.name, "have feasible passive designs (none on the grid satisfies the constraints)")
+    ref = _reference(study, problem, passive)
+    active = limit_front(study, ("mount",), budget=args.budget, passive=passive, weights=args.weights)
+    budget = args.budget if args.budget is not None else active.budgets["mount"]
+    both = limit_front(study, ("mount", "suspension"), budget=budget, passive=passive, weights=args.weights)
+    cmp = compare_with_limit(active, passive.F, ref)
+    cmp2 = compare_with_limit(both, passive.F, ref)
+    frac_lo, frac_hi = cmp.fraction_bracket
+    objs = study.objectives
+    passive_records = []
+    for i, rec in enumerate(passive.records()):
+        r = {k: rec[k] for k in list(study.variable_names) + list(objs)}
+        if cmp.distance_pct_low is not None and cmp.distance_pct_high is not None:
+            r["distance_to_limit_pct"] = {
+                o: [float(cmp.distance_pct_low[i, j]), float(cmp.distance_pct_high[i, j])] for j, o in enumerate(objs)
+            }
+        passive_records.append(r)
+    report: dict[str, Any] = {
+        "study": study.name,
+        "objectives": list(objs),
+        "reference_point": {o: float(v) for o, v in zip(objs, ref)},
+        "passive": {
+            "front": passive_records,
+            "method": f"tensor grid ({settings.as_dict()}), exact H2 at every node",
+            "designs_on_front": len(passive),
+            "hypervolume": hypervolume(passive.F, ref),
+            "distance_note": "per design and objective: [low, high] percent by which the active limit lowers the objective "
+            "with the others no worse (chords / tangents of the limit front)",
+        },
+        "semi_active": None,
+        "semi_active_note": SEMI_ACTIVE_NOTE,
+        "active": _limit_block(active, cmp),
+        "active_with_suspension": _limit_block(both, cmp2),
+        "passive_hypervolume_fraction_of_active": cmp.fraction,
+        "passive_hypervolume_fraction_of_active_bracket": [frac_lo, frac_hi],
+        "passive_hypervolume_fraction_of_active_with_suspension": cmp2.fraction,
+        "wall_time_s": time.perf_counter() - t0,
+    }
+    if args.json:
+        print_json(report)
+        return 0
+    print(_text(study, passive, active, both, cmp, cmp2, report))
+    return 0
+
+
+def _text(
+    study: Study, passive: Front, active: LimitFront, both: LimitFront, cmp: LimitComparison, cmp2: LimitComparison, report: dict[str, Any]
+) -> str:
+    objs = study.objectives
+    rows = []
+    for label, F, hv in (
+        ("passive (grid)", passive.F, f"{report['passive']['hypervolume']:.5g}"),
+        ("active mount", active.F, f"{cmp.limit_hv_reachable:.5g}–{cmp.limit_hv_bound:.5g}" if cmp.limit_hv_bound else f"≥ {cmp.limit_hv_reachable:.5g}"),
+        ("active mount + suspension", both.F, f"{cmp2.limit_hv_reachable:.5g}–{cmp2.limit_hv_bound:.5g}" if cmp2.limit_hv_bound else f"≥ {cmp2.limit_hv_reachable:.5g}"),
+    ):
+        rows.append([label, len(F)] + [f"{F[:, j].min():.5g}–{F[:, j].max():.5g}" for j in range(len(objs))] + [hv])
+    lines = [
+        f"study {study.name}: {study.road[0].road_class} at {study.road[0].speed:g} m/s"
+        + (f" and {len(study.road) - 1} more operating points" if len(study.road) > 1 else ""),
+        format_table(["front", "points"] + [f"{o} range" for o in objs] + ["hypervolume"], rows),
+        "",
+        f"passive hypervolume / active-mount limit's: {cmp.fraction:.4f} (bracket {cmp.fraction_bracket[0]:.4f}–{cmp.fraction_bracket[1]:.4f}); "
+        f"/ mount + suspension limit's: {cmp2.fraction:.4f}",
+        f"reference point: " + ", ".join(f"{o} = {v:.5g}" for o, v in report["reference_point"].items()),
+        f"force budget (RMS, N, each actuator): {active.budgets['mount']:.4g}; no force penalty",
+        "limit constraints (RMS at the worst point): " + ", ".join(f"{k} ≤ {v:.4g}" for k, v in report["active"]["constraints_applied"].items()),
+    ]
+    for name, why in active.not_applied.items():
+        lines.append(f"not applied to the limit: {name} ({why})")
+    if cmp.distance_pct_low is not None:
+        for j, o in enumerate(objs):
+            d = cmp.distance_pct_low[:, j]
+            lines.append(f"distance of passive front designs to the active-mount limit in {o}: {np.nanmin(d):.2f}–{np.nanmax(d):.2f} % (median {np.nanmedian(d):.2f} %)")
+    sample = np.linspace(0, len(active.F) - 1, min(9, len(active.F))).round().astype(int)
+    psample = np.linspace(0, len(passive.F) - 1, min(9, len(passive.F))).round().astype(int)
+    side = []
+    for a, b in zip(psample, sample):
+        side.append([f"{passive.F[a, j]:.5g}" for j in range(len(objs))] + [f"{active.F[b, j]:.5g}" for j in range(len(objs))])
+    lines += ["", format_table([f"passive {o}" for o in objs] + [f"active {o}" for o in objs], side)]
+    lines.append(f"semi-active: {SEMI_ACTIVE_NOTE}")
+    lines.append(f"method (active): {active.method}")
+    lines.append(f"wall time {report['wall_time_s']:.2f} s")
+    return "\n".join(lines)

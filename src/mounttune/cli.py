@@ -22,7 +22,7 @@ from .errors import MounttuneError
 
 __all__ = ["build_parser", "COMMANDS", "main", "one_line", "UsageError"]
 
-COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "report", "compare", "paper", "fit-mount")
+COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "report", "compare", "paper", "fit-mount", "limits")
 
 
 class UsageError(MounttuneError):

@@ -95,8 +95,18 @@ def integrate_events(model: Any, ts: Array, x0: Array, y0: Array, rtol: float = 
             j = min(fired, key=lambda j: sol.t_events[j][0])
             t_cur = float(sol.t_events[j][0])
             state = sol.y_events[j][0]
-            mode[j] = not mode[j]
-            events.append((t_cur, model.names[j], bool(mode[j])))
+            # every switch within 1 ns of zero (the fired one, and any that cross at the same
+            # instant: left and right wheels on a symmetric road) takes the side it moves to; the
+            # vector field is continuous across a switch, so ḣ does not depend on the mode
+            h_now = model.switch(state, road(t_cur), u)
+            eps = 1e-7
+            h_dot = (model.switch(state + eps * model.rhs(t_cur, state, road(t_cur), u, mode), road(t_cur + eps), u) - h_now) / eps
+            near = np.abs(h_now) <= 1e-9 * np.abs(h_dot)
+            new = np.where(near, h_dot > 0, h_now > 0)
+            new[j] = not mode[j]
+            for i in np.flatnonzero(new != mode):
+                events.append((t_cur, model.names[i], bool(new[i])))
+            mode = new
     # the mode at a sample is decided by the signs (right-limit road velocity), as in the package
     u_samples = np.concatenate([slopes, slopes[:, -1:]], axis=1)
     for k in range(ts.size):
@@ -357,7 +367,15 @@ def vehicle_model_from(spec: Any, motor: str, **kw: Any) -> VehicleModel:
 
 # ----- helpers -------------------------------------------------------------------------------
 def _rel_errors(pkg: dict[str, Array], ref: dict[str, Array]) -> dict[str, float]:
-    return {k: float(np.max(np.abs(pkg[k] - ref[k])) / np.max(np.abs(ref[k]))) for k in ref}
+    """max |pkg − ref| / max |ref| per output; outputs that stay at zero (roll on a symmetric road)
+    are compared against the largest peak of their unit group instead (here: 1 mrad for angles)."""
+    out = {}
+    for k in ref:
+        scale = np.max(np.abs(ref[k]))
+        if k in ("pitch", "roll"):
+            scale = max(scale, 1e-3)
+        out[k] = float(np.max(np.abs(pkg[k] - ref[k])) / scale)
+    return out
 
 
 def _pkg_traces(res: Any, names: list[str], design: tuple[int, ...] = ()) -> dict[str, Array]:
@@ -506,3 +524,50 @@ def test_energy_is_never_created_across_a_switch() -> None:
     assert np.max(rise) <= 1e-9 * scale, (np.max(rise), scale)
     assert np.max(rise[switched]) <= 1e-9 * scale
     assert energy[-1] < energy[0] - 0.5 * scale
+
+
+VEHICLE_CASES = {
+    "integral, jump on the left track, lift-off + stops": ("integral", Jump(t_up=0.2, t_down=0.7, tracks="left"), NonSmooth(rattle_space=None)),
+    "suspended, both tracks, lift-off only": ("suspended", SHORT_JUMP, NonSmooth(bump_clearance=None, rebound_clearance=None, rattle_space=None)),
+}
+
+
+@pytest.mark.parametrize("case", list(VEHICLE_CASES))
+def test_vehicle_matches_solve_ivp_with_events(case: str) -> None:
+    motor, profile, ns = VEHICLE_CASES[case]
+    spec = vehicle_preset("small-ev", "seed-low", motor)
+    run, res = simulate_vehicle_nonsmooth(spec, motor, profile, 20.0, ns, duration=1.4)
+    t, heights = run.result.t, run.result.road
+    model = vehicle_model_from(spec, motor, liftoff=ns.liftoff, cb=ns.bump_clearance, cr=ns.rebound_clearance,
+                               ks=ns.stop_rate * float(spec.k2))
+    loads = spec.static_wheel_loads(motor)  # cross-check of the hand-solved statics
+    assert all(float(loads[c]) == pytest.approx(model.W, rel=1e-12) for c in CORNER_NAMES)
+    ref = integrate_events(model, t, heights, np.zeros(2 * model.nc))
+    ref_out = model.outputs(ref)
+    errors = _rel_errors(_pkg_traces(res, list(ref_out)), ref_out)
+    assert max(errors.values()) < 1e-6, errors
+    pkg_ev, ref_ev = _pkg_events(res), sorted(ref["events"])
+    liftoffs = {n for _, n, on in ref_ev if on and n.startswith("liftoff")}
+    assert liftoffs == {f"liftoff_{c}" for c in (CORNER_NAMES if profile.tracks == "both" else ("fl", "rl"))}
+    assert _match_events(pkg_ev, ref_ev) <= res.event_tolerance + 1e-9
+    # airborne time = the summed on/off intervals of the reference, to one tolerance per switch
+    for c in ("fl", "rl"):
+        i = res.element_index(f"liftoff_{c}")
+        on = [t_ for t_, n, o in ref_ev if n == f"liftoff_{c}" and o]
+        off = [t_ for t_, n, o in ref_ev if n == f"liftoff_{c}" and not o]
+        assert res.active_time[i] == pytest.approx(sum(b - a for a, b in zip(on, off)), abs=2 * len(on) * res.event_tolerance + 1e-9)
+
+
+def test_vehicle_batch_equals_single_designs() -> None:
+    """Designs switching at different steps (masks) give the same traces as one design at a time."""
+    motor = "suspended"
+    spec = vehicle_preset("small-ev", "seed-low", motor)
+    c2 = np.array([800.0, 1496.0, 3000.0])
+    run, res = simulate_vehicle_nonsmooth(spec.with_(c2=c2), motor, SHORT_JUMP, 20.0, NonSmooth(), duration=1.2)
+    firsts = res.first_on[:, res.element_index("liftoff_fl")]
+    assert np.all(np.isfinite(firsts)) and np.unique(np.round(firsts / DT)).size == 3  # lift-off at different steps
+    assert len({tuple(e) for e in res.engagements}) == 3  # and they switch differently
+    for j, k in enumerate(c2):
+        _, one = simulate_vehicle_nonsmooth(spec.with_(c2=float(k)), motor, SHORT_JUMP, 20.0, NonSmooth(), duration=1.2)
+        np.testing.assert_allclose(res.result.traces[j], one.result.traces, rtol=0, atol=1e-9 * np.max(np.abs(one.result.traces)))
+        np.testing.assert_array_equal(res.engagements[j], one.engagements)

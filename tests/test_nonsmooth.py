@@ -571,3 +571,22 @@ def test_vehicle_batch_equals_single_designs() -> None:
         _, one = simulate_vehicle_nonsmooth(spec.with_(c2=float(k)), motor, SHORT_JUMP, 20.0, NonSmooth(), duration=1.2)
         np.testing.assert_allclose(res.result.traces[j], one.result.traces, rtol=0, atol=1e-9 * np.max(np.abs(one.result.traces)))
         np.testing.assert_array_equal(res.engagements[j], one.engagements)
+
+
+def test_sub_step_propagators_equal_scipy_expm() -> None:
+    """The bisection's chain E_j = expm(Â·Δt/2^j) (scaling and squaring on E − I) against scipy's expm."""
+    from scipy.linalg import expm
+
+    from mounttune.simulate.nonsmooth import _chain
+
+    spec = vehicle_preset("small-ev", "seed-low", "suspended")
+    ss = spec.state_space("suspended")[2]
+    nx, r = ss.A.shape[0], 4
+    a_hat = np.zeros((nx + 2 * r + 1,) * 2)
+    a_hat[:nx, :nx], a_hat[:nx, nx + r : nx + 2 * r] = ss.A, ss.B
+    a_hat[nx : nx + r, nx + r : nx + 2 * r] = np.eye(r)
+    a_hat[nx // 2, -1] = -GRAVITY  # an affine (gravity-like) term
+    chain = _chain(a_hat[None], DT, 20)[0]
+    for j in (0, 1, 7, 20):
+        ref = expm(a_hat * DT / 2**j)
+        assert np.max(np.abs(chain[j] - ref)) <= 1e-14 * np.max(np.abs(ref))

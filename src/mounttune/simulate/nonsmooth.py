@@ -17,8 +17,8 @@ become ``hq·G + h0``, since q = x_pos + G·x0) and ``F_i = [0; M⁻¹·force_i;
 (gravity) terms enter through the constant state 1: a lifted-off tyre removes the static wheel
 load W, which is what shifts the equilibrium of the airborne mode.
 
-**Stepping.** Each step applies ``Φ_m = expm(Â_m Δt)`` (scipy, batched over designs), exact within
-the mode. After each step h is evaluated; a design whose element signs no longer match its mode
+**Stepping.** Each step applies ``Φ_m = expm(Â_m Δt)`` (from :func:`_chain`, batched over
+designs), exact within the mode. After each step h is evaluated; a design whose element signs no longer match its mode
 had a switch inside the step. Its switching time is found by bisection on the *exact* intra-step
 solution: the sub-step propagators ``E_j = expm(Â_m Δt/2^j)``, j = 0…J, come from one
 scaling-and-squaring chain (order-5 Taylor at Δt/2^J, then ``D ← 2D + D²`` on ``D = E − I``, which
@@ -45,7 +45,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, check_nonnegative, check_positive
@@ -117,12 +116,23 @@ class NonSmoothResult:
         return self.event_time[sel]
 
 
-def _chain(a_hat: Array, dt: float, levels: int) -> Array:
-    """Exact sub-step propagators ``E[:, j] = expm(Â·dt/2^j)``, j = 0…levels; a_hat (m, N, N)."""
+def _chain(a_hat: Array, dt: float, levels: int, keep: bool = True) -> Array:
+    """Exact sub-step propagators ``E[:, j] = expm(Â·dt/2^j)``, j = 0…levels; a_hat (m, N, N).
+
+    Scaling and squaring on ``D = E − I``: an order-5 Taylor polynomial at ``dt/2^levels`` (where
+    ‖Â·dt/2^levels‖₁ ≤ 1e-3, so the first term left out is < 1e-17 relative), then
+    ``D ← 2D + D·D`` per level, which keeps the full relative accuracy of the small D (squaring
+    E = I + D directly would lose it). With ``keep=False`` only E[:, 0] = expm(Â·dt) is returned,
+    shape (m, N, N). It agrees with ``scipy.linalg.expm`` to ~1e-16 relative (tests/test_nonsmooth.py).
+    """
     m, nn, _ = a_hat.shape
     eye = np.eye(nn)
     x = a_hat * (dt / 2.0**levels)
     d = x @ (eye + x @ (eye / 2 + x @ (eye / 6 + x @ (eye / 24 + x / 120))))  # e^X − I, order 5
+    if not keep:
+        for _ in range(levels):
+            d = 2.0 * d + d @ d
+        return np.asarray(d + eye)
     out = np.empty((m, levels + 1, nn, nn))
     out[:, levels] = d
     for j in range(levels, 0, -1):
@@ -132,9 +142,9 @@ def _chain(a_hat: Array, dt: float, levels: int) -> Array:
     return out
 
 
-def _expm(a_hat: Array, dt: float) -> Array:
-    with np.errstate(all="ignore"):
-        return np.asarray(scipy.linalg.expm(a_hat * dt))
+def _mv(mats: Array, vecs: Array) -> Array:
+    """Batched matrix–vector product (m, N, N) × (m, N) → (m, N)."""
+    return np.asarray((mats @ vecs[:, :, None])[:, :, 0])
 
 
 def simulate_nonsmooth(
@@ -250,7 +260,7 @@ def simulate_nonsmooth(
         return np.asarray(a0[idx] + fmat[idx] @ (s[:, :, None] * hmat[idx]))
 
     def h_of(idx: NDArray[np.intp] | slice, state: Array) -> Array:
-        return np.einsum("dkn,dn->dk", hmat[idx], state)
+        return _mv(hmat[idx], state)
 
     ev_d: list[NDArray[np.int64]] = []
     ev_e: list[NDArray[np.int64]] = []
@@ -282,7 +292,7 @@ def simulate_nonsmooth(
     set_road(0)
     mode = h_of(slice(None), xi) > 0
     record(everyone, np.zeros_like(mode), mode, np.full(nd, t[0]))
-    phi = _expm(mode_matrix(everyone, mode), dt)
+    phi = _chain(mode_matrix(everyone, mode), dt, levels, keep=False)
 
     def locate(idx: NDArray[np.intp], k: int) -> None:
         """Advance designs ``idx`` over step k with switches inside it (see the module docstring)."""
@@ -299,7 +309,7 @@ def simulate_nonsmooth(
             p0 = pos[live]
             low = p0 & -p0
             level = np.where(p0 == 0, 0, levels - np.log2(np.maximum(low, 1)).astype(np.int64))
-            nxt = np.einsum("mij,mj->mi", chain[live, level], state[live])
+            nxt = _mv(chain[live, level], state[live])
             bad = np.any((h_of(idx[live], nxt) > 0) != s[live], axis=1)
             good = live[~bad]
             size = (1 << (levels - level[~bad])).astype(np.int64)
@@ -315,7 +325,7 @@ def simulate_nonsmooth(
             while np.any(lev < levels):
                 w = np.flatnonzero(lev < levels)
                 lev[w] += 1
-                mid = np.einsum("mij,mj->mi", chain[bi[w], lev[w]], lo[w])
+                mid = _mv(chain[bi[w], lev[w]], lo[w])
                 ok = ~np.any((h_of(idx[bi[w]], mid) > 0) != s[bi[w]], axis=1)
                 lo[w[ok]] = mid[ok]
                 lo_pos[w[ok]] += (1 << (levels - lev[w[ok]])).astype(np.int64)
@@ -332,7 +342,7 @@ def simulate_nonsmooth(
         changed = np.any(s != mode[idx], axis=1)
         mode[idx] = s
         if np.any(changed):
-            phi[idx[changed]] = _expm(mode_matrix(idx[changed], s[changed]), dt)
+            phi[idx[changed]] = chain[changed, 0]
 
     peak = np.zeros((nd, p))
     sumsq = np.zeros((nd, p))
@@ -346,19 +356,21 @@ def simulate_nonsmooth(
     def flush(k0: int, kn: int) -> None:
         nonlocal count
         xb, sb = buf_xi[:, :kn], buf_s[:, :kn]
-        hb = np.einsum("dkn,dtn->dkt", hmat, xb)
-        fe = np.where(sb.transpose(0, 2, 1), hb, 0.0)  # (nd, e, kn)
-        y = np.einsum("dpn,dtn->dpt", cfull, xb) + np.einsum("dpk,dkt->dpt", wel, fe)
+        xt = xb.transpose(0, 2, 1)  # (nd, N, kn)
+        active = sb.transpose(0, 2, 1)  # (nd, e, kn)
+        fe = (hmat @ xt) * active
+        y = cfull @ xt + wel @ fe
         for row, el, value in holds:
-            y[:, row, :] = np.where(sb[:, :, el], value[:, None], y[:, row, :])
+            y[:, row, :] = np.where(active[:, el], value[:, None], y[:, row, :])
         win = window[k0 : k0 + kn]
         if np.any(win):
-            yw = y[:, :, win]
-            peak[:] = np.maximum(peak, np.max(np.abs(yw), axis=-1))
+            yw = y if win.all() else y[:, :, win]
+            peak[:] = np.maximum(peak, np.maximum(yw.max(axis=-1), -yw.min(axis=-1)))
             sumsq[:] += np.einsum("dpt,dpt->dp", yw, yw)
             count += int(win.sum())
             if ne:
-                peak_force[:] = np.maximum(peak_force, np.max(gains[:, :, None] * fe[:, :, win], axis=-1))
+                fw = fe if win.all() else fe[:, :, win]
+                peak_force[:] = np.maximum(peak_force, np.abs(gains) * fw.max(axis=-1))
         if traces is not None:
             traces[:, :, k0 : k0 + kn] = y
         if states is not None:
@@ -374,7 +386,7 @@ def simulate_nonsmooth(
                 if jumped.size:  # a road-velocity jump at the sample switched a mode
                     record(jumped, mode[jumped], want[jumped], np.full(jumped.size, t[k]))
                     mode[jumped] = want[jumped]
-                    phi[jumped] = _expm(mode_matrix(jumped, want[jumped]), dt)
+                    phi[jumped] = _chain(mode_matrix(jumped, want[jumped]), dt, levels, keep=False)
             j = k - k0
             buf_xi[:, j] = xi
             buf_s[:, j] = mode
@@ -383,7 +395,7 @@ def simulate_nonsmooth(
                 k0 = k + 1
             if k == nt - 1:
                 break
-            nxt = np.einsum("dij,dj->di", phi, xi)
+            nxt = _mv(phi, xi)
             bad = np.flatnonzero(np.any((h_of(slice(None), nxt) > 0) != mode, axis=1)) if ne else np.zeros(0, np.intp)
             if bad.size:
                 keep = np.ones(nd, dtype=bool)

@@ -10,8 +10,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, check_positive
+from ..models.nonsmooth import NonSmooth
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
-from ..report.tables import format_table, print_json
+from ..report.files import temporary_path
+from ..report.tables import format_table, jsonable, print_json
 from ..road.profiles import ROAD_CHOICES, parse_road
 from ..simulate.vehicle_run import (
     GROUPED,
@@ -22,10 +24,18 @@ from ..simulate.vehicle_run import (
 )
 from ._car import add_car_arguments, as_flag_error, finite_float, motors_from_args
 
-__all__ = ["add_arguments", "CORNER_OVERRIDES", "HELP", "METHOD", "run", "vehicle_from_args"]
+__all__ = [
+    "add_arguments", "add_nonsmooth_arguments", "check_out_dir", "CORNER_OVERRIDES", "HELP", "METHOD",
+    "nonsmooth_from_args", "NONSMOOTH_METHOD", "print_validity", "run", "simulate_with_validity",
+    "traces_csv", "vehicle_from_args", "write_out_dir",
+]
 
 HELP = "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road"
 METHOD = "exact discretisation (first-order hold on the sampled road); statistics exact for the sampled traces"
+NONSMOOTH_METHOD = (
+    "exact piecewise-linear simulation (first-order hold on the sampled road, exact discretisation within each "
+    "contact/stop mode, switching times by bisection on the exact solution); statistics exact for the sampled traces"
+)
 CORNER_OVERRIDES = ("k1", "c1", "k2", "c2", "k3", "c3")
 
 
@@ -48,6 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--from", dest="t_from", type=finite_float, default=0.0, help="start of the statistics window (s)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument("--plot", metavar="PATH", help="write a time-trace figure (PNG/PDF/SVG)")
+    add_nonsmooth_arguments(parser)
 
 
 def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
@@ -87,11 +98,15 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.t_from) and args.t_from >= 0):
         raise InputError("--from", args.t_from, "be a finite number >= 0 s")
     road = parse_road(args.road)
+    out_dir = check_out_dir(args)
+    ns = nonsmooth_from_args(args)
     runs: list[VehicleRun] = []
+    extras: dict[str, dict[str, Any]] = {}
     for motor in motors:
         spec = vehicle_from_args(args, motor)
-        runs.append(simulate_vehicle(spec, motor, road, speed, args.duration, args.dt, t_from=args.t_from))
-    reports = {run_.motor: _report(run_) for run_ in runs}
+        run_, extras[motor] = simulate_with_validity(spec, motor, road, speed, args, ns)
+        runs.append(run_)
+    reports = {run_.motor: {**_report(run_), **extras[run_.motor]} for run_ in runs}
     if args.plot:
         from ..report.plots_vehicle import save, trace_figure
 
@@ -99,21 +114,24 @@ def run(args: argparse.Namespace) -> int:
         if any(r.motor == "suspended" for r in runs):
             outs.append("motor_rattle_fl")
         save(trace_figure(runs, outs), args.plot)
+    common = {
+        "road": road.description,
+        "speed_m_s": speed,
+        "duration_s": float(runs[0].result.t[-1]),
+        "dt_s": args.dt,
+        "statistics_from_s": args.t_from,
+        "method": METHOD if ns is None else NONSMOOTH_METHOD,
+    }
+    document = {**common, **reports[runs[0].motor]} if len(runs) == 1 else {**common, "configurations": reports}
+    if out_dir is not None:
+        written = write_out_dir(out_dir, runs, document)
     if args.json:
-        common = {
-            "road": road.description,
-            "speed_m_s": speed,
-            "duration_s": float(runs[0].result.t[-1]),
-            "dt_s": args.dt,
-            "statistics_from_s": args.t_from,
-            "method": METHOD,
-        }
-        if len(runs) == 1:
-            print_json({**common, **reports[runs[0].motor]})
-        else:
-            print_json({**common, "configurations": reports})
+        print_json(document)
         return 0
     _print_tables(runs, reports, road.description, speed)
+    print_validity(reports)
+    if out_dir is not None:
+        print("written: " + ", ".join(str(p) for p in written))
     if args.plot:
         print(f"figure: {Path(args.plot)}")
     return 0
@@ -156,3 +174,145 @@ def _print_tables(runs: list[VehicleRun], reports: dict[str, dict[str, Any]], ro
         rows.append(row)
     print()
     print(format_table(headers, rows))
+
+
+# ----- non-smooth elements, validity flags and --out (issue 11) ----------------------------------
+def add_nonsmooth_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--nonlinear", action="store_true",
+        help="switch on tyre lift-off, bump/rebound stops (±0.08 m) and motor end-stops (±0.015 m), stops 10x the "
+        "spring they back; a [nonlinear] table in a --vehicle file sets them (and switches them on)",
+    )
+    parser.add_argument("--out", metavar="DIR", help="write traces_<motor>.csv, traces.png and summary.json into DIR")
+
+
+def nonsmooth_from_args(args: argparse.Namespace) -> NonSmooth | None:
+    """The non-smooth elements asked for: ``--nonlinear`` and/or a ``[nonlinear]`` table; None = linear."""
+    table = None
+    if args.vehicle.lower().endswith(".toml"):
+        import tomllib
+
+        try:
+            table = tomllib.loads(Path(args.vehicle).read_text()).get("nonlinear")
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+            table = None  # load_vehicle reports the file's problem
+        if table is not None and not isinstance(table, dict):
+            raise InputError("vehicle file [nonlinear]", table, "be a table")
+    if table is not None:
+        return NonSmooth.from_table(table)
+    return NonSmooth() if args.nonlinear else None
+
+
+def simulate_with_validity(
+    spec: VehicleSpec, motor: str, road: Any, speed: float, args: argparse.Namespace, ns: NonSmooth | None
+) -> tuple[VehicleRun, dict[str, Any]]:
+    """One run (linear, or non-smooth when ``ns`` is given) and its JSON fields on the model's validity."""
+    from ..simulate.validity import element_summary, linear_validity
+
+    limits = ns or NonSmooth()
+    clearance = limits.bump_clearance or limits.rebound_clearance or NonSmooth().bump_clearance
+    rattle = limits.rattle_space or NonSmooth().rattle_space
+    loads = spec.static_wheel_loads(motor)
+    if ns is None:
+        run_ = simulate_vehicle(spec, motor, road, speed, args.duration, args.dt, t_from=args.t_from)
+        extra: dict[str, Any] = {"model": "linear"}
+    else:
+        from ..simulate.nonsmooth import simulate_vehicle_nonsmooth
+
+        run_, nres = simulate_vehicle_nonsmooth(spec, motor, road, speed, ns, args.duration, args.dt, t_from=args.t_from)
+        extra = {
+            "model": "non-smooth",
+            "nonlinear": {**ns.describe(), "event_tolerance_s": nres.event_tolerance, "switches": int(nres.event_time.size)},
+            "nonlinear_per_wheel": element_summary(nres),
+        }
+    extra["validity"] = {
+        "note": "from the traces of this run, at the samples: tyre tension = dynamic tyre force above the static load; "
+        f"travel beyond ±{clearance:g} m; rattle beyond ±{rattle:g} m"
+        + ("" if ns is None else " (non-smooth run: the tyre never pulls; travel beyond the clearance = on a stop)"),
+        "per_wheel": linear_validity(run_.result, loads, clearance=float(clearance or 0.08), rattle_space=float(rattle or 0.015)),
+    }
+    extra["validity"]["linear_model_holds"] = not any(
+        v["violated"] for w in extra["validity"]["per_wheel"].values() for v in w.values() if isinstance(v, dict)
+    )
+    return run_, extra
+
+
+def print_validity(reports: dict[str, dict[str, Any]]) -> None:
+    """One line per configuration and violated assumption (tables output)."""
+    for motor, rep in reports.items():
+        per = rep["validity"]["per_wheel"]
+        lines = []
+        for what in ("tyre_tension", "travel", "rattle"):
+            wheels = [f"{w} from {e[what]['first_s']:.3f} s" for w, e in per.items() if what in e and e[what]["violated"]]
+            if wheels:
+                lines.append(f"  {what.replace('_', ' ')}: " + ", ".join(wheels))
+        label = f"{motor} ({rep['model']})"
+        print(f"\nvalidity, {label}: " + ("linear model holds" if not lines else "assumptions violated"))
+        for line in lines:
+            print(line)
+        for wheel, entry in rep.get("nonlinear_per_wheel", {}).items():
+            stops = {k: v["peak_force_N"] for k, v in entry.items() if isinstance(v, dict) and v["contacts"]}
+            stop_text = ", ".join(f"{k} {v:.0f} N" for k, v in stops.items()) or "no stop contact"
+            print(f"  {wheel}: airborne {entry.get('time_airborne_s', 0.0):.4f} s in {entry.get('liftoffs', 0)} lift-off(s); {stop_text}")
+
+
+def check_out_dir(args: argparse.Namespace) -> Path | None:
+    """The ``--out`` directory, checked before any work (created if missing)."""
+    if not args.out:
+        return None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", str(out), "be a directory (it is a file)")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = temporary_path(out / "probe.txt")
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError("--out", str(out), f"be a writable directory ({exc.strerror or exc})") from None
+    return out
+
+
+def traces_csv(run_: VehicleRun) -> str:
+    """Time (s), road height per wheel (m) and every output, one row per sample; units in the header."""
+    import io
+
+    res = run_.result
+    if res.traces is None:
+        raise ValueError("traces were not kept")
+    header = ["t [s]"] + [f"{name} [m]" for name in res.inputs] + [f"{n} [{u}]" for n, u in zip(res.names, res.units)]
+    data = np.column_stack([res.t, res.road.T, res.traces.T])
+    buf = io.StringIO()
+    buf.write(",".join(header) + "\n")
+    np.savetxt(buf, data, delimiter=",", fmt="%.17g")
+    return buf.getvalue()
+
+
+def write_out_dir(out: Path, runs: list[VehicleRun], document: dict[str, Any]) -> list[Path]:
+    """Write the CSV traces, the figure and the JSON summary all-or-nothing (temporaries renamed at the end)."""
+    import json
+    import os
+
+    from ..report.plots_vehicle import trace_figure
+
+    names = ["cg_accel", "wheel_accel_fl", "contact_force_total_fl", "suspension_travel_fl"]
+    if any(r.motor == "suspended" for r in runs):
+        names.append("motor_rattle_fl")
+    texts = {out / f"traces_{r.motor}.csv": traces_csv(r) for r in runs}
+    texts[out / "summary.json"] = json.dumps(jsonable(document), indent=2, allow_nan=False)
+    figure = out / "traces.png"
+    temps: dict[Path, Path] = {}
+    try:
+        for path, text in texts.items():
+            temps[path] = temporary_path(path)
+            temps[path].write_text(text, encoding="utf-8")
+        temps[figure] = temporary_path(figure)
+        trace_figure(runs, names).savefig(temps[figure], dpi=120)
+        for path, tmp in temps.items():
+            os.replace(tmp, path)
+    except OSError as exc:
+        raise InputError("--out", str(out), f"be writable ({exc.strerror or exc})") from None
+    finally:
+        for tmp in temps.values():
+            tmp.unlink(missing_ok=True)
+    return list(temps)

@@ -590,3 +590,66 @@ def test_sub_step_propagators_equal_scipy_expm() -> None:
     for j in (0, 1, 7, 20):
         ref = expm(a_hat * DT / 2**j)
         assert np.max(np.abs(chain[j] - ref)) <= 1e-14 * np.max(np.abs(ref))
+
+
+# ----- the command line -----------------------------------------------------------------------
+def _cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "mounttune.cli", "simulate", *args], capture_output=True, text=True, timeout=300)
+
+
+def _read_csv(path: Path) -> tuple[list[str], Array]:
+    lines = path.read_text(encoding="utf-8").splitlines()
+    return lines[0].split(","), np.loadtxt(lines[1:], delimiter=",")
+
+
+def test_csv_traces_equal_the_independent_reference_and_a_lag_fails(tmp_path: Path) -> None:
+    """Decoupled body, jump on both tracks (no warp): each corner is the seed's 2-DOF integral car.
+
+    The CSV's front-left columns are compared with tests/references.py (hand-written matrices,
+    solve_ivp DOP853 at rtol 1e-11) driven by the CSV's own road column; with that road lagged by
+    one sample the same check must fail.
+    """
+    from references import integrate_second_order, quarter_car_matrices, quarter_car_outputs
+
+    out = _cli("--vehicle", "decoupled", "--car", "seed-low", "--motor", "integral", "--road", "jump", "--duration", "8",
+               "--out", str(tmp_path), "--json")
+    assert out.returncode == 0, out.stderr
+    header, data = _read_csv(tmp_path / "traces_integral.csv")
+    assert header[:2] == ["t [s]", "road_fl [m]"] and "wheel_accel_fl [m/s²]" in header and "contact_force_total_fl [N]" in header
+    col = {h.split(" [")[0]: data[:, i] for i, h in enumerate(header)}
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary == json.loads(out.stdout) and (tmp_path / "traces.png").stat().st_size > 10_000
+    car = preset("seed-low", "integral")
+    params = {k: float(getattr(car, k)) for k in ("m1", "m2", "k1", "c1", "k2", "c2")}
+    ts = col["t"]
+    names = ("wheel_accel", "body_accel", "contact_force_total", "suspension_travel")
+
+    def worst(road: Array) -> float:
+        sol = integrate_second_order(quarter_car_matrices("integral", **params), ts, road)
+        ref = quarter_car_outputs("integral", params, sol)
+        return max(float(np.max(np.abs(col[f"{n}_fl"] - ref[n])) / np.max(np.abs(ref[n]))) for n in names)
+
+    assert worst(col["road_fl"]) < 1e-6
+    lagged = np.concatenate([col["road_fl"][:1], col["road_fl"][:-1]])
+    assert worst(lagged) > 1e-3
+
+
+def test_cli_validity_flags_and_nonlinear_summary(tmp_path: Path) -> None:
+    lin = json.loads(_cli("--motor", "integral", "--road", "jump", "--json").stdout)
+    per = lin["validity"]["per_wheel"]
+    assert lin["model"] == "linear" and lin["validity"]["linear_model_holds"] is False
+    assert per["fl"]["tyre_tension"]["violated"] and per["fl"]["travel"]["violated"]
+    assert 6.0 < per["fl"]["tyre_tension"]["first_s"] < 6.6 and per["rl"]["tyre_tension"]["first_s"] > per["fl"]["tyre_tension"]["first_s"]
+    assert per["fl"]["tyre_tension"]["peak_over_limit"] == pytest.approx(lin["per_wheel"]["fl"]["contact_force_total"]["peak"] / per["fl"]["static_load_N"], rel=1e-9)
+    small = json.loads(_cli("--motor", "integral", "--road", "sine15", "--duration", "1", "--json").stdout)
+    assert small["validity"]["linear_model_holds"] is True
+    toml = tmp_path / "car.toml"
+    toml.write_text('[vehicle]\npreset = "small-ev"\n\n[nonlinear]\nbump_clearance = 0.06\nrattle_space = false\n')
+    non = json.loads(_cli("--vehicle", str(toml), "--motor", "integral", "--road", "jump", "--json").stdout)
+    assert non["model"] == "non-smooth" and non["nonlinear"]["bump_clearance_m"] == 0.06 and non["nonlinear"]["rattle_space_m"] is None
+    wheel = non["nonlinear_per_wheel"]["fl"]
+    assert wheel["liftoffs"] >= 1 and 0.0 < wheel["time_airborne_s"] < 0.5 and wheel["bump_stop"]["peak_force_N"] > 0
+    flag = json.loads(_cli("--motor", "integral", "--road", "jump", "--nonlinear", "--json").stdout)
+    assert flag["nonlinear"]["bump_clearance_m"] == 0.08
+    bad = _cli("--motor", "integral", "--out", str(toml))
+    assert bad.returncode == 2 and "--out must be a directory" in bad.stderr

@@ -19,8 +19,14 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
-
-from test_report import _one_line_exit_2, cells, chromium, figure_data, mounttune, table_rows  # noqa: F401  (chromium: fixture)
+from test_report import (  # noqa: F401  (chromium: fixture)
+    _one_line_exit_2,
+    cells,
+    chromium,
+    figure_data,
+    mounttune,
+    table_rows,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 COMPARE = ROOT / "studies" / "compare.toml"

@@ -26,8 +26,7 @@ from mounttune.models.quarter import preset
 from mounttune.models.vehicle import CORNERS, vehicle_preset
 from mounttune.road.profiles import RandomRoad
 from mounttune.road.spectrum import RoadSpectrum
-from mounttune.simulate.engine import displacement_response, output_map
-from mounttune.simulate.vehicle_run import simulate_vehicle
+from mounttune.simulate.engine import displacement_response, output_map, simulate
 from mounttune.units import quantity
 
 MOTORS = ("integral", "detached", "suspended")
@@ -190,7 +189,12 @@ def test_exact_equals_mean_of_seeded_simulations(tracks: str) -> None:
     for seed in range(runs):
         road = RandomRoad.iso("C", seed=seed, band=band, period_samples=samples)
         profile = road if tracks == "independent" else _SameTracks(road)
-        run = simulate_vehicle(spec, motor, profile, v, duration=(samples - 1) * dt, dt=dt).result  # type: ignore[arg-type]
+        # the engine itself: simulate_vehicle's guard of 10 samples per period (against silent
+        # aliasing of user roads) refuses this deliberately wide band, whose first-order-hold
+        # attenuation the bias term below accounts for exactly
+        t = np.arange(samples) * dt
+        net, outs, ss = spec.state_space(motor)
+        run = simulate(ss, output_map(net, outs, ss), t, profile.wheel_inputs(t, v, spec.wheelbase))
         y = np.stack([run.trace(n)[lead:] for n in names])  # (outputs, batches·batch)
         ms.append(np.mean(y.reshape(len(names), batches, batch) ** 2, axis=-1).T)
     ms = np.concatenate(ms)

@@ -158,7 +158,7 @@ def _text(
         "",
         f"passive hypervolume / active-mount limit's: {cmp.fraction:.4f} (bracket {cmp.fraction_bracket[0]:.4f}–{cmp.fraction_bracket[1]:.4f}); "
         f"/ mount + suspension limit's: {cmp2.fraction:.4f}",
-        f"reference point: " + ", ".join(f"{o} = {v:.5g}" for o, v in report["reference_point"].items()),
+        "reference point: " + ", ".join(f"{o} = {v:.5g}" for o, v in report["reference_point"].items()),
         f"force budget (RMS, N, each actuator): {active.budgets['mount']:.4g}; no force penalty",
         "limit constraints (RMS at the worst point): " + ", ".join(f"{k} ≤ {v:.4g}" for k, v in report["active"]["constraints_applied"].items()),
     ]

@@ -33,7 +33,13 @@ from numpy.typing import NDArray
 
 from ..errors import InputError, MounttuneError
 from ..metrics.exact import exact_variance
-from ..metrics.limits import FORCE_OUTPUT, ConstrainedLQ, LQPlant, plant, solve_constrained
+from ..metrics.limits import (
+    FORCE_OUTPUT,
+    ConstrainedLQ,
+    LQPlant,
+    plant,
+    solve_constrained,
+)
 from ..optimizers.front import Front
 from ..optimizers.pareto import hypervolume
 from .problem import QuarterCarProblem

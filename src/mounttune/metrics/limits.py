@@ -37,10 +37,9 @@ support that carries it without adding dynamic stiffness (a level-controlled or 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
-
-import math
 
 import numpy as np
 import scipy.linalg as sla

@@ -63,7 +63,6 @@ A variance that rounding makes negative, by no more than its error estimate, is 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Sequence
 

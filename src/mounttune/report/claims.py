@@ -234,7 +234,7 @@ def _c_low_less_influence() -> Finding:
     for out, unit in (("contact_force_total", "N"), ("body_accel", "m/s²")):
         dh = peak("seed-high", "integral", out)[0] - peak("seed-high", "detached", out)[0]
         dl = peak("seed-low", "integral", out)[0] - peak("seed-low", "detached", out)[0]
-        nums += [(f"integral − detached peak {out}, Table II", dh, unit), (f"the same, Table III", dl, unit)]
+        nums += [(f"integral − detached peak {out}, Table II", dh, unit), ("the same, Table III", dl, unit)]
         flags.append(abs(dl) < abs(dh))
     return Finding(_all_or_some(flags), tuple(nums),
                    "yes if the integral − detached difference of the peak Ft and body acceleration is smaller with Table III", "", FRF_METHOD)

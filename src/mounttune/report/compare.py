@@ -32,13 +32,29 @@ from typing import Any, Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from ..design.study import DEFAULT_TOLERANCE, OperatingPoint, _float, _keys, _point, _str, _table, metric_names
+from ..design.study import (
+    DEFAULT_TOLERANCE,
+    OperatingPoint,
+    _float,
+    _keys,
+    _point,
+    _str,
+    _table,
+    metric_names,
+)
 from ..errors import InputError
 from ..metrics.comfort import WK_OUTPUT, comfort_reaction
 from ..metrics.derived import DERIVED
 from ..metrics.response import frequency_response
 from ..metrics.rms import rms
-from ..models.quarter import MOTOR_POSITIONS, PRESET_NOTES, PRESETS, CarSpec, QuarterCar, preset
+from ..models.quarter import (
+    MOTOR_POSITIONS,
+    PRESET_NOTES,
+    PRESETS,
+    CarSpec,
+    QuarterCar,
+    preset,
+)
 from ..models.vehicle import PRESET_NOTES as VEHICLE_NOTES
 from ..models.vehicle import VehicleSpec, small_ev_body
 from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
@@ -46,7 +62,16 @@ from ..simulate.vehicle_run import simulate_vehicle
 from ..units import PARAMETERS
 from .figures_svg import response_figure, trace_figure
 from .files import atomic_write_text
-from .html import FRF_OUTPUTS, FRF_POINTS, METHODS, VEHICLE_DT, VEHICLE_OUTPUTS, _num, _pct, quantity
+from .html import (
+    FRF_OUTPUTS,
+    FRF_POINTS,
+    METHODS,
+    VEHICLE_DT,
+    VEHICLE_OUTPUTS,
+    _num,
+    _pct,
+    quantity,
+)
 from .pages import render_page
 from .results import __version__, study_sha256
 from .robustness import box_samples

@@ -20,7 +20,18 @@ from ..metrics.response import frequency_response
 from ..models.quarter import PRESET_NOTES, preset
 from ..models.vehicle import PRESET_NOTES as VEHICLE_NOTES
 from ..road.profiles import JUMP_RAMP, SINE_AMPLITUDE
-from .claims import CLAIMS, FRF_METHOD, JUMP_RAMPS, SINE_FROM, SPEED, VEHICLE_METHOD, jump_run, peak, sine_run, vehicle_peak
+from .claims import (
+    CLAIMS,
+    FRF_METHOD,
+    JUMP_RAMPS,
+    SINE_FROM,
+    SPEED,
+    VEHICLE_METHOD,
+    jump_run,
+    peak,
+    sine_run,
+    vehicle_peak,
+)
 from .figures_svg import response_figure, trace_figure
 from .files import atomic_write_text
 from .html import _num, quantity
@@ -177,8 +188,8 @@ def _adds() -> list[str]:
         "simulation method are mounttune's: the paper states a 6-DOF body (its ref. 11) without parameters and simulates in Simulink.",
         "Everything under a random road (ISO 8608 RMS values, ISO 2631-1 comfort, lift-off probability, the tuned mounts of "
         "mounttune pareto) is mounttune's addition; the paper uses sine and jump inputs only.",
-        f"Our reading of the paper's §IV car: m1 = 30 kg (the wheel), m2 = 330 kg (the paper does not state it), m3 = 20 kg as stated "
-        f"although Table I implies a 30 kg motor.",
+        "Our reading of the paper's §IV car: m1 = 30 kg (the wheel), m2 = 330 kg (the paper does not state it), m3 = 20 kg as stated "
+        "although Table I implies a 30 kg motor.",
         f"The paper's ~120 N and ~40 N contact-force differences are {ci - cd:.4g} N and {li - ld:.4g} N with the model and 5 mm input it "
         "states (claims III.C-2 and III.D-2).",
     ]

@@ -1,4 +1,4 @@
-"""``optuna``: multi-objective optuna (NSGA-II by default, TPE or GP), persisted, batched ask/tell.
+"""``optuna``: multi-objective optuna (NSGA-II by default, TPE or GP), persisted, batched, many workers.
 
 Constraints go through optuna's public constraint interface: each trial gets its normalised constraint
 values G = (value − limit)/|limit| (:func:`~mounttune.optimizers.constraints.normalised_constraints`,
@@ -8,25 +8,72 @@ it is told; every optuna sampler reads them from the trial (optuna 5 deprecated 
 optuna's older list format, which :attr:`optuna.trial.FrozenTrial.constraints` still reads.
 
 Persistence: by default the study lives in a journal file, ``<results>/optuna.journal``
-(:class:`optuna.storages.JournalStorage` on a :class:`~optuna.storages.journal.JournalFileBackend`,
-~3 ms a trial here against ~30 ms for SQLite); ``storage`` takes any optuna storage URL instead
-(``sqlite:///...``, ``postgresql+psycopg2://...``). ``trials`` is the *total* number of completed
-trials wanted: running the same study again continues it, keeping every earlier trial, and adds
-only what is missing (raise ``trials`` to add more). The optuna study name carries a fingerprint of
-the problem (car, road, objectives, constraints, variables), so an edited study never mixes with
-trials of an earlier definition.
+(:class:`optuna.storages.JournalStorage` on a :class:`~optuna.storages.journal.JournalFileBackend`);
+``storage`` takes any optuna storage URL instead (``sqlite:///...``, ``postgresql+psycopg2://...``).
+``trials`` is the *total* number of completed trials wanted in the study, however many processes
+work on it: running the same study again continues it, keeping every earlier trial, and adds only
+what is missing (raise ``trials`` to add more). The optuna study name carries a fingerprint of the
+problem (car, road, objectives, constraints, variables), so an edited study never mixes with trials
+of an earlier definition (``mounttune study`` names studies itself and compares definitions instead).
+
+Many workers (processes on one or many machines) may run one study at once:
+
+* before each batch a worker counts the study's COMPLETE and in-flight (RUNNING) trials and asks
+  only what is missing, so the study ends with ``trials`` complete ones; two workers that count at
+  the same moment may both ask the last batch — the overshoot is at most one batch per other worker;
+  a worker stops only when the study holds ``trials`` complete trials (it waits for others' in-flight
+  trials, which may still fail);
+* dead workers are found without touching live ones' trials. On a database (:class:`optuna.storages.RDBStorage`)
+  through optuna's heartbeats (``heartbeat_interval``, ``grace_period``): a trial whose worker stopped
+  beating is failed by :func:`optuna.storages.fail_stale_trials` and retried by
+  :class:`optuna.storages.RetryFailedTrialCallback`. optuna's journal store has no heartbeat, so
+  each worker holds a kernel lock (``flock``) on its own file in ``<journal>.workers/`` for as long
+  as it lives and lists its in-flight trials beside it: a worker whose lock is free is dead, its
+  listed RUNNING trials are failed and retried the same way; a RUNNING trial no worker lists (killed
+  between ask and listing, or left by an older mounttune) is failed once older than the grace period;
+* a tell on a trial another worker already closed is skipped (``skip_if_finished``), never an error;
+* a storage that stops answering (a database restart) is retried with exponential backoff for up to
+  :data:`RETRY_WINDOW_S` seconds; trials evaluated meanwhile are told once it is back;
+* SIGINT and SIGTERM stop a worker after its current batch (a second signal stops at once): its
+  evaluated trials are told, the others are told FAIL, none is left RUNNING; :class:`Interrupted`
+  (a :class:`KeyboardInterrupt`) is raised afterwards with the signal's number.
+
+The journal file is written under an ``flock`` lock (``optuna.journal.flock``), which the kernel
+releases when its holder dies however it dies, so a crash never blocks the next run (optuna's
+default symlink lock, left behind by SIGKILL, makes the next run wait for its grace period, or
+forever with a relative path). A journal whose last record was cut (full disk, interrupted copy) is
+repaired up to its last complete record, with a one-line warning and a copy of the damaged file
+kept beside it; a journal damaged anywhere else is refused with a message saying where.
 
 Speed: trials are asked in batches of ``batch`` (by default one NSGA-II generation), evaluated
 together by the vectorised exact H2 path, then told one by one, so a batch is never lost to an
-interruption after it was evaluated. Trials with non-finite objectives (unstable designs) are told
-as FAIL with their parameters kept.
+interruption after it was evaluated. Trials with non-finite objectives (unstable designs) and trials
+whose evaluation raised are told FAIL with their parameters and a ``fail_reason`` user attribute;
+after ``max(100, trials)`` failures in a row the run stops with an :class:`InputError` (every design
+fails: check the variables' bounds).
 """
 
 from __future__ import annotations
 
+import contextlib
+import datetime as _dt
+import errno
+import fcntl
 import hashlib
+import inspect
+import json
 import math
+import os
+import random
+import shutil
+import signal
+import socket
+import sys
+import threading
 import time
+import uuid
+import warnings
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -43,10 +90,38 @@ from .contract import (
 )
 from .front import Candidates, Front, Provenance
 
-__all__ = ["JOURNAL", "OPTIMIZER", "optuna_study_name", "OptunaSettings", "run", "SAMPLERS"]
+__all__ = [
+    "HEARTBEAT_INTERVAL_S",
+    "GRACE_PERIOD_S",
+    "Interrupted",
+    "JOURNAL",
+    "OPTIMIZER",
+    "OptunaSettings",
+    "RETRY_WINDOW_S",
+    "SAMPLERS",
+    "StoredStudy",
+    "failure_cap",
+    "open_study",
+    "optuna_study_name",
+    "repair_journal",
+    "run",
+    "stored_front",
+]
 
 SAMPLERS: tuple[str, ...] = ("nsga2", "tpe", "gp")
 JOURNAL = "optuna.journal"  # the journal file's name in the results folder
+HEARTBEAT_INTERVAL_S = 2  # a database worker records the heartbeat of its in-flight trials this often
+GRACE_PERIOD_S = 10  # ... and a trial whose heartbeat is older than this is failed (journal: unlisted trials)
+RETRY_WINDOW_S = 120.0  # how long a worker keeps retrying a storage that stopped answering
+MAX_RETRY = 3  # a failed-by-heartbeat trial is retried this many times (RetryFailedTrialCallback)
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped an optuna run (after closing its batch); ``signum`` says which."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
 
 
 @dataclass(frozen=True)
@@ -70,11 +145,14 @@ def optuna_study_name(problem: Problem, base: str, sampler: str) -> str:
     return f"{base}-{sampler}-{hashlib.sha256(text.encode()).hexdigest()[:10]}"
 
 
+def failure_cap(trials: int) -> int:
+    """Failed trials in a row after which a run gives up: every design fails."""
+    return max(100, trials)
+
+
 def _sbx() -> Any:
     """Simulated binary crossover (Deb & Agrawal 1995): on the default study it lifts the 2000-trial
     hypervolume from ~98.4 % to ~98.9 % of the grid reference against optuna's uniform crossover."""
-    import warnings
-
     import optuna
 
     with warnings.catch_warnings():
@@ -102,39 +180,460 @@ def _storage_errors() -> tuple[type[BaseException], ...]:
     import sqlalchemy.exc
 
     # URL, dialect and server errors (sqlalchemy); a missing database driver (ImportError); a
-    # journal file that cannot be created or opened (OSError); optuna's schema-version mismatch
-    return (sqlalchemy.exc.SQLAlchemyError, ImportError, OSError, RuntimeError)
+    # journal file that cannot be created or opened (OSError); optuna's schema-version mismatch;
+    # a journal optuna cannot replay (ValueError, KeyError)
+    return (sqlalchemy.exc.SQLAlchemyError, ImportError, OSError, RuntimeError, ValueError, KeyError)
 
 
-def _open_study(problem: Problem, name: str, storage: str | None, results_dir: Path | None, storage_field: str) -> Any:
-    """Create or load the optuna study ``name``; :class:`InputError` naming the storage if it fails."""
+def _transient_errors() -> tuple[type[BaseException], ...]:
+    """What a storage raises while it is briefly unreachable (a database restart)."""
+    import sqlalchemy.exc
+
+    return (sqlalchemy.exc.OperationalError, sqlalchemy.exc.InterfaceError)
+
+
+# ----- the journal file: a lock the kernel releases, repair of a cut tail, a registry of workers ---
+def _warn(message: str) -> None:
+    print(f"mounttune: warning: {message}", file=sys.stderr, flush=True)
+
+
+def repair_journal(path: Path, warn: Callable[[str], None] = _warn) -> int:
+    """Check the journal ``path`` (call it holding the journal lock); return its number of records.
+
+    A cut last record (no final newline, or a last line that is not JSON) is removed: the file is
+    copied to ``<path>.damaged-<time>`` first, the complete records are kept, and ``warn`` gets one
+    line saying how many. A damaged record followed by others is refused (:class:`InputError`):
+    dropping it would replay the later ones out of context.
+    """
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        return 0
+    if not data:
+        return 0
+    lines = data.split(b"\n")
+    tail = lines.pop()  # after the last newline: b"" when the file ends with one
+    bad = [i for i, line in enumerate(lines) if not _is_record(line)]
+    if bad and bad[0] < len(lines) - 1:
+        i = bad[0]
+        raise InputError(
+            "optuna journal",
+            str(path),
+            f"be an undamaged optuna journal (record {i + 1} of {len(lines)} is not valid JSON and records follow it; "
+            f"restore a backup, or keep the first {i} records with `head -n {i}` if they are all you need)",
+        )
+    keep = lines[:-1] if bad else lines
+    if not tail and not bad:
+        return len(lines)
+    stamp = _dt.datetime.now().strftime("%Y%m%dT%H%M%S")
+    backup = path.with_name(f"{path.name}.damaged-{stamp}-{os.getpid()}")
+    shutil.copyfile(path, backup)
+    text = b"".join(line + b"\n" for line in keep)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.repair")
+    with open(tmp, "wb") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    cut = len(lines) + (1 if tail else 0) - len(keep)
+    warn(f"optuna journal {path} ended in a cut record; repaired: kept its {len(keep)} complete records, dropped {cut} (damaged copy: {backup.name})")
+    return len(keep)
+
+
+def _is_record(line: bytes) -> bool:
+    try:
+        return isinstance(json.loads(line), dict)
+    except ValueError:
+        return False
+
+
+def _journal_lock_class() -> type:
+    from optuna.storages.journal import JournalFileOpenLock
+
+    class FlockJournalLock(JournalFileOpenLock):  # type: ignore[misc]
+        """A journal lock held with ``flock`` on ``<journal>.flock``: the kernel releases it when its
+        holder exits, however it exits, so a crash never leaves a lock behind; taken, it also cuts a
+        partial record a dead writer left at the end of the journal (a full disk), so nothing is ever
+        appended onto one."""
+
+        def __init__(self, journal: str) -> None:
+            super().__init__(journal, grace_period=None)
+            self._journal = Path(journal)
+            self._lock_path = journal + ".flock"
+            self._fd: int | None = None
+            self._mutex = threading.Lock()  # one holder per process (flock is per open file)
+
+        def acquire(self) -> bool:
+            self._mutex.acquire()
+            try:
+                fd = os.open(self._lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
+                    _cut_partial_tail(self._journal)
+                except BaseException:
+                    os.close(fd)
+                    raise
+                self._fd = fd
+                return True
+            except BaseException:
+                self._mutex.release()
+                raise
+
+        def release(self) -> None:
+            fd, self._fd = self._fd, None
+            if fd is not None:
+                os.close(fd)  # closing the descriptor releases the flock
+                self._mutex.release()
+
+    return FlockJournalLock
+
+
+def _cut_partial_tail(journal: Path) -> None:
+    """Truncate ``journal`` to its last newline if a writer died mid-record (holding the lock)."""
+    try:
+        with open(journal, "rb+") as f:
+            size = f.seek(0, os.SEEK_END)
+            if size == 0:
+                return
+            f.seek(size - 1)
+            if f.read(1) == b"\n":
+                return
+            start = max(0, size - (1 << 20))
+            f.seek(start)
+            chunk = f.read()
+            cut = chunk.rfind(b"\n")
+            if cut < 0 and start > 0:
+                return  # a record longer than 1 MiB: leave it to repair_journal at the next open
+            keep = start + cut + 1 if cut >= 0 else 0
+            _warn(f"optuna journal {journal}: removed a partial record ({size - keep} bytes) a dead writer left at its end")
+            f.truncate(keep)
+    except FileNotFoundError:
+        return
+
+
+class _JournalWorkers:
+    """The live workers of a journal: each holds ``flock`` on ``<dir>/<id>.lock`` while it lives and
+    lists its in-flight trial numbers in ``<dir>/<id>.trials`` (replaced atomically)."""
+
+    def __init__(self, journal: Path) -> None:
+        self.dir = Path(str(journal) + ".workers")
+        self.dir.mkdir(exist_ok=True)
+        self.id = f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+        tmp = self.dir / f".{self.id}.new"
+        self._fd = os.open(tmp, os.O_RDWR | os.O_CREAT, 0o644)
+        fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.replace(tmp, self.dir / f"{self.id}.lock")  # visible only once locked
+        self._list = self.dir / f"{self.id}.trials"
+        self.owned: set[int] = set()
+
+    def own(self, numbers: set[int]) -> None:
+        self.owned = set(numbers)
+        tmp = self.dir / f".{self.id}.trials.tmp"
+        tmp.write_text(" ".join(map(str, sorted(numbers))))
+        os.replace(tmp, self._list)
+
+    def close(self) -> None:
+        for p in (self._list, self.dir / f"{self.id}.lock"):
+            with contextlib.suppress(OSError):
+                p.unlink()
+        with contextlib.suppress(OSError):
+            os.close(self._fd)
+
+    @staticmethod
+    def _numbers(path: Path) -> set[int]:
+        try:
+            return {int(x) for x in path.read_text().split()}
+        except (OSError, ValueError):
+            return set()
+
+    def survey(self) -> tuple[set[int], set[int]]:
+        """(trials listed by live workers, trials listed by dead ones); a dead worker's files are removed."""
+        live, dead = set(self.owned), set()
+        for lock in self.dir.glob("*.lock"):
+            wid = lock.name[: -len(".lock")]
+            if wid == self.id:
+                continue
+            try:
+                fd = os.open(lock, os.O_RDWR)
+            except OSError:
+                continue
+            try:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except OSError as exc:
+                    if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
+                        live |= self._numbers(self.dir / f"{wid}.trials")
+                        continue
+                    raise
+                dead |= self._numbers(self.dir / f"{wid}.trials")
+                for p in (self.dir / f"{wid}.trials", lock):
+                    with contextlib.suppress(OSError):
+                        p.unlink()
+            finally:
+                os.close(fd)
+        return live, dead
+
+
+# ----- opening a study -------------------------------------------------------------------------
+@dataclass
+class StoredStudy:
+    """An open optuna study and how it is stored: ``kind`` is ``journal``, ``rdb`` or ``memory``."""
+
+    study: Any
+    storage: Any
+    where: str
+    kind: str
+    journal: Path | None = None
+    grace_period: float = GRACE_PERIOD_S
+
+
+def _rdb_storage(url: str, heartbeat_interval: int, grace_period: int) -> Any:
+    """An :class:`optuna.storages.RDBStorage` with heartbeats; optuna's schema creation races when
+    workers start together on a fresh database (``duplicate key value violates unique constraint
+    "pg_type_typname_nsp_index"``), so a failed creation is retried a few times after a random pause."""
+    import optuna
+    import sqlalchemy.exc
+
+    kwargs: dict[str, Any] = {"heartbeat_interval": heartbeat_interval, "grace_period": grace_period}
+    callback = _retry_callback()
+    params = inspect.signature(optuna.storages.RDBStorage).parameters
+    kwargs["heartbeat_stale_trial_callback" if "heartbeat_stale_trial_callback" in params else "failed_trial_callback"] = callback
+    rng = random.Random()
+    for attempt in range(10):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+                return optuna.storages.RDBStorage(url, **kwargs)
+        except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError):
+            if attempt == 9:
+                raise
+            time.sleep(rng.uniform(0.05, 0.3) * (attempt + 1))
+    raise AssertionError("unreachable")
+
+
+def _retry_callback() -> Any:
+    """optuna's callback that enqueues a failed trial's parameters again (``RetryFailedTrialCallback``,
+    renamed ``RetryHeartbeatStaleTrialCallback`` in optuna 4.9)."""
+    import optuna
+
+    cls = getattr(optuna.storages, "RetryHeartbeatStaleTrialCallback", None) or optuna.storages.RetryFailedTrialCallback
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        return cls(max_retry=MAX_RETRY)
+
+
+def open_study(
+    name: str,
+    directions: int,
+    storage: str | None = None,
+    results_dir: Path | None = None,
+    storage_field: str = "optimizer.optuna.storage",
+    create: bool = True,
+    heartbeat_interval: int = HEARTBEAT_INTERVAL_S,
+    grace_period: int = GRACE_PERIOD_S,
+    warn: Callable[[str], None] = _warn,
+) -> StoredStudy:
+    """Create (``create``) or load the optuna study ``name`` with ``directions`` minimised objectives.
+
+    ``storage`` is an optuna storage URL; without it the journal ``results_dir/optuna.journal``
+    (absolute path, ``flock`` lock, a cut tail repaired); without either, in memory. Any failure of
+    the storage raises :class:`InputError` naming it (``storage_field`` for a URL).
+    """
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
 
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    journal: Path | None = None
     if storage:
-        field_name, where = storage_field, storage
+        field_name, where, kind = storage_field, storage, "rdb"
     elif results_dir is not None:
-        field_name, where = "optuna journal", str(results_dir / JOURNAL)
+        journal = (Path(results_dir) / JOURNAL).absolute()
+        field_name, where, kind = "optuna journal", str(journal), "journal"
     else:
-        field_name, where = "optuna storage", "in-memory"
+        field_name, where, kind = "optuna storage", "in-memory", "memory"
     try:
         if storage:
-            store: Any = storage
-        elif results_dir is not None:
-            results_dir.mkdir(parents=True, exist_ok=True)
-            store = JournalStorage(JournalFileBackend(where))
+            store: Any = _rdb_storage(storage, heartbeat_interval, grace_period)
+        elif journal is not None:
+            journal.parent.mkdir(parents=True, exist_ok=True)
+            legacy = Path(str(journal) + ".lock")  # optuna's symlink lock, left by a crash of an older run
+            if legacy.is_symlink() and not legacy.exists():
+                legacy.unlink()
+            lock = _journal_lock_class()(str(journal))
+            lock.acquire()
+            try:
+                repair_journal(journal, warn)
+            finally:
+                lock.release()
+            store = JournalStorage(JournalFileBackend(str(journal), lock_obj=lock))
         else:
             store = optuna.storages.InMemoryStorage()
-        return optuna.create_study(
-            study_name=name,
-            storage=store,
-            directions=["minimize"] * len(problem.objectives),
-            load_if_exists=True,
-            sampler=optuna.samplers.RandomSampler(seed=0),
-        )
+        if create:
+            study = optuna.create_study(
+                study_name=name,
+                storage=store,
+                directions=["minimize"] * directions,
+                load_if_exists=True,
+                sampler=optuna.samplers.RandomSampler(seed=0),
+            )
+        else:
+            study = optuna.load_study(study_name=name, storage=store, sampler=optuna.samplers.RandomSampler(seed=0))
+    except InputError:
+        raise
+    except KeyError as exc:
+        if not create:
+            raise InputError(field_name, where, f"hold the optuna study {name!r} (create it with `mounttune study create`)") from None
+        raise InputError(field_name, where, f"be a readable optuna storage (KeyError: {exc})") from None
     except _storage_errors() as exc:
         raise InputError(field_name, where, f"be a reachable optuna storage ({type(exc).__name__}: {exc})") from None
+    return StoredStudy(study, store, where, kind, journal, grace_period)
+
+
+# ----- running ----------------------------------------------------------------------------------
+class _Signals:
+    """SIGINT/SIGTERM set a flag (the loop stops after its batch); a second one raises at once."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> _Signals:
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        if self.signum is not None:
+            raise Interrupted(signum)
+        self.signum = signum
+
+    def __exit__(self, *exc: Any) -> None:
+        for s, old in self._old.items():
+            signal.signal(s, old)
+
+
+class _Heartbeats:
+    """Records the heartbeat of a database worker's in-flight trials every ``interval`` seconds."""
+
+    def __init__(self, stored: StoredStudy, interval: float) -> None:
+        self._storage = stored.storage
+        self._study_id = self._storage.get_study_id_from_name(stored.study.study_name)
+        self._ids: dict[int, int] = {}  # trial number → trial id
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._interval = interval
+        self._thread = threading.Thread(target=self._beat, name="mounttune-heartbeat", daemon=True)
+        self._thread.start()
+
+    def add(self, number: int) -> None:
+        tid = self._storage.get_trial_id_from_study_id_trial_number(self._study_id, number)
+        self._storage.record_heartbeat(tid)
+        with self._lock:
+            self._ids[number] = tid
+
+    def discard(self, number: int) -> None:
+        with self._lock:
+            self._ids.pop(number, None)
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self._interval):
+            with self._lock:
+                ids = list(self._ids.values())
+            for tid in ids:
+                try:
+                    self._storage.record_heartbeat(tid)
+                except Exception:  # the database is away: the main loop retries and reports
+                    break
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5)
+
+
+class _Retry:
+    """Calls a storage operation, retrying transient failures with exponential backoff for up to
+    ``window`` seconds (a database restart); stops retrying once a signal asked the run to stop."""
+
+    def __init__(self, window: float, signals: _Signals, where: str, field_name: str) -> None:
+        self.window, self.signals, self.where, self.field_name = window, signals, where, field_name
+        self.retries = 0
+
+    def __call__(self, fn: Callable[[], Any]) -> Any:
+        transient = _transient_errors()
+        deadline, delay = time.monotonic() + self.window, 0.05
+        while True:
+            try:
+                return fn()
+            except transient as exc:
+                if time.monotonic() > deadline:
+                    raise InputError(self.field_name, self.where, f"answer within {self.window:g} s ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
+                if self.signals.signum is not None:
+                    raise Interrupted(self.signals.signum) from None
+                self.retries += 1
+                time.sleep(delay * random.uniform(0.5, 1.5))
+                delay = min(2 * delay, 2.0)
+
+
+def _sweep(stored: StoredStudy, workers: _JournalWorkers | None) -> None:
+    """Fail (and retry) the RUNNING trials of dead workers; never a live worker's."""
+    import optuna
+    from optuna.trial import TrialState
+
+    study = stored.study
+    if stored.kind == "rdb":
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            optuna.storages.fail_stale_trials(study)
+        return
+    if workers is None:
+        return
+    running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+    if not running:
+        workers.survey()  # still clear dead workers' files
+        return
+    live, dead = workers.survey()
+    now = _dt.datetime.now()
+    retry = _retry_callback()
+    failed = []
+    for t in running:
+        if t.number in live:
+            continue
+        age = (now - t.datetime_start).total_seconds() if t.datetime_start is not None else math.inf
+        if t.number in dead or age > stored.grace_period:
+            try:
+                study.tell(t.number, state=TrialState.FAIL)
+            except (ValueError, optuna.exceptions.UpdateFinishedTrialError):
+                continue  # another worker closed it first
+            failed.append(t.number)
+    if failed:
+        by_number = {t.number: t for t in study.get_trials(deepcopy=False)}
+        for number in failed:
+            retry(study, by_number[number])  # enqueue its parameters again, as the heartbeat path does
+
+
+def _evaluate(problem: Problem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[str | None]]:
+    """F, C of the designs X and, per design, why it failed (None if it did not): a batch whose
+    evaluation raises is evaluated design by design, so only the designs that raise fail."""
+    m, c = len(problem.objectives), len(problem.constraint_names)
+    try:
+        ev = problem.evaluate(X)
+        F, C = np.asarray(ev.F, dtype=float).reshape(len(X), m), np.asarray(ev.C, dtype=float).reshape(len(X), c)
+        reasons: list[str | None] = [None] * len(X)
+    except Exception:
+        F, C, reasons = np.full((len(X), m), np.nan), np.full((len(X), c), np.nan), []
+        for i, x in enumerate(X):
+            try:
+                ev = problem.evaluate(x[None, :])
+                F[i], C[i] = np.ravel(ev.F), np.ravel(ev.C)
+                reasons.append(None)
+            except Exception as exc:
+                reasons.append(f"evaluation raised {type(exc).__name__}: {exc}")
+    for i in range(len(X)):
+        if reasons[i] is None and not np.all(np.isfinite(F[i])):
+            reasons[i] = "non-finite objectives (an unstable design)"
+    return F, C, reasons
 
 
 def run(
@@ -146,72 +645,178 @@ def run(
     study_name: str = "study",
     stop_after: int | None = None,
     storage_field: str = "optimizer.optuna.storage",
+    exact_name: str | None = None,
+    create: bool = True,
+    heartbeat_interval: int = HEARTBEAT_INTERVAL_S,
+    grace_period: int = GRACE_PERIOD_S,
+    retry_window: float = RETRY_WINDOW_S,
+    worker: int = 0,
+    on_batch: Callable[[int], None] | None = None,
 ) -> Front:
-    """Run (or continue) the optuna study of ``problem``; see the module docstring.
+    """Run (or continue) the optuna study of ``problem`` until it holds ``settings.trials`` complete
+    trials; see the module docstring.
 
     ``progress(completed, trials)`` after every batch. ``results_dir`` holds the journal when
     ``settings.storage`` is not set (neither: in memory); ``study_name`` is the base of the optuna
-    study name; ``stop_after`` stops after that many new trials in this call (used to test
-    interruption); ``storage_field`` names the storage setting as the user gave it, for errors.
+    study name, or ``exact_name`` the whole name (``create=False``: the study must exist);
+    ``stop_after`` stops after that many new trials in this call (used to test interruption);
+    ``storage_field`` names the storage setting as the user gave it, for errors; ``worker`` (≥ 0)
+    makes the sampler's seed differ between workers started on one study with one seed;
+    ``on_batch(asked)`` is called after each batch is asked, before it is evaluated (tests).
     """
     import optuna
     from optuna.trial import TrialState
 
     t0 = time.perf_counter()
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
     trials, sampler_name, population = settings.trials, settings.sampler, settings.population
     batch = settings.batch if settings.batch is not None else population
     limits = np.asarray(problem.limits, dtype=float)
     names = tuple(problem.constraint_names)
-    name = optuna_study_name(problem, study_name, sampler_name)
+    name = exact_name or optuna_study_name(problem, study_name, sampler_name)
     folder = Path(results_dir) if results_dir is not None else None
-    study = _open_study(problem, name, settings.storage, folder, storage_field)
-    existing = study.get_trials(deepcopy=False)
-    # trials left RUNNING by an interrupted run were never evaluated: close them as FAIL
-    for frozen in existing:
-        if frozen.state == TrialState.RUNNING:
-            study.tell(frozen.number, state=TrialState.FAIL)
-    done = sum(frozen.state == TrialState.COMPLETE for frozen in existing)
-    resumed = done
-    # a resumed study continues the random stream instead of replaying the first one
-    study.sampler = _sampler(sampler_name, None if seed is None else seed + len(existing), population)
-    new = 0
-    while done < trials and (stop_after is None or new < stop_after):
-        k = min(batch, trials - done) if stop_after is None else min(batch, trials - done, stop_after - new)
-        asked = [study.ask() for _ in range(k)]
-        X = np.array([[t.suggest_float(v.name, v.low, v.high, log=v.log) for v in problem.variables] for t in asked])
-        ev = problem.evaluate(X)
-        G = normalised_constraints(ev.C, limits)
-        for t, f, g in zip(asked, ev.F, G):
-            if not np.all(np.isfinite(f)):
-                study.tell(t, state=TrialState.FAIL)
-                continue
-            for cname, gi in zip(names, g):
-                t.set_constraint(cname, float(gi))
-            study.tell(t, [float(x) for x in f])
-            done += 1
-        new += k
-        if progress is not None:
-            progress(done, trials)
-    complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    stored = open_study(
+        name, len(problem.objectives), settings.storage, folder, storage_field, create, heartbeat_interval, grace_period
+    )
+    study = stored.study
+    cap = failure_cap(trials)
+    new = failed_in_row = 0
+    resumed = 0
+    last_reason = ""
+    with contextlib.ExitStack() as stack:
+        quiet = stack.enter_context(warnings.catch_warnings())
+        # the heartbeat is recorded here for batched ask/tell, which optuna's warning does not foresee
+        warnings.filterwarnings("ignore", message="Heartbeat of storage is supposed to be used")
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        del quiet
+        signals = stack.enter_context(_Signals())
+        retry = _Retry(retry_window, signals, stored.where, storage_field if stored.kind == "rdb" else "optuna journal")
+        workers = _JournalWorkers(stored.journal) if stored.journal is not None else None
+        if workers is not None:
+            stack.callback(workers.close)
+        beats = _Heartbeats(stored, heartbeat_interval) if stored.kind == "rdb" else None
+        if beats is not None:
+            stack.callback(beats.close)
+        inflight: dict[int, Any] = {}  # number → Trial asked by this worker and not yet told
+
+        def forget(number: int) -> None:
+            inflight.pop(number, None)
+            if beats is not None:
+                beats.discard(number)
+
+        def tell_fail(number: int, reason: str | None) -> None:
+            def op() -> None:
+                with contextlib.suppress(ValueError, optuna.exceptions.UpdateFinishedTrialError):
+                    if reason:
+                        inflight[number].set_user_attr("fail_reason", reason)
+                    study.tell(number, state=TrialState.FAIL, skip_if_finished=True)
+
+            retry(op)
+            forget(number)
+
+        def counts() -> tuple[int, int, int]:
+            _sweep(stored, workers)
+            ts = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.RUNNING))
+            done = sum(t.state == TrialState.COMPLETE for t in ts)
+            return done, len(ts) - done, len(study.get_trials(deepcopy=False))
+
+        try:
+            done, running, total = retry(counts)
+            resumed = done
+            # the sampler's seed: the study's seed, moved on by what the storage already holds (a resumed
+            # study continues the random stream instead of replaying it) and by the worker's index
+            study.sampler = _sampler(sampler_name, None if seed is None else seed + total + 7919 * worker, population)
+            while stop_after is None or new < stop_after:
+                if signals.signum is not None:
+                    break
+                missing = trials - done - running
+                if missing <= 0:
+                    if done >= trials:
+                        break
+                    time.sleep(0.1)  # others' in-flight trials may still fail: wait for them
+                    done, running, total = retry(counts)
+                    continue
+                k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)
+                asked = []
+                for _ in range(k):
+
+                    def ask() -> Any:
+                        t = study.ask()
+                        inflight[t.number] = t
+                        if beats is not None:
+                            beats.add(t.number)
+                        return t
+
+                    t = retry(ask)
+                    asked.append(t)
+                    if workers is not None:
+                        workers.own(set(inflight))
+                if on_batch is not None:
+                    on_batch(len(asked))
+                X = np.array([[retry(lambda: t.suggest_float(v.name, v.low, v.high, log=v.log)) for v in problem.variables] for t in asked])
+                F, C, reasons = _evaluate(problem, X)
+                G = normalised_constraints(C, limits)
+                for t, f, g, reason in zip(asked, F, G, reasons):
+                    if reason is not None:
+                        tell_fail(t.number, reason)
+                        failed_in_row += 1
+                        last_reason = reason
+                        continue
+
+                    def tell(t: Any = t, f: Any = f, g: Any = g) -> None:
+                        try:
+                            for cname, gi in zip(names, g):
+                                t.set_constraint(cname, float(gi))
+                            study.tell(t, [float(x) for x in f], skip_if_finished=True)
+                        except optuna.exceptions.UpdateFinishedTrialError:
+                            pass  # another worker took it for dead and closed it: skip
+
+                    retry(tell)
+                    forget(t.number)
+                    failed_in_row = 0
+                new += k
+                if workers is not None:
+                    workers.own(set(inflight))
+                if failed_in_row >= cap:
+                    raise InputError(
+                        "study",
+                        name,
+                        f"have designs that can be evaluated: the last {failed_in_row} trials in a row failed "
+                        f"(last reason: {last_reason}); check the variables' bounds",
+                    )
+                done, running, total = retry(counts)
+                if progress is not None:
+                    progress(done, trials)
+        finally:
+            for number in list(inflight):  # asked, never told: close them, none left RUNNING
+                with contextlib.suppress(Exception):
+                    tell_fail(number, "interrupted")
+        if signals.signum is not None:
+            raise Interrupted(signals.signum)
+        notes = f"optuna {optuna.__version__}; {resumed} completed trials found in storage, {new} asked in this run"
+        if retry.retries:
+            notes += f"; {retry.retries} storage operations retried"
+        info = {"trials": trials, "sampler": sampler_name, "population": population, "batch": batch, "study_name": name, "storage": stored.where}
+        return retry(lambda: stored_front(problem, study, info, seed, notes, t0))
+
+
+def stored_front(
+    problem: Problem, study: Any, settings: dict[str, Any], seed: int | None = None, notes: str = "", t0: float | None = None
+) -> Front:
+    """The front of the COMPLETE trials stored in ``study`` (the candidates in trial-number order);
+    ``settings``, ``seed``, ``notes`` go into its provenance, the wall time counts from ``t0``."""
+    from optuna.trial import TrialState
+
+    names = tuple(problem.constraint_names)
+    limits = np.asarray(problem.limits, dtype=float)
+    complete = sorted(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)), key=lambda t: t.number)
     X = np.array([[t.params[v.name] for v in problem.variables] for t in complete]).reshape(-1, len(problem.variables))
     F = np.array([t.values for t in complete], dtype=float).reshape(-1, len(problem.objectives))
     G = np.array([_constraints(t, names) for t in complete], dtype=float).reshape(-1, len(limits))
     C = G * constraint_scale(limits) + limits  # constraint values (SI) back from the normalised ones optuna holds
-    if settings.storage:
-        where = settings.storage
-    else:
-        where = str(folder / JOURNAL) if folder is not None else "in-memory"
-    prov = Provenance(
-        "optuna",
-        {"trials": trials, "sampler": sampler_name, "population": population, "batch": batch, "study_name": name, "storage": where},
-        seed,
-        len(complete),
-        time.perf_counter() - t0,
-        f"optuna {optuna.__version__}; {resumed} completed trials found in storage, {new} asked in this run",
-    )
+    wall = time.perf_counter() - t0 if t0 is not None else 0.0
+    provenance = Provenance("optuna", settings, seed, len(complete), wall, notes)
     cand = Candidates(X, F, C, tuple(f"trial {t.number}" for t in complete))
-    return Front.from_candidates([v.name for v in problem.variables], problem.objectives, problem.constraint_names, limits, cand, prov)
+    return Front.from_candidates([v.name for v in problem.variables], problem.objectives, problem.constraint_names, limits, cand, provenance)
 
 
 def _constraints(trial: Any, names: tuple[str, ...]) -> list[float]:
@@ -223,6 +828,11 @@ def _constraints(trial: Any, names: tuple[str, ...]) -> list[float]:
     if all(str(i) in values for i in range(len(names))):
         return [float(values[str(i)]) for i in range(len(names))]
     return [math.nan] * len(names)
+
+
+def iter_trials(study: Any) -> Iterator[Any]:
+    """Every trial of ``study`` in number order."""
+    yield from sorted(study.get_trials(deepcopy=False), key=lambda t: t.number)
 
 
 OPTIMIZER = Optimizer("optuna", OptunaSettings, run)

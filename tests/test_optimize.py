@@ -191,50 +191,6 @@ def test_optuna_front_close_to_grid(tmp_path: Path, default_fronts: dict[str, An
     assert hypervolume(o.F, ref) >= 0.95 * hypervolume(grid.F, ref)
 
 
-def _pg_bin() -> Path | None:
-    import glob
-    import shutil
-
-    found = sorted(glob.glob("/usr/lib/postgresql/*/bin/initdb"))
-    if found:
-        return Path(found[-1]).parent
-    which = shutil.which("initdb")
-    return Path(which).parent if which else None
-
-
-@pytest.fixture(scope="module")
-def postgres_url(tmp_path_factory: pytest.TempPathFactory) -> Any:
-    """A throwaway PostgreSQL cluster on a Unix socket (run as the postgres user when we are root)."""
-    import os
-    import pwd
-    import shutil
-    import subprocess
-
-    bindir = _pg_bin()
-    if bindir is None:
-        pytest.skip("PostgreSQL server binaries (initdb, pg_ctl) are not installed")
-    pytest.importorskip("psycopg2", reason="psycopg2 (test extra) is not installed")
-    root = Path("/tmp") / f"mt-pg-{os.getpid()}"  # short: Unix socket paths are limited to 107 bytes
-    shutil.rmtree(root, ignore_errors=True)
-    data, sock = root / "data", root / "sock"
-    sock.mkdir(parents=True)
-    prefix: list[str] = []
-    if os.geteuid() == 0:
-        pw = pwd.getpwnam("postgres")
-        for d in (root, sock):
-            os.chown(d, pw.pw_uid, pw.pw_gid)
-        prefix = ["runuser", "-u", "postgres", "--"]
-    port = 20000 + os.getpid() % 20000
-    subprocess.run(prefix + [str(bindir / "initdb"), "-D", str(data), "-A", "trust", "-U", "postgres"], check=True, capture_output=True)
-    opts = f"-p {port} -k {sock} -c listen_addresses=''"
-    subprocess.run(prefix + [str(bindir / "pg_ctl"), "-D", str(data), "-o", opts, "-w", "-l", str(root / "log"), "start"], check=True, capture_output=True)
-    try:
-        yield f"postgresql+psycopg2://postgres@/postgres?host={sock}&port={port}"
-    finally:
-        subprocess.run(prefix + [str(bindir / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"], capture_output=True)
-        shutil.rmtree(root, ignore_errors=True)
-
-
 def test_optuna_postgres_storage_continues(postgres_url: str) -> None:
     p = QuarterCarProblem(load_study(DEFAULT))
     settings = {"trials": 40, "population": 10, "batch": 10, "storage": postgres_url}

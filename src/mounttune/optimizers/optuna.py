@@ -261,6 +261,7 @@ def _journal_lock_class() -> type:
             self._journal = Path(journal)
             self._lock_path = journal + ".flock"
             self._fd: int | None = None
+            self.check_tail = True  # off while open_study repairs the whole journal itself
             self._mutex = threading.Lock()  # one holder per process (flock is per open file)
 
         def acquire(self) -> bool:
@@ -269,7 +270,8 @@ def _journal_lock_class() -> type:
                 fd = os.open(self._lock_path, os.O_RDWR | os.O_CREAT, 0o644)
                 try:
                     fcntl.flock(fd, fcntl.LOCK_EX)
-                    _cut_partial_tail(self._journal)
+                    if self.check_tail:
+                        _cut_partial_tail(self._journal)
                 except BaseException:
                     os.close(fd)
                     raise
@@ -305,7 +307,10 @@ def _cut_partial_tail(journal: Path) -> None:
             if cut < 0 and start > 0:
                 return  # a record longer than 1 MiB: leave it to repair_journal at the next open
             keep = start + cut + 1 if cut >= 0 else 0
-            _warn(f"optuna journal {journal}: removed a partial record ({size - keep} bytes) a dead writer left at its end")
+            stamp = _dt.datetime.now().strftime("%Y%m%dT%H%M%S")
+            backup = journal.with_name(f"{journal.name}.damaged-{stamp}-{os.getpid()}.tail")
+            backup.write_bytes(chunk[cut + 1 :] if cut >= 0 else chunk)
+            _warn(f"optuna journal {journal}: removed a partial record ({size - keep} bytes, kept in {backup.name}) a dead writer left at its end")
             f.truncate(keep)
     except FileNotFoundError:
         return
@@ -346,9 +351,10 @@ class _JournalWorkers:
         except (OSError, ValueError):
             return set()
 
-    def survey(self) -> tuple[set[int], set[int]]:
-        """(trials listed by live workers, trials listed by dead ones); a dead worker's files are removed."""
-        live, dead = set(self.owned), set()
+    def survey(self) -> tuple[set[int], set[int], int]:
+        """(trials listed by live workers, trials listed by dead ones, number of other live workers);
+        a dead worker's files are removed."""
+        live, dead, others = set(self.owned), set(), 0
         for lock in self.dir.glob("*.lock"):
             wid = lock.name[: -len(".lock")]
             if wid == self.id:
@@ -362,6 +368,7 @@ class _JournalWorkers:
                     fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
                 except OSError as exc:
                     if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
+                        others += 1
                         live |= self._numbers(self.dir / f"{wid}.trials")
                         continue
                     raise
@@ -371,7 +378,7 @@ class _JournalWorkers:
                         p.unlink()
             finally:
                 os.close(fd)
-        return live, dead
+        return live, dead, others
 
 
 # ----- opening a study -------------------------------------------------------------------------
@@ -461,11 +468,13 @@ def open_study(
             if legacy.is_symlink() and not legacy.exists():
                 legacy.unlink()
             lock = _journal_lock_class()(str(journal))
+            lock.check_tail = False
             lock.acquire()
             try:
                 repair_journal(journal, warn)
             finally:
                 lock.release()
+                lock.check_tail = True
             store = JournalStorage(JournalFileBackend(str(journal), lock_obj=lock))
         else:
             store = optuna.storages.InMemoryStorage()
@@ -593,7 +602,7 @@ def _sweep(stored: StoredStudy, workers: _JournalWorkers | None) -> None:
     if not running:
         workers.survey()  # still clear dead workers' files
         return
-    live, dead = workers.survey()
+    live, dead, others = workers.survey()
     now = _dt.datetime.now()
     retry = _retry_callback()
     failed = []
@@ -601,7 +610,9 @@ def _sweep(stored: StoredStudy, workers: _JournalWorkers | None) -> None:
         if t.number in live:
             continue
         age = (now - t.datetime_start).total_seconds() if t.datetime_start is not None else math.inf
-        if t.number in dead or age > stored.grace_period:
+        # unlisted: killed between its ask and its listing, or left by an older mounttune; with no
+        # other worker alive it is certainly an orphan, otherwise once older than the grace period
+        if t.number in dead or others == 0 or age > stored.grace_period:
             try:
                 study.tell(t.number, state=TrialState.FAIL)
             except (ValueError, optuna.exceptions.UpdateFinishedTrialError):
@@ -687,6 +698,9 @@ def run(
         # the heartbeat is recorded here for batched ask/tell, which optuna's warning does not foresee
         warnings.filterwarnings("ignore", message="Heartbeat of storage is supposed to be used")
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        # a retried trial (RetryFailedTrialCallback copies system attributes) may already hold the
+        # constraints of the failed one: the same design, so the same values
+        warnings.filterwarnings("ignore", message="The constraint value is ignored because this constraint")
         del quiet
         signals = stack.enter_context(_Signals())
         retry = _Retry(retry_window, signals, stored.where, storage_field if stored.kind == "rdb" else "optuna journal")
@@ -809,9 +823,9 @@ def stored_front(
     names = tuple(problem.constraint_names)
     limits = np.asarray(problem.limits, dtype=float)
     complete = sorted(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)), key=lambda t: t.number)
-    X = np.array([[t.params[v.name] for v in problem.variables] for t in complete]).reshape(-1, len(problem.variables))
-    F = np.array([t.values for t in complete], dtype=float).reshape(-1, len(problem.objectives))
-    G = np.array([_constraints(t, names) for t in complete], dtype=float).reshape(-1, len(limits))
+    X = np.array([[t.params[v.name] for v in problem.variables] for t in complete]).reshape(len(complete), len(problem.variables))
+    F = np.array([t.values for t in complete], dtype=float).reshape(len(complete), len(problem.objectives))
+    G = np.array([_constraints(t, names) for t in complete], dtype=float).reshape(len(complete), len(limits))
     C = G * constraint_scale(limits) + limits  # constraint values (SI) back from the normalised ones optuna holds
     wall = time.perf_counter() - t0 if t0 is not None else 0.0
     provenance = Provenance("optuna", settings, seed, len(complete), wall, notes)

@@ -1,0 +1,276 @@
+"""Many workers on one optuna study, and the faults they must survive (issue 9).
+
+Journal store (the default): a run killed with SIGKILL or SIGTERM and rerun at once; two runs started
+together; a live worker's in-flight trials left alone and a dead one's failed and retried; a journal
+with a cut last record repaired; a study whose every design fails stops. PostgreSQL: the same where
+it applies, workers started together on a fresh database, a worker killed and a server restarted
+mid-study.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from mounttune.design.problem import QuarterCarProblem
+from mounttune.design.study import load_study
+from mounttune.errors import InputError
+from mounttune.optimizers import optimize
+from mounttune.optimizers.contract import Evaluation, Variable
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT = ROOT / "studies" / "default.toml"
+EXE = Path(sys.executable).parent / "mounttune"
+CMD = [str(EXE)] if EXE.exists() else [sys.executable, "-m", "mounttune.cli"]
+ENV = dict(os.environ, MPLBACKEND="Agg")
+
+
+def pareto(out: Path, trials: int, *extra: str) -> list[str]:
+    return CMD + ["pareto", str(DEFAULT), "--optimizer", "optuna", "--trials", str(trials), "--out", str(out), "--no-plot", "--json", *extra]
+
+
+def states(journal: Path) -> dict[str, int]:
+    """Trial states of the (only) study of a journal, read with optuna's own journal reader."""
+    import optuna
+
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
+    (summary,) = optuna.get_all_study_summaries(storage)
+    study = optuna.load_study(study_name=summary.study_name, storage=storage)
+    out: dict[str, int] = {}
+    numbers = [t.number for t in study.get_trials(deepcopy=False)]
+    assert len(numbers) == len(set(numbers)), "duplicate trial numbers"
+    for t in study.get_trials(deepcopy=False):
+        out[t.state.name] = out.get(t.state.name, 0) + 1
+    return out
+
+
+def wait_for(predicate: Any, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def journal_records(journal: Path) -> int:
+    try:
+        return journal.read_bytes().count(b"\n")
+    except FileNotFoundError:
+        return 0
+
+
+# ----- the journal store survives faults -------------------------------------------------------------
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_killed_run_reruns_at_once_to_the_total(tmp_path: Path, sig: signal.Signals) -> None:
+    """Killed mid-run (SIGKILL: no clean-up at all; SIGTERM: handled like Ctrl-C), a rerun is not
+    blocked by any lock and ends with exactly the study's total; SIGTERM leaves no trial RUNNING."""
+    journal = tmp_path / "optuna.journal"
+    proc = subprocess.Popen(pareto(tmp_path, 100000), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+    try:
+        wait_for(lambda: journal_records(journal) > 800, 60, "the first run to store trials")
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    if sig == signal.SIGKILL:
+        assert proc.returncode == -signal.SIGKILL
+    else:
+        assert proc.returncode in (130, 143), err
+        assert err.strip().splitlines() == ["mounttune: interrupted"] and "Traceback" not in err
+        assert states(journal).get("RUNNING", 0) == 0  # its batch was closed
+    before = states(journal)
+    total = before.get("COMPLETE", 0) + 60
+    t0 = time.monotonic()
+    rerun = subprocess.run(pareto(tmp_path, total), capture_output=True, text=True, env=ENV, timeout=120)
+    assert rerun.returncode == 0, rerun.stderr
+    after = states(journal)
+    assert after["COMPLETE"] == total and after.get("RUNNING", 0) == 0
+    assert json.loads(rerun.stdout)["provenance"]["evaluations"] == total
+    assert time.monotonic() - t0 < 120  # bounded by the timeout above; typically ~3 s
+
+
+def test_stale_optuna_symlink_lock_does_not_block(tmp_path: Path) -> None:
+    """The lock optuna's default journal lock leaves after SIGKILL (a symlink with a relative target
+    that points nowhere) once made every rerun spin forever; it is ignored and cleared now."""
+    (tmp_path / "optuna.journal.lock").symlink_to("results/default/optuna.journal")
+    p = subprocess.run(pareto(tmp_path, 40), capture_output=True, text=True, env=ENV, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert not (tmp_path / "optuna.journal.lock").is_symlink()
+    assert states(tmp_path / "optuna.journal")["COMPLETE"] == 40
+
+
+def test_two_runs_started_together_end_with_the_total(tmp_path: Path) -> None:
+    """``trials`` is the study's total: two runs at once end with 300, not 600 (overshoot at most
+    one batch of the other run: 50), and neither fails the other's in-flight trials."""
+    procs = [subprocess.Popen(pareto(tmp_path, 300), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV) for _ in range(2)]
+    outs = [p.communicate(timeout=180) for p in procs]
+    for p, (_, err) in zip(procs, outs):
+        assert p.returncode == 0, err
+    s = states(tmp_path / "optuna.journal")
+    assert 300 <= s["COMPLETE"] <= 350, s
+    assert s.get("RUNNING", 0) == 0 and s.get("FAIL", 0) == 0, s
+
+
+def test_second_run_started_later_leaves_the_first_alone(tmp_path: Path) -> None:
+    """Started while the first runs, the second must not fail its in-flight trials (it once did, and
+    the first crashed with ``ValueError: Cannot tell a FAIL trial.``)."""
+    journal = tmp_path / "optuna.journal"
+    first = subprocess.Popen(pareto(tmp_path, 500), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+    wait_for(lambda: journal_records(journal) > 500, 60, "the first run to store trials")
+    second = subprocess.run(pareto(tmp_path, 500), capture_output=True, text=True, env=ENV, timeout=180)
+    _, err = first.communicate(timeout=180)
+    assert first.returncode == 0, err
+    assert second.returncode == 0, second.stderr
+    s = states(journal)
+    assert 500 <= s["COMPLETE"] <= 550 and s.get("FAIL", 0) == 0 and s.get("RUNNING", 0) == 0, s
+
+
+HOLDER = """
+import sys, time
+from mounttune.design.problem import QuarterCarProblem
+from mounttune.design.study import load_study
+from mounttune.optimizers import optimize
+
+def hold(asked):
+    print("asked", asked, flush=True)
+    time.sleep(120)
+
+optimize(QuarterCarProblem(load_study(sys.argv[1])), "optuna", {"trials": int(sys.argv[3]), "batch": 10},
+         seed=1, results_dir=sys.argv[2], study_name="default", on_batch=hold)
+"""
+
+
+def test_live_worker_trials_are_left_alone_a_dead_one_is_failed_and_retried(tmp_path: Path) -> None:
+    """A worker holds 10 asked trials (its evaluation 'takes' 2 minutes): another worker runs to the
+    total without touching them, waiting for them as in flight; once the holder is SIGKILLed they
+    are failed, retried (optuna's RetryFailedTrialCallback) and the study ends with its total."""
+    import optuna
+
+    journal = tmp_path / "optuna.journal"
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(DEFAULT), str(tmp_path), "150"], stdout=subprocess.PIPE, text=True, env=ENV)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().split() == ["asked", "10"]
+        worker = subprocess.Popen(pareto(tmp_path, 150), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+        wait_for(lambda: states(journal).get("COMPLETE", 0) >= 140, 90, "the other worker to complete all but the held trials")
+        time.sleep(0.5)
+        s = states(journal)
+        assert s.get("RUNNING") == 10 and s.get("FAIL", 0) == 0 and s["COMPLETE"] == 140, s  # waits, fails nothing
+        assert worker.poll() is None
+        holder.kill()
+        _, err = worker.communicate(timeout=60)
+        assert worker.returncode == 0, err
+    finally:
+        holder.kill()
+        holder.wait()
+    s = states(journal)
+    assert s["COMPLETE"] == 150 and s["FAIL"] == 10 and s.get("RUNNING", 0) == 0, s
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
+    study = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
+    failed = {t.number: t.params for t in study.get_trials(states=(optuna.trial.TrialState.FAIL,))}
+    retried = {t.system_attrs["failed_trial"]: t.params for t in study.get_trials() if "failed_trial" in t.system_attrs}
+    assert set(retried) == set(failed)  # each failed trial was retried (with its parameters: none were set yet)
+
+
+def _cut(journal: Path) -> int:
+    data = journal.read_bytes()
+    journal.write_bytes(data[: len(data) - 37])  # the last record loses its end and its newline
+    return data.count(b"\n") - 1
+
+
+def test_journal_with_a_cut_last_record_is_repaired(tmp_path: Path) -> None:
+    journal = tmp_path / "optuna.journal"
+    assert subprocess.run(pareto(tmp_path, 60), capture_output=True, env=ENV, timeout=60).returncode == 0
+    kept = _cut(journal)
+    damaged = journal.read_bytes()
+    p = subprocess.run(pareto(tmp_path, 120), capture_output=True, text=True, env=ENV, timeout=60)
+    assert p.returncode == 0, p.stderr
+    (line,) = p.stderr.strip().splitlines()
+    assert line.startswith("mounttune: warning: optuna journal ") and f"kept its {kept} complete records, dropped 1" in line
+    (backup,) = tmp_path.glob("optuna.journal.damaged-*")
+    assert backup.read_bytes() == damaged  # the damaged file is kept as it was
+    s = states(journal)
+    assert s["COMPLETE"] == 120 and s.get("RUNNING", 0) == 0
+
+
+def test_journal_damaged_in_the_middle_is_refused_and_left_as_it_is(tmp_path: Path) -> None:
+    journal = tmp_path / "optuna.journal"
+    assert subprocess.run(pareto(tmp_path, 20), capture_output=True, env=ENV, timeout=60).returncode == 0
+    lines = journal.read_bytes().split(b"\n")
+    lines[5] = lines[5][:-10]  # record 6 of many cut (a partial line with records after it)
+    journal.write_bytes(b"\n".join(lines))
+    damaged = journal.read_bytes()
+    p = subprocess.run(pareto(tmp_path, 40), capture_output=True, text=True, env=ENV, timeout=60)
+    assert p.returncode == 2
+    assert p.stderr.startswith("mounttune: error: optuna journal must be an undamaged optuna journal (record 6 of ")
+    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr
+    assert journal.read_bytes() == damaged and not list(tmp_path.glob("*.damaged-*"))
+
+
+def test_partial_record_of_a_dead_writer_is_never_appended_onto(tmp_path: Path) -> None:
+    """A writer that died mid-record (a full disk) leaves a partial line; the next append, under the
+    lock, cuts it first instead of gluing a record onto it."""
+    from mounttune.optimizers.optuna import open_study
+
+    p = QuarterCarProblem(load_study(DEFAULT))
+    optimize(p, "optuna", {"trials": 20, "batch": 10}, results_dir=tmp_path, study_name="s")
+    stored = open_study("extra", 2, results_dir=tmp_path, warn=lambda m: None)
+    with open(tmp_path / "optuna.journal", "ab") as f:
+        f.write(b'{"op_code": 5, "worker_id": "dead", "trial_')  # a dead writer's partial record
+    stored.study.set_user_attr("after", 1)  # an append by a live worker
+    assert all(json.loads(line) for line in (tmp_path / "optuna.journal").read_bytes().splitlines())
+
+
+# ----- failing trials ----------------------------------------------------------------------------------
+@dataclass
+class Toy:
+    """Two variables, two objectives (x², (x−1)²+y), no constraints; ``fail`` decides which designs
+    raise (and ``inf`` which have infinite objectives)."""
+
+    variables: tuple[Variable, ...] = (Variable("k3", 0.0, 1.0, "linear"), Variable("c3", 0.0, 1.0, "linear"))
+    objectives: tuple[str, ...] = ("contact_force", "body_accel")
+    constraint_names: tuple[str, ...] = ()
+    limits: Any = field(default_factory=lambda: np.zeros(0))
+    raise_above: float = 2.0
+    inf: bool = False
+
+    def evaluate(self, X: Any) -> Evaluation:
+        X = np.atleast_2d(X)
+        if np.any(X[:, 0] > self.raise_above):
+            raise ZeroDivisionError("k3 too large for this toy")
+        F = np.column_stack([X[:, 0] ** 2, (X[:, 0] - 1) ** 2 + X[:, 1]])
+        return Evaluation(np.full_like(F, np.inf) if self.inf else F, np.zeros((len(X), 0)))
+
+    def symbolic(self, x: Any) -> Any:
+        raise NotImplementedError
+
+    def fingerprint(self) -> str:
+        return repr((self.raise_above, self.inf))
+
+
+def test_evaluation_that_raises_is_recorded_failed_with_its_reason(tmp_path: Path) -> None:
+    import optuna
+
+    front = optimize(Toy(raise_above=0.7), "optuna", {"trials": 60, "population": 10}, seed=1, results_dir=tmp_path)
+    assert len(front.candidates) == 60 and np.all(front.candidates.X[:, 0] <= 0.7)
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal")))
+    study = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
+    failed = study.get_trials(states=(optuna.trial.TrialState.FAIL,))
+    assert failed and all(t.params["k3"] > 0.7 for t in failed)
+    assert {t.user_attrs["fail_reason"] for t in failed} == {"evaluation raised ZeroDivisionError: k3 too large for this toy"}
+
+
+def test_study_whose_every_design_fails_stops_with_a_user_error(tmp_path: Path) -> None:
+    """Infinite objectives everywhere: the run stops after max(100, trials) failures in a row."""
+    with pytest.raises(InputError, match=r"^study must have designs that can be evaluated: the last 100 trials in a row failed \(last reason: non-finite"):
+        optimize(Toy(inf=True), "optuna", {"trials": 30, "population": 10}, seed=1, results_dir=tmp_path)

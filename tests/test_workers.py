@@ -274,3 +274,95 @@ def test_study_whose_every_design_fails_stops_with_a_user_error(tmp_path: Path) 
     """Infinite objectives everywhere: the run stops after max(100, trials) failures in a row."""
     with pytest.raises(InputError, match=r"^study must have designs that can be evaluated: the last 100 trials in a row failed \(last reason: non-finite"):
         optimize(Toy(inf=True), "optuna", {"trials": 30, "population": 10}, seed=1, results_dir=tmp_path)
+
+
+# ----- mounttune study create|work|status|export ---------------------------------------------------------
+def study_cli(cwd: Path, *args: str, timeout: float = 180) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(CMD + ["study", *args], capture_output=True, text=True, env=ENV, cwd=cwd, timeout=timeout)
+
+
+def load_optuna_study(cwd: Path, storage: str | None = None) -> Any:
+    import optuna
+
+    if storage is None:
+        storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(cwd / "results" / "default" / "optuna.journal")))
+    return optuna.load_study(study_name="default", storage=storage)
+
+
+def check_export_matches_storage(cwd: Path, out: Path, storage: str | None = None) -> dict[str, Any]:
+    """The exported front equals the front recomputed here from the stored COMPLETE trials."""
+    import optuna
+
+    from mounttune.optimizers.pareto import non_dominated
+
+    study = load_optuna_study(cwd, storage)
+    report = json.loads((out / "front.json").read_text())
+    problem = QuarterCarProblem(load_study(DEFAULT))
+    complete = [t for t in study.get_trials() if t.state == optuna.trial.TrialState.COMPLETE]
+    F = np.array([t.values for t in complete])
+    feasible = np.array([all(t.constraints[c] <= 0 for c in problem.constraint_names) for t in complete])
+    Ff = F[feasible]
+    front = Ff[non_dominated(Ff)]
+    exported = np.array([[r[o] for o in problem.objectives] for r in report["front"]])
+    assert {tuple(r) for r in exported} == {tuple(r) for r in front}
+    trials = json.loads((out / "trials.json").read_text())
+    assert [r["number"] for r in trials] == sorted(t.number for t in study.get_trials())
+    return report
+
+
+def test_study_create_work_status_export_on_the_journal(tmp_path: Path) -> None:
+    import hashlib
+
+    p = study_cli(tmp_path, "work", str(DEFAULT), "--total-trials", "10")
+    assert p.returncode == 2 and p.stderr.startswith("mounttune: error: optuna journal must hold the optuna study 'default'")
+    p = study_cli(tmp_path, "create", str(DEFAULT), "--json")
+    assert p.returncode == 0, p.stderr
+    study = load_optuna_study(tmp_path)
+    assert study.metric_names == ["contact_force", "body_accel"]
+    attrs = study.user_attrs
+    assert attrs["mounttune.sha256"] == hashlib.sha256(DEFAULT.read_bytes()).hexdigest()
+    assert attrs["mounttune.study_file"] == DEFAULT.read_text()
+    assert attrs["mounttune.objectives"] == [{"name": "contact_force", "unit": "N"}, {"name": "body_accel", "unit": "m/s²"}]
+    assert attrs["mounttune.version"]
+    assert "already exists" in study_cli(tmp_path, "create", str(DEFAULT)).stdout  # idempotent
+    for _ in range(2):  # a second worker finds the study complete
+        p = study_cli(tmp_path, "work", str(DEFAULT), "--total-trials", "120", "--batch", "20")
+        assert p.returncode == 0, p.stderr
+    status = json.loads(study_cli(tmp_path, "status", str(DEFAULT), "--json").stdout)
+    assert {k: status[k] for k in ("complete", "running", "failed", "pruned", "waiting", "workers_seen")} == {
+        "complete": 120, "running": 0, "failed": 0, "pruned": 0, "waiting": 0, "workers_seen": 2}
+    assert status["best"]["front_size"] > 0 and status["best"]["contact_force"]["unit"] == "N"
+    p = study_cli(tmp_path, "export", str(DEFAULT), "--out", str(tmp_path / "x"))
+    assert p.returncode == 0, p.stderr
+    report = check_export_matches_storage(tmp_path, tmp_path / "x")
+    assert min(r["contact_force"] for r in report["front"]) == pytest.approx(status["best"]["contact_force"]["value"])
+    rows = (tmp_path / "x" / "trials.csv").read_text().splitlines()
+    assert len(rows) == 121 and rows[0].startswith("number,state,k3,c3,contact_force,body_accel,rattle_space")
+
+
+def test_study_refuses_a_file_whose_problem_differs(tmp_path: Path) -> None:
+    assert study_cli(tmp_path, "create", str(DEFAULT)).returncode == 0
+    edited = tmp_path / "default.toml"  # same name, edited constraint and bound
+    edited.write_text(DEFAULT.read_text().replace("max = 0.010 ", "max = 0.012 ").replace("high = 1.0e4", "high = 2.0e4"))
+    for action in ("work", "status", "export", "create"):
+        p = study_cli(tmp_path, action, str(edited))
+        assert p.returncode == 2, (action, p.stderr)
+        assert p.stderr.startswith("mounttune: error: study must define the same problem as the stored study 'default'")
+        assert "these differ: constraints (mount_sag); variables (c3)" in p.stderr and len(p.stderr.splitlines()) == 1
+    bad = study_cli(tmp_path, "work", str(DEFAULT), "--total-trials", "0")
+    assert bad.returncode == 2 and bad.stderr.strip() == "mounttune: error: --total-trials must be an integer >= 1, got 0"
+
+
+def test_study_work_stops_cleanly_on_sigterm(tmp_path: Path) -> None:
+    assert study_cli(tmp_path, "create", str(DEFAULT)).returncode == 0
+    journal = tmp_path / "results" / "default" / "optuna.journal"
+    proc = subprocess.Popen(CMD + ["study", "work", str(DEFAULT), "--total-trials", "100000"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+    try:
+        wait_for(lambda: journal_records(journal) > 800, 60, "the worker to store trials")
+        proc.terminate()
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143 and err.strip() == "mounttune: interrupted by SIGTERM; the study keeps every completed trial"
+    s = states(journal)
+    assert s.get("RUNNING", 0) == 0 and s["COMPLETE"] > 0

@@ -19,7 +19,7 @@ from .errors import MounttuneError
 
 __all__ = ["build_parser", "COMMANDS", "main", "UsageError"]
 
-COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate")
+COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "study")
 
 
 class UsageError(MounttuneError):

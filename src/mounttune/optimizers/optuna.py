@@ -100,6 +100,8 @@ __all__ = [
     "RETRY_WINDOW_S",
     "SAMPLERS",
     "StoredStudy",
+    "WORKER_ATTR",
+    "iter_trials",
     "failure_cap",
     "open_study",
     "optuna_study_name",
@@ -113,6 +115,7 @@ JOURNAL = "optuna.journal"  # the journal file's name in the results folder
 HEARTBEAT_INTERVAL_S = 2  # a database worker records the heartbeat of its in-flight trials this often
 GRACE_PERIOD_S = 10  # ... and a trial whose heartbeat is older than this is failed (journal: unlisted trials)
 RETRY_WINDOW_S = 120.0  # how long a worker keeps retrying a storage that stopped answering
+WORKER_ATTR = "mounttune.worker:"  # study attribute prefix of a worker's record (``record_worker``)
 MAX_RETRY = 3  # a failed-by-heartbeat trial is retried this many times (RetryFailedTrialCallback)
 
 
@@ -663,6 +666,7 @@ def run(
     retry_window: float = RETRY_WINDOW_S,
     worker: int = 0,
     on_batch: Callable[[int], None] | None = None,
+    record_worker: bool = False,
 ) -> Front:
     """Run (or continue) the optuna study of ``problem`` until it holds ``settings.trials`` complete
     trials; see the module docstring.
@@ -673,7 +677,9 @@ def run(
     ``stop_after`` stops after that many new trials in this call (used to test interruption);
     ``storage_field`` names the storage setting as the user gave it, for errors; ``worker`` (≥ 0)
     makes the sampler's seed differ between workers started on one study with one seed;
-    ``on_batch(asked)`` is called after each batch is asked, before it is evaluated (tests).
+    ``on_batch(asked)`` is called after each batch is asked, before it is evaluated (tests);
+    ``record_worker`` stores a study attribute ``mounttune.worker:<host>-<pid>-<id>`` for this worker
+    (what ``mounttune study status`` counts as ``workers_seen``).
     """
     import optuna
     from optuna.trial import TrialState
@@ -734,6 +740,10 @@ def run(
             return done, len(ts) - done, len(study.get_trials(deepcopy=False))
 
         try:
+            if record_worker:
+                wid = workers.id if workers is not None else f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+                record = {"host": socket.gethostname(), "pid": os.getpid(), "worker": worker, "started": _dt.datetime.now().isoformat(timespec="seconds")}
+                retry(lambda: study.set_user_attr(f"{WORKER_ATTR}{wid}", record))
             done, running, total = retry(counts)
             resumed = done
             # the sampler's seed: the study's seed, moved on by what the storage already holds (a resumed

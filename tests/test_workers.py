@@ -366,3 +366,96 @@ def test_study_work_stops_cleanly_on_sigterm(tmp_path: Path) -> None:
     assert proc.returncode == 143 and err.strip() == "mounttune: interrupted by SIGTERM; the study keeps every completed trial"
     s = states(journal)
     assert s.get("RUNNING", 0) == 0 and s["COMPLETE"] > 0
+
+
+# ----- PostgreSQL ------------------------------------------------------------------------------------------
+def pg_counts(url: str) -> dict[str, int]:
+    """Trial states of study 'default' (an empty dict while the server is away)."""
+    import optuna
+    import sqlalchemy.exc
+
+    try:
+        storage = optuna.storages.RDBStorage(url)
+        study = optuna.load_study(study_name="default", storage=storage)
+        trials = study.get_trials(deepcopy=False)
+        storage.remove_session()
+        storage.engine.dispose()
+    except (sqlalchemy.exc.OperationalError, KeyError):
+        return {}
+    out: dict[str, int] = {"numbers": len(trials), "unique": len({t.number for t in trials})}
+    for t in trials:
+        out[t.state.name] = out.get(t.state.name, 0) + 1
+    return out
+
+
+def test_workers_started_together_on_a_fresh_database_all_start(tmp_path: Path, postgres_url: str) -> None:
+    """optuna's schema creation races (``duplicate key value violates unique constraint
+    "pg_type_typname_nsp_index"``); creation is retried, so 4 processes started at once all succeed."""
+    procs = [subprocess.Popen(CMD + ["study", "create", str(DEFAULT), "--storage", postgres_url], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV) for _ in range(4)]
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err
+    assert load_optuna_study(tmp_path, postgres_url).metric_names == ["contact_force", "body_accel"]
+
+
+@pytest.mark.slow
+def test_four_workers_on_postgres_survive_a_killed_worker_and_a_server_restart(tmp_path: Path, postgres: Any) -> None:
+    """4 workers × 200 total trials (batch 1: an overshoot of at most one trial per other worker);
+    one worker SIGKILLed and restarted, the server restarted once; afterwards 200–203 complete
+    trials, none RUNNING, no duplicate numbers, and the exported front equals the front of the
+    stored trials."""
+    url = postgres.new_database()
+    assert study_cli(tmp_path, "create", str(DEFAULT), "--storage", url).returncode == 0
+
+    def worker(i: int) -> subprocess.Popen[str]:
+        args = ["study", "work", str(DEFAULT), "--storage", url, "--total-trials", "200", "--batch", "1", "--worker", str(i)]
+        return subprocess.Popen(CMD + args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+
+    procs = [worker(i) for i in range(4)]
+    try:
+        wait_for(lambda: pg_counts(url).get("COMPLETE", 0) >= 50, 120, "50 complete trials")
+        procs[0].kill()
+        procs[0].wait()
+        procs.append(worker(0))  # the restarted worker resumes
+        wait_for(lambda: pg_counts(url).get("COMPLETE", 0) >= 100, 120, "100 complete trials")
+        postgres.restart()
+        for p in procs[1:]:
+            _, err = p.communicate(timeout=240)
+            assert p.returncode == 0, err
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()
+    n = pg_counts(url)
+    assert 200 <= n["COMPLETE"] <= 203 and n.get("RUNNING", 0) == 0 and n["unique"] == n["numbers"], n
+    p = study_cli(tmp_path, "export", str(DEFAULT), "--storage", url, "--out", str(tmp_path / "x"))
+    assert p.returncode == 0, p.stderr
+    check_export_matches_storage(tmp_path, tmp_path / "x", url)
+    status = json.loads(study_cli(tmp_path, "status", str(DEFAULT), "--storage", url, "--json").stdout)
+    assert status["complete"] == n["COMPLETE"] and status["workers_seen"] == 5
+
+
+def test_postgres_trial_of_a_killed_worker_is_failed_by_heartbeat_and_retried(postgres_url: str) -> None:
+    """A worker killed holding asked trials: optuna's heartbeat (interval 1 s, grace 2 s here) fails
+    them and RetryFailedTrialCallback enqueues them again; the next worker completes the study."""
+    import optuna
+
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLDER.replace('"batch": 10}', f'"batch": 10, "storage": {postgres_url!r}}}'), str(DEFAULT), "-", "60"],
+        stdout=subprocess.PIPE, text=True, env=ENV,
+    )
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().split() == ["asked", "10"]
+        holder.kill()
+    finally:
+        holder.kill()
+        holder.wait()
+    p = QuarterCarProblem(load_study(DEFAULT))
+    front = optimize(p, "optuna", {"trials": 60, "batch": 10, "storage": postgres_url}, seed=1, study_name="default", heartbeat_interval=1, grace_period=2)
+    assert len(front.candidates) == 60
+    (name,) = optuna.get_all_study_names(postgres_url)
+    study = optuna.load_study(study_name=name, storage=postgres_url)
+    failed = [t.number for t in study.get_trials(states=(optuna.trial.TrialState.FAIL,))]
+    retried = [t.system_attrs["failed_trial"] for t in study.get_trials() if "failed_trial" in t.system_attrs]
+    assert sorted(failed) == sorted(retried) and len(failed) == 10
+    assert not study.get_trials(states=(optuna.trial.TrialState.RUNNING,))

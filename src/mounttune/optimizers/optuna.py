@@ -116,6 +116,7 @@ HEARTBEAT_INTERVAL_S = 2  # a database worker records the heartbeat of its in-fl
 GRACE_PERIOD_S = 10  # ... and a trial whose heartbeat is older than this is failed (journal: unlisted trials)
 RETRY_WINDOW_S = 120.0  # how long a worker keeps retrying a storage that stopped answering
 WORKER_ATTR = "mounttune.worker:"  # study attribute prefix of a worker's record (``record_worker``)
+ORPHAN_FACTOR = 3  # database: a RUNNING trial older than this many grace periods is taken as lost
 MAX_RETRY = 3  # a failed-by-heartbeat trial is retried this many times (RetryFailedTrialCallback)
 
 
@@ -188,11 +189,21 @@ def _storage_errors() -> tuple[type[BaseException], ...]:
     return (sqlalchemy.exc.SQLAlchemyError, ImportError, OSError, RuntimeError, ValueError, KeyError)
 
 
-def _transient_errors() -> tuple[type[BaseException], ...]:
-    """What a storage raises while it is briefly unreachable (a database restart)."""
+def _is_transient(exc: BaseException) -> bool:
+    """Whether ``exc`` says the storage is briefly unreachable (a database restart): a connection
+    error of sqlalchemy, raised as such or wrapped by optuna (``StorageInternalError`` from a commit)."""
     import sqlalchemy.exc
 
-    return (sqlalchemy.exc.OperationalError, sqlalchemy.exc.InterfaceError)
+    seen: BaseException | None = exc
+    for _ in range(5):
+        if seen is None:
+            return False
+        if isinstance(seen, (sqlalchemy.exc.OperationalError, sqlalchemy.exc.InterfaceError)):
+            return True
+        if isinstance(seen, sqlalchemy.exc.DBAPIError) and seen.connection_invalidated:
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return False
 
 
 # ----- the journal file: a lock the kernel releases, repair of a cut tail, a registry of workers ---
@@ -573,12 +584,13 @@ class _Retry:
         self.retries = 0
 
     def __call__(self, fn: Callable[[], Any]) -> Any:
-        transient = _transient_errors()
         deadline, delay = time.monotonic() + self.window, 0.05
         while True:
             try:
                 return fn()
-            except transient as exc:
+            except Exception as exc:
+                if not _is_transient(exc):
+                    raise
                 if time.monotonic() > deadline:
                     raise InputError(self.field_name, self.where, f"answer within {self.window:g} s ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
                 if self.signals.signum is not None:
@@ -588,8 +600,8 @@ class _Retry:
                 delay = min(2 * delay, 2.0)
 
 
-def _sweep(stored: StoredStudy, workers: _JournalWorkers | None) -> None:
-    """Fail (and retry) the RUNNING trials of dead workers; never a live worker's."""
+def _sweep(stored: StoredStudy, workers: _JournalWorkers | None, own: set[int]) -> None:
+    """Fail (and retry) the RUNNING trials of dead workers; never a live worker's (``own``: this one's)."""
     import optuna
     from optuna.trial import TrialState
 
@@ -598,6 +610,12 @@ def _sweep(stored: StoredStudy, workers: _JournalWorkers | None) -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
             optuna.storages.fail_stale_trials(study)
+        # a worker killed between creating a trial and recording its first heartbeat leaves a RUNNING
+        # trial that no heartbeat will ever fail: taken as lost once older than ORPHAN_FACTOR grace periods
+        running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+        now = _dt.datetime.now()
+        old = [t for t in running if t.number not in own and t.datetime_start is not None and (now - t.datetime_start).total_seconds() > ORPHAN_FACTOR * stored.grace_period]
+        _fail_and_retry(study, [t.number for t in old])
         return
     if workers is None:
         return
@@ -607,7 +625,6 @@ def _sweep(stored: StoredStudy, workers: _JournalWorkers | None) -> None:
         return
     live, dead, others = workers.survey()
     now = _dt.datetime.now()
-    retry = _retry_callback()
     failed = []
     for t in running:
         if t.number in live:
@@ -616,15 +633,30 @@ def _sweep(stored: StoredStudy, workers: _JournalWorkers | None) -> None:
         # unlisted: killed between its ask and its listing, or left by an older mounttune; with no
         # other worker alive it is certainly an orphan, otherwise once older than the grace period
         if t.number in dead or others == 0 or age > stored.grace_period:
-            try:
-                study.tell(t.number, state=TrialState.FAIL)
-            except (ValueError, optuna.exceptions.UpdateFinishedTrialError):
-                continue  # another worker closed it first
             failed.append(t.number)
+    _fail_and_retry(study, failed)
+
+
+def _fail_and_retry(study: Any, numbers: list[int]) -> None:
+    """Tell the RUNNING trials ``numbers`` FAIL and enqueue their parameters again (as the heartbeat
+    path does with RetryFailedTrialCallback); a trial another worker closed first is skipped."""
+    import optuna
+    from optuna.trial import TrialState
+
+    if not numbers:
+        return
+    failed = []
+    for number in numbers:
+        try:
+            study.tell(number, state=TrialState.FAIL)
+        except (ValueError, optuna.exceptions.UpdateFinishedTrialError):
+            continue  # another worker closed it first
+        failed.append(number)
     if failed:
+        retry = _retry_callback()
         by_number = {t.number: t for t in study.get_trials(deepcopy=False)}
         for number in failed:
-            retry(study, by_number[number])  # enqueue its parameters again, as the heartbeat path does
+            retry(study, by_number[number])
 
 
 def _evaluate(problem: Problem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[str | None]]:
@@ -734,7 +766,7 @@ def run(
             forget(number)
 
         def counts() -> tuple[int, int, int]:
-            _sweep(stored, workers)
+            _sweep(stored, workers, set(inflight))
             ts = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.RUNNING))
             done = sum(t.state == TrialState.COMPLETE for t in ts)
             return done, len(ts) - done, len(study.get_trials(deepcopy=False))

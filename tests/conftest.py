@@ -98,7 +98,8 @@ class PgCluster:
         return subprocess.run(self.prefix + [str(self.bindir / exe), *args], check=check, capture_output=True, text=True, timeout=120)
 
     def start(self) -> None:
-        opts = f"-p {self.port} -k {self.sock} -c listen_addresses='' -c max_connections=200"
+        # a throwaway cluster: no fsync (a clean "fast" stop, the only one the tests use, still writes everything)
+        opts = f"-p {self.port} -k {self.sock} -c listen_addresses='' -c max_connections=200 -c fsync=off -c synchronous_commit=off"
         self._ctl("pg_ctl", "-D", str(self.data), "-o", opts, "-w", "-t", "60", "-l", str(self.root / "log"), "start")
 
     def stop(self, mode: str = "fast") -> None:

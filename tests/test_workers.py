@@ -459,3 +459,47 @@ def test_postgres_trial_of_a_killed_worker_is_failed_by_heartbeat_and_retried(po
     retried = [t.system_attrs["failed_trial"] for t in study.get_trials() if "failed_trial" in t.system_attrs]
     assert sorted(failed) == sorted(retried) and len(failed) == 10
     assert not study.get_trials(states=(optuna.trial.TrialState.RUNNING,))
+
+
+# ----- optuna-dashboard ------------------------------------------------------------------------------------
+def test_optuna_dashboard_shows_the_study_its_trials_and_metric_names(tmp_path: Path) -> None:
+    """The documented command (``optuna-dashboard results/<study>/optuna.journal``) on a stored
+    study: its HTTP API lists the study with its metric names and serves its trials."""
+    import socket
+    import urllib.request
+
+    exe = Path(sys.executable).parent / "optuna-dashboard"
+    if not exe.exists():
+        pytest.skip("optuna-dashboard (test extra) is not installed")
+    assert study_cli(tmp_path, "create", str(DEFAULT)).returncode == 0
+    assert study_cli(tmp_path, "work", str(DEFAULT), "--total-trials", "30", "--batch", "10").returncode == 0
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    journal = tmp_path / "results" / "default" / "optuna.journal"
+    proc = subprocess.Popen([str(exe), str(journal), "--host", "127.0.0.1", "--port", str(port), "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    base = f"http://127.0.0.1:{port}"
+
+    def get(path: str) -> Any:
+        with urllib.request.urlopen(base + path, timeout=5) as r:
+            return json.loads(r.read())
+
+    try:
+        studies = None
+        deadline = time.monotonic() + 30
+        while studies is None:
+            try:
+                studies = get("/api/studies")["study_summaries"]
+            except OSError:
+                if time.monotonic() > deadline or proc.poll() is not None:
+                    raise
+                time.sleep(0.2)
+        (summary,) = studies
+        assert summary["study_name"] == "default"
+        detail = get(f"/api/studies/{summary['study_id']}")
+        assert detail["objective_names"] == ["contact_force", "body_accel"]  # the metric names, as the dashboard calls them
+        assert len(detail["trials"]) == 30 and all(t["state"] == "Complete" for t in detail["trials"])
+        assert {p["name"] for p in detail["trials"][0]["params"]} == {"k3", "c3"}
+    finally:
+        proc.kill()
+        proc.wait(timeout=10)

@@ -26,7 +26,9 @@ Many workers (processes on one or many machines) may run one study at once:
 * dead workers are found without touching live ones' trials. On a database (:class:`optuna.storages.RDBStorage`)
   through optuna's heartbeats (``heartbeat_interval``, ``grace_period``): a trial whose worker stopped
   beating is failed by :func:`optuna.storages.fail_stale_trials` and retried by
-  :class:`optuna.storages.RetryFailedTrialCallback`. optuna's journal store has no heartbeat, so
+  :class:`optuna.storages.RetryFailedTrialCallback` (a trial created by a worker killed before its
+  first heartbeat is taken as lost once older than :data:`ORPHAN_FACTOR` grace periods — mounttune's
+  trials take milliseconds). optuna's journal store has no heartbeat, so
   each worker holds a kernel lock (``flock``) on its own file in ``<journal>.workers/`` for as long
   as it lives and lists its in-flight trials beside it: a worker whose lock is free is dead, its
   listed RUNNING trials are failed and retried the same way; a RUNNING trial no worker lists (killed

@@ -21,6 +21,7 @@ from ..design.baselines import baseline_cars
 from ..design.problem import QuarterCarProblem
 from ..design.study import Study
 from ..metrics.comfort import WK_OUTPUT, comfort_reaction
+from ..metrics.derived import DERIVED
 from ..metrics.exact import EXACT
 from ..metrics.response import frequency_response
 from ..metrics.rms import rms
@@ -82,8 +83,15 @@ def _num(v: Any) -> dict[str, Any]:
     return {"text": f"{v:.5g}", "value": repr(v)}
 
 
-def _pct(v: float, ref: float) -> dict[str, Any]:
-    if not (math.isfinite(v) and math.isfinite(ref)) or ref == 0:
+def _value(v: Any) -> float:
+    """A number read back from front.json, where a metric that does not apply (NaN) is stored as null."""
+    return math.nan if v is None else float(v)
+
+
+def _pct(v: float | None, ref: float | None) -> dict[str, Any]:
+    """Change of ``v`` against ``ref`` in percent; n/a where either does not apply (None: a NaN
+    that front.json stores as null, e.g. the motor rattle of the integral motor)."""
+    if v is None or ref is None or not (math.isfinite(v) and math.isfinite(ref)) or ref == 0:
         return {"text": "n/a", "value": ""}
     p = 100.0 * (v - ref) / abs(ref)
     return {"text": f"{p:+.1f} %", "value": repr(p)}
@@ -147,8 +155,8 @@ def build_context(res: Results) -> dict[str, Any]:
     for name, b in baseline_data.items():
         car = bcars[name]
         vals = {v: (float(getattr(car, v)) if car.motor == "suspended" or v not in ("k3", "c3", "m3") else None) for v in vnames}
-        designs.append({"label": name, "kind": "baseline", "row": None, "vars": vals, "F": {o: b[o] for o in objectives},
-                        "C": dict(b.get("constraints", {})), "car": car, "motor": car.motor})
+        designs.append({"label": name, "kind": "baseline", "row": None, "vars": vals, "F": {o: _value(b[o]) for o in objectives},
+                        "C": {k: _value(v) for k, v in b.get("constraints", {}).items()}, "car": car, "motor": car.motor})
     for d in designs:
         d.update(_road_holding(d["car"], study))
         d["active"] = [
@@ -196,12 +204,12 @@ def build_context(res: Results) -> dict[str, Any]:
         })
 
     # ---- figures
-    labels = {o: _label(o, "RMS ") if o not in ("dynamic_load_ratio", "mount_sag") else _label(o) for o in objectives}
+    labels = {o: _label(o) if o in DERIVED else _label(o, "RMS ") for o in objectives}
     figures = []
     fig_data: dict[str, Any] = {}
     if front.F.shape[1] >= 2 and len(front):
         bands = {lab: (rb.F.min(axis=0).tolist(), rb.F.max(axis=0).tolist()) for lab, rb in robust.items()}
-        svg, fd = pareto_figure(front, labels, {k: [b[o] for o in objectives] for k, b in baseline_data.items()}, chosen, bands,
+        svg, fd = pareto_figure(front, labels, {k: [_value(b[o]) for o in objectives] for k, b in baseline_data.items()}, chosen, bands,
                                 data.get("reference_point"))
         figures.append({"id": "fig-pareto", "title": "Pareto front", "svg": svg, "method": METHODS["front"],
                         "caption": "Front (black) of the first two objectives, with the dominated (grey) and infeasible (red) "

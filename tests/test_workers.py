@@ -338,6 +338,9 @@ def test_study_create_work_status_export_on_the_journal(tmp_path: Path) -> None:
     assert min(r["contact_force"] for r in report["front"]) == pytest.approx(status["best"]["contact_force"]["value"])
     rows = (tmp_path / "x" / "trials.csv").read_text().splitlines()
     assert len(rows) == 121 and rows[0].startswith("number,state,k3,c3,contact_force,body_accel,rattle_space")
+    # the export is a results folder like pareto's: the report reads it, and says what it read
+    assert p.stdout.rstrip().endswith(f"report: {tmp_path / 'x' / 'report.html'}")
+    assert "candidates.npz" in p.stdout and (tmp_path / "x" / "study.toml").read_bytes() == DEFAULT.read_bytes()
 
 
 def test_study_refuses_a_file_whose_problem_differs(tmp_path: Path) -> None:

@@ -45,8 +45,9 @@ from ..optimizers.optuna import (
     open_study,
     stored_front,
 )
-from ..report.files import atomic_write_text
-from ..report.pareto import build_report, write_csv
+from ..report.files import check_output_dir
+from ..report.pareto import RESULT_FILES, build_report, write_results
+from ..report.results import INPUT_FILES, input_writers, provenance_fields
 from ..report.tables import format_table, jsonable, print_json
 from ..units import unit_of
 
@@ -263,22 +264,30 @@ def _status(args: argparse.Namespace, study: Study, path: Path) -> int:
 
 
 def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
+    """The stored study's front and trials, and its HTML report, as one result set (like ``pareto``)."""
+    from ..report.html import write_report
+
     stored = _open(args, study, create=False)
     _check(stored, study, path)
-    out = Path(args.out) if args.out else Path("results") / study.name / "export"
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", str(out), "be a folder")
+    names = RESULT_FILES + INPUT_FILES + ("trials.json", "trials.csv", "report.html")
+    out = check_output_dir(args.out if args.out else Path("results") / study.name / "export", "--out", names)
     problem = QuarterCarProblem(study)
     front = stored_front(problem, stored.study, {"study_name": study.name, "storage": stored.where})
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["trials"] = _counts(stored)
-    atomic_write_text(out / "front.json", json.dumps(jsonable(report), indent=2, allow_nan=False))
-    write_csv(out / "front.csv", front)
+    study_bytes = path.read_bytes()
+    report.update(provenance_fields(study_bytes))
     records = _trial_records(stored, study)
-    atomic_write_text(out / "trials.json", json.dumps(jsonable(records), indent=2))
-    atomic_write_text(out / "trials.csv", _trials_csv(records, study))
-    print(f"wrote {out / 'front.json'}, {out / 'front.csv'}, {out / 'trials.json'}, {out / 'trials.csv'} ({len(records)} trials, front of {len(front)})")
+    trials_json = json.dumps(jsonable(records), indent=2)
+    trials_csv = _trials_csv(records, study)
+    extra = input_writers(out, study_bytes, front)
+    extra[out / "trials.json"] = lambda tmp: tmp.write_text(trials_json, encoding="utf-8")
+    extra[out / "trials.csv"] = lambda tmp: tmp.write_text(trials_csv, encoding="utf-8")
+    written = write_results(out, report, front, None, "--out", extra=extra)
+    html = write_report(out)
+    print(f"wrote {', '.join(str(p) for p in written)} ({len(records)} trials, front of {len(front)})")
+    print(f"report: {html}")
     return 0
 
 

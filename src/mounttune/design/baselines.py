@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from ..models.quarter import QuarterCar
 from .study import Baseline, Study
 
@@ -13,7 +15,8 @@ def baseline_cars(study: Study) -> dict[str, QuarterCar]:
 
     ``integral`` and ``detached`` keep the study car's wheel, body and motor masses (m1 + m3 on the
     wheel, or m2 + m3 on the body) and its tyre and suspension, so the comparison is like for like.
-    A listed design is the study car with the given design-variable values.
+    A listed design is the study car with the given design-variable values (and, if the design
+    names one, its own mount layout instead of the study car's; k3 and c3 are then that layout's).
     """
     car = study.car
     out: dict[str, QuarterCar] = {}
@@ -33,4 +36,6 @@ def _baseline_car(car: QuarterCar, b: Baseline) -> QuarterCar:
         if b.kind != car.motor:
             raise ValueError(f"baseline {b.name!r}: a {car.motor} study car cannot form the {b.kind} motor")
         return car
+    if b.mount is not None:
+        car = replace(car, mount=b.mount)
     return car.with_(**b.values)

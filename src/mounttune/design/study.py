@@ -4,13 +4,15 @@ A study is a TOML file (see ``studies/default.toml`` and ``docs/optimisation.md`
 
     name = "default"            # optional; defaults to the file's stem
     seed = 1
-    [car]        preset = "seed-low", motor = "suspended", and any seed parameter to override (SI)
+    [car]        preset = "seed-low", motor = "suspended", and any seed parameter to override (SI);
+                 mount = "mount.toml" (a mount file, relative to the study file) or a [car.mount] table
     [road]       class = "C", speed = 20.0          (or points = [{class, speed, weight}, ...])
     objectives = ["contact_force", "body_accel"]   # metric names, all minimised
     [constraints.<name>]  metric = "motor_rattle", sigma = 3.0, max = 0.015
     [variables.<seed name>] low = ..., high = ..., scale = "log" | "linear"
     [optimizer]  method = "grid" | "ipopt" | "optuna" | "scipy"; settings in [optimizer.<method>]
-    [baselines]  include = ["integral", "detached"]; [[baselines.designs]] name = "...", k3 = ...
+    [baselines]  include = ["integral", "detached"]; [[baselines.designs]] name = "...", k3 = ...,
+                 and optionally mount = { layout = "kelvin-voigt" } (the design with another mount)
     [report.tolerance]  k3 = 0.15, c3 = 0.20   # relative tolerance box of the report's robustness check
 
 Everything is validated when loaded; the first problem raises :class:`~mounttune.errors.InputError`
@@ -21,6 +23,15 @@ Metrics (SI units): every RMS output of the quarter car (``contact_force`` N, ``
 derived ``dynamic_load_ratio`` (RMS contact force / static wheel load, –) and ``mount_sag``
 (static mount deflection m3·g/k3, m). With several operating points an objective is the RMS of the
 weighted mean square, sqrt(Σ wᵢ σᵢ² / Σ wᵢ); a constraint must hold at every operating point.
+
+Mounts (suspended motor only; ``docs/mounts.md``): ``[car.mount]`` is a layout and its coefficients
+(``layout = "kelvin-voigt" | "generalised-maxwell" | "inerter-parallel" | "inerter-series"``, as
+:func:`~mounttune.models.mounts.mount_from_table` reads them), or ``mount = "file.toml"`` in ``[car]``
+names a mount file (as ``mounttune fit-mount --out`` writes it; the path is relative to the study
+file). k3 and c3 stay the design parameters: for a generalised Maxwell mount they scale its
+stiffnesses and dampings (the "stiffness scale" and "damping scale"); when ``[car]`` sets neither,
+the mount's nominal values (k3 = k0, c3 = c0 + Σc_i) reproduce it as written. An inerter's b3 (kg) is
+fixed per study (the batched metrics broadcast only the car's seed parameters).
 """
 
 from __future__ import annotations
@@ -28,13 +39,14 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
 from ..metrics.comfort import WK_OUTPUT
 from ..metrics.derived import DERIVED
+from ..models.mounts import Mount, mount_from_table
 from ..models.quarter import (
     MOTOR_POSITIONS,
     PRESETS,
@@ -135,6 +147,7 @@ class Baseline:
     name: str
     kind: str  # "integral", "detached" or "design"
     values: dict[str, float] = field(default_factory=dict)
+    mount: Mount | None = None  # a listed design's own mount layout (None: the study car's)
 
 
 @dataclass(frozen=True)
@@ -273,7 +286,7 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     name = check_name("name", data.get("name", default_name))
     description = _str("description", data.get("description", ""))
     seed = check_seed("seed", data.get("seed", 0))
-    car, label = _car(_table("car", data.get("car", {})))
+    car, label = _car(_table("car", data.get("car", {})), path)
     road = _road(_table("road", data.get("road", {"class": "C", "speed": 20.0})))
     metrics = metric_names(car.motor)
     objectives = _objectives(data.get("objectives", ["contact_force", "body_accel"]), metrics)
@@ -361,8 +374,31 @@ def _float(where: str, value: Any, positive: bool = False, nonnegative: bool = F
     return v
 
 
-def _car(t: dict[str, Any]) -> tuple[QuarterCar, str]:
-    _keys("car", t, ("preset", "motor") + tuple(PARAMETERS))
+def _mount(value: Any, path: Path | None) -> tuple[Mount, str]:
+    """The ``mount`` of ``[car]``: a table (``car.mount.<key>`` in messages) or a mount file's path
+    relative to the study file (``car.mount = '<path>': <key in the file>`` in messages)."""
+    if isinstance(value, dict):
+        return mount_from_table(value, where="car.mount"), "[car.mount]"
+    if not isinstance(value, str) or not value:
+        raise InputError("car.mount", value, "be a [car.mount] table (layout and coefficients) or a mount file's path")
+    file = Path(value) if path is None else path.parent / value
+    try:
+        text = file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else "not UTF-8"
+        raise InputError("car.mount", value, f"name a readable mount file relative to the study file ({file}: {why})") from None
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("car.mount", value, f"name a valid TOML mount file ({exc})") from None
+    try:
+        return mount_from_table(table, where="mount"), value
+    except InputError as exc:
+        raise InputError(f"car.mount = {value!r}: {exc.field}", exc.value, exc.rule) from None
+
+
+def _car(t: dict[str, Any], path: Path | None = None) -> tuple[QuarterCar, str]:
+    _keys("car", t, ("preset", "motor", "mount") + tuple(PARAMETERS))
     motor = _str("car.motor", t.get("motor", "suspended"))
     if motor not in MOTOR_POSITIONS:
         raise InputError("car.motor", motor, "be one of " + ", ".join(MOTOR_POSITIONS))
@@ -371,6 +407,14 @@ def _car(t: dict[str, Any]) -> tuple[QuarterCar, str]:
         if k in t:
             zero_ok = PARAMETERS[k].zero_allowed
             overrides[k] = _float(f"car.{k}", t[k], positive=not zero_ok, nonnegative=zero_ok)
+    mount: Mount | None = None
+    nominal: dict[str, float] = {}
+    if "mount" in t:
+        if motor != "suspended":
+            raise InputError("car.mount", t["mount"], f"be given only for a suspended motor (car.motor is {motor!r})")
+        mount, source = _mount(t["mount"], path)
+        # the study's own k3, c3 win; otherwise the values that reproduce the mount as written
+        nominal = {k: v for k, v in mount.nominal().items() if k not in overrides}
     if "preset" in t or not overrides:
         name = _str("car.preset", t.get("preset", "seed-low"))
         if name not in PRESETS:
@@ -379,11 +423,16 @@ def _car(t: dict[str, Any]) -> tuple[QuarterCar, str]:
         label = name + (" with " + ", ".join(f"{k}={v:g}" for k, v in overrides.items()) if overrides else "")
     else:
         needed = QuarterCar(motor, 1, 1, 1, 1, 1, 1, 1, 1, 1).parameter_names()
-        missing = [k for k in needed if k not in overrides]
+        missing = [k for k in needed if k not in overrides and k not in nominal]
         if missing:
             raise InputError(f"car.{missing[0]}", None, "be given when no preset is named")
         car = QuarterCar(motor, **{k: overrides.get(k, 0.0) for k in PARAMETERS})
         label = "explicit parameters"
+    if mount is not None:
+        car = replace(car, mount=mount).with_(**nominal)
+        label += f"; {mount.layout} mount from {source}" + (
+            " at " + ", ".join(f"{k}={v:g}" for k, v in nominal.items()) if nominal else ""
+        )
     return car.validated(), label
 
 
@@ -531,10 +580,15 @@ def _baselines(t: dict[str, Any], variables: tuple[Variable, ...], car: QuarterC
     names = {v.name for v in variables}
     for i, d in enumerate(designs):
         d = _table(f"baselines.designs[{i}]", d)
-        _keys(f"baselines.designs[{i}]", d, ("name",) + tuple(sorted(names)))
+        _keys(f"baselines.designs[{i}]", d, ("name", "mount") + tuple(sorted(names)))
         nm = _str(f"baselines.designs[{i}].name", d.get("name", f"design {i + 1}"))
-        vals = {k: _float(f"baselines.designs[{i}].{k}", v, positive=True) for k, v in d.items() if k != "name"}
-        out.append(Baseline(nm, "design", vals))
+        vals = {k: _float(f"baselines.designs[{i}].{k}", v, positive=True) for k, v in d.items() if k not in ("name", "mount")}
+        mount = None
+        if "mount" in d:
+            if car.motor != "suspended":
+                raise InputError(f"baselines.designs[{i}].mount", d["mount"], "be given only for a suspended-motor study car")
+            mount = mount_from_table(_table(f"baselines.designs[{i}].mount", d["mount"]), where=f"baselines.designs[{i}].mount")
+        out.append(Baseline(nm, "design", vals, mount))
     seen = set()
     for b in out:
         if b.name in seen:

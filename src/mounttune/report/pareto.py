@@ -67,6 +67,8 @@ def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarr
     report["params"] = study.fixed_params
     report["motor"] = study.car.motor
     report["car"] = study.car_label
+    if study.car.mount is not None:  # the mount as used (a mount file's contents are not in study.toml)
+        report["mount"] = study.car.mount.table()
     report["road"] = study.road_dict()
     report["variables"] = {v.name: v.as_dict() for v in study.variables}
     report["constraints"] = {c.name: c.as_dict() for c in study.constraints}

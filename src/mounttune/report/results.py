@@ -7,6 +7,9 @@ rebuilt later without the original study file or a rerun:
 ``candidates.npz``   every evaluated candidate: ``X`` (n, v), ``F`` (n, m), ``C`` (n, c) in SI units, and
                      ``front_index`` (k,), the rows of the front among them.
 
+A study that names a mount file (``[car] mount = "file.toml"``) is read back with the mount table
+front.json records under ``mount`` (the mount file itself is not copied).
+
 ``front.json`` gains ``format`` (:data:`FORMAT`), ``mounttune_version``, ``study_sha256`` and
 ``study_file``; its other fields are unchanged. A folder written by another format or mounttune
 version is refused (one line, exit 2) rather than misread.
@@ -119,7 +122,12 @@ def load_results(folder: str | Path) -> Results:
     if study_sha256(raw) != data.get("study_sha256"):
         raise InputError(f"{sp} sha256", study_sha256(raw), f"equal front.json's study_sha256 {data.get('study_sha256')!r}")
     text = raw.decode("utf-8")
-    study = parse_study(tomllib.loads(text), default_name=str(data.get("study", "study")), path=sp)
+    table = tomllib.loads(text)
+    car = table.get("car")
+    if isinstance(car, dict) and isinstance(car.get("mount"), str) and isinstance(data.get("mount"), dict):
+        # a study naming a mount file: front.json holds the mount as used (the file is not copied)
+        table["car"] = {**car, "mount": data["mount"]}
+    study = parse_study(table, default_name=str(data.get("study", "study")), path=sp)
     front = _front(d, data, study)
     return Results(d, data, study, text, front)
 

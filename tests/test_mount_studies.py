@@ -1,0 +1,232 @@
+"""Studies with real mounts: [car.mount] tables and mount files in the study parser, the problem
+fingerprint, the rubber-mount and inerter-mount studies, and a Kelvin–Voigt mount table that must
+reproduce the default study's front exactly."""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mounttune.cli import main
+from mounttune.design.baselines import baseline_cars
+from mounttune.design.problem import QuarterCarProblem
+from mounttune.design.study import load_study, parse_study
+from mounttune.errors import InputError
+from mounttune.models.mounts import GeneralisedMaxwell, InerterParallel, InerterSeries, KelvinVoigt, load_mount
+from mounttune.optimizers import optimize
+from mounttune.optimizers.grid import GridSettings
+from mounttune.optimizers.optuna import optuna_study_name
+from mounttune.optimizers.pareto import hypervolume
+from mounttune.report.results import load_results
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDIES = ROOT / "studies"
+DEFAULT = STUDIES / "default.toml"
+RUBBER_FILE = STUDIES / "data" / "rubber-mount.toml"
+GM = {"layout": "generalised-maxwell", "k0": 30000.0, "c0": 10.0, "elements": [{"k": 5000.0, "c": 200.0}, {"k": 8000.0, "c": 40.0}]}
+
+
+def base() -> dict:
+    return tomllib.loads(DEFAULT.read_text("utf-8"))
+
+
+def with_mount(mount: object, **car: object) -> dict:
+    d = base()
+    d["car"] = {**d["car"], **car, "mount": mount}
+    return d
+
+
+def _front(study, points: int = 30):
+    problem = QuarterCarProblem(study)
+    return problem, optimize(problem, "grid", GridSettings(points=points), study.seed, None)
+
+
+# ----- parsing -----------------------------------------------------------------------------------
+def test_mount_table_sets_the_layout_and_the_nominal_k3_c3() -> None:
+    car = parse_study(with_mount(GM)).car
+    assert car.mount == GeneralisedMaxwell(30000.0, ((5000.0, 200.0), (8000.0, 40.0)), 10.0)
+    assert (car.k3, car.c3) == (30000.0, 250.0)  # k0 and c0 + Σc: the mount as written
+    # the study's own k3/c3 win over the nominal values
+    car = parse_study(with_mount(GM, k3=40000.0)).car
+    assert (car.k3, car.c3) == (40000.0, 250.0)
+    # layouts without nominal values keep the preset's k3, c3 (seed-low: 32 kN/m, 1000 N·s/m)
+    car = parse_study(with_mount({"layout": "inerter-parallel", "b3": 7.5})).car
+    assert car.mount == InerterParallel(7.5) and (car.k3, car.c3) == (32000.0, 1000.0)
+
+
+def test_mount_file_is_relative_to_the_study_file(tmp_path: Path) -> None:
+    (tmp_path / "mounts").mkdir()
+    (tmp_path / "mounts" / "m.toml").write_text('layout = "inerter-series"\nb3 = 12.0\n')
+    d = with_mount("mounts/m.toml")
+    study_file = tmp_path / "s.toml"
+    study = parse_study(d, path=study_file)
+    assert study.car.mount == InerterSeries(12.0)
+    with pytest.raises(InputError, match=r"^car.mount must name a readable mount file"):
+        parse_study(d, path=tmp_path / "elsewhere" / "s.toml")
+
+
+def test_the_fitted_rubber_file_in_the_rubber_study() -> None:
+    study = load_study(STUDIES / "rubber-mount.toml")
+    fitted = load_mount(RUBBER_FILE)
+    assert isinstance(fitted, GeneralisedMaxwell) and len(fitted.elements) == 6
+    assert study.car.mount == fitted
+    assert study.car.k3 == fitted.k0 and study.car.c3 == pytest.approx(fitted.low_frequency_damping, rel=1e-15)
+    assert study.variable_names == ("k3", "c3")
+
+
+BAD = [
+    ({"b3": 5.0}, "car.mount.layout must be one of"),
+    ({"layout": "maxwell"}, "car.mount.layout must be one of"),
+    ({"layout": "inerter-series"}, "car.mount.b3 must be given"),
+    ({"layout": "inerter-series", "b3": 0.0}, "car.mount.b3 must be a finite number > 0"),
+    ({"layout": "inerter-parallel", "b3": -1.0}, "car.mount.b3 must be a finite number >= 0"),
+    ({"layout": "inerter-parallel", "b3": "heavy"}, "car.mount.b3 must be a number"),
+    ({"layout": "kelvin-voigt", "k0": 1.0}, "car.mount.k0 must not be given for layout 'kelvin-voigt'"),
+    ({**GM, "elements": [{"k": -1.0, "c": 2.0}]}, r"car.mount.elements\[0\].k must be a finite number > 0"),
+    ({**GM, "elements": [{"k": 1.0}]}, r"car.mount.elements\[0\] must be a table"),
+    ({"layout": "generalised-maxwell", "elements": []}, "car.mount.k0 must be given"),
+    (42, "car.mount must be a .car.mount. table"),
+    ("", "car.mount must be a .car.mount. table"),
+]
+
+
+@pytest.mark.parametrize("mount,match", BAD)
+def test_bad_mount_tables_are_named(mount: object, match: str) -> None:
+    with pytest.raises(InputError, match="^" + match) as info:
+        parse_study(with_mount(mount))
+    assert "\n" not in str(info.value)
+
+
+def test_bad_mount_files_are_named(tmp_path: Path) -> None:
+    (tmp_path / "bad.toml").write_text('layout = "generalised-maxwell"\nk0 = -5.0\nelements = [{ k = 1.0, c = 1.0 }]\n')
+    (tmp_path / "broken.toml").write_text("layout = \n")
+    with pytest.raises(InputError, match=r"^car.mount = 'bad.toml': mount.k0 must be a finite number > 0"):
+        parse_study(with_mount("bad.toml"), path=tmp_path / "s.toml")
+    with pytest.raises(InputError, match=r"^car.mount must name a valid TOML mount file"):
+        parse_study(with_mount("broken.toml"), path=tmp_path / "s.toml")
+
+
+def test_mount_only_on_a_suspended_motor_and_b3_is_no_design_variable() -> None:
+    d = with_mount({"layout": "inerter-series", "b3": 5.0}, motor="integral")
+    d["variables"] = {"k2": {"low": 1e4, "high": 1e5}}
+    d["baselines"] = {"include": ["integral"]}
+    d["constraints"] = {}
+    with pytest.raises(InputError, match="^car.mount must be given only for a suspended motor"):
+        parse_study(d)
+    d = with_mount({"layout": "inerter-series", "b3": 5.0})
+    d["variables"]["b3"] = {"low": 1.0, "high": 20.0}
+    with pytest.raises(InputError, match="^variables key must be one of"):
+        parse_study(d)
+
+
+def test_baseline_design_mount_is_parsed_and_named() -> None:
+    d = with_mount(GM)
+    d["baselines"]["designs"] = [{"name": "kv", "mount": {"layout": "kelvin-voigt"}, "k3": 30000.0, "c3": 500.0}]
+    study = parse_study(d)
+    car = baseline_cars(study)["kv"]
+    assert car.mount == KelvinVoigt() and (car.k3, car.c3) == (30000.0, 500.0)
+    d["baselines"]["designs"][0]["mount"] = {"layout": "inerter-series", "b3": -2.0}
+    with pytest.raises(InputError, match=r"^baselines.designs\[0\].mount.b3 must be a finite number > 0"):
+        parse_study(d)
+
+
+def test_cli_bad_mount_is_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    text = DEFAULT.read_text("utf-8").replace('motor = "suspended"\n', 'motor = "suspended"\nmount = "nowhere.toml"\n', 1)
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    assert main(["pareto", str(path), "--out", str(tmp_path / "out"), "--no-plot", "--no-report"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mounttune: error: car.mount must name a readable mount file") and "\n" not in err
+
+
+# ----- fingerprint -------------------------------------------------------------------------------
+# sha256 of QuarterCarProblem(load_study("studies/default.toml")).fingerprint() before studies took
+# a mount (main at 1426b20): optuna study names (default-nsga2-58fa58f222) must not change
+DEFAULT_FINGERPRINT_SHA256 = "58fa58f2222cc7b07c36cec3b1b595fdc4b7e84411a15e930ec74b1b965c7c5d"
+
+
+def test_default_fingerprint_and_optuna_study_name_are_unchanged() -> None:
+    problem = QuarterCarProblem(load_study(DEFAULT))
+    assert hashlib.sha256(problem.fingerprint().encode()).hexdigest() == DEFAULT_FINGERPRINT_SHA256
+    assert optuna_study_name(problem, "default", "nsga2") == "default-nsga2-58fa58f222"
+
+
+def test_the_mount_enters_the_fingerprint() -> None:
+    prints = {
+        QuarterCarProblem(parse_study(d)).fingerprint()
+        for d in (
+            base(),
+            with_mount({"layout": "kelvin-voigt"}),
+            with_mount({"layout": "inerter-series", "b3": 5.0}),
+            with_mount({"layout": "inerter-series", "b3": 6.0}),
+            with_mount({"layout": "inerter-parallel", "b3": 5.0}),
+            with_mount(GM),
+        )
+    }
+    assert len(prints) == 6
+
+
+# ----- fronts ------------------------------------------------------------------------------------
+def test_kelvin_voigt_table_gives_exactly_the_default_front() -> None:
+    _, default = _front(load_study(DEFAULT), points=40)
+    _, kv = _front(parse_study(with_mount({"layout": "kelvin-voigt"})), points=40)
+    assert len(kv) == len(default) > 5
+    np.testing.assert_allclose(kv.X, default.X, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(kv.F, default.F, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(kv.C, default.C, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("name", ["rubber-mount", "inerter-mount"])
+def test_mount_study_front_beats_the_integral_motor_and_not_the_kelvin_voigt_front(name: str) -> None:
+    study = load_study(STUDIES / f"{name}.toml")
+    assert study.car.mount is not None
+    problem, front = _front(study, points=40)
+    assert len(front) >= 2
+    base_ev = problem.evaluate_baselines()
+    integral = base_ev["integral"].F[0]
+    assert np.all(front.F < integral, axis=1).all()  # every front design beats the integral motor
+    hv = hypervolume(front.F, integral)
+    _, kv = _front(load_study(DEFAULT), points=40)
+    # the Kelvin–Voigt front on the same grid, against the same reference point, is better (the runs
+    # in docs/mounts.md): neither mount reaches the free k3/c3 dashpot's trade-off in this car
+    assert 0 < hv < hypervolume(kv.F, integral)
+    # the study's Kelvin–Voigt baselines are the default problem's designs, evaluated exactly
+    default_problem = QuarterCarProblem(load_study(DEFAULT))
+    for b in study.baselines:
+        if b.mount is not None:
+            x = np.array([[b.values["k3"], b.values["c3"]]])
+            np.testing.assert_allclose(base_ev[b.name].F[0], default_problem.evaluate(x).F[0], rtol=1e-12)
+
+
+def test_rubber_study_through_the_cli_and_its_results_folder_reads_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["pareto", str(STUDIES / "rubber-mount.toml"), "--points", "30", "--out", str(out), "--json", "--no-plot", "--no-report"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["mount"] == load_mount(RUBBER_FILE).table()
+    assert report["front"] and report["baselines"]["integral"]["dominated_by"] == len(report["front"])
+    # study.toml names the mount file, which is not in the folder: the mount comes from front.json
+    results = load_results(out)
+    assert results.study.car.mount == load_mount(RUBBER_FILE)
+    spoiled = json.loads((out / "front.json").read_text())
+    del spoiled["mount"]
+    (out / "front.json").write_text(json.dumps(spoiled))
+    with pytest.raises(InputError, match="^car.mount must name a readable mount file"):
+        load_results(out)
+
+
+def test_rubber_study_nominal_baseline_is_the_fitted_mount() -> None:
+    study = load_study(STUDIES / "rubber-mount.toml")
+    problem = QuarterCarProblem(study)
+    nominal = problem.evaluate_baselines()["nominal"].F[0]
+    d = copy.deepcopy(base())
+    car = parse_study(d).car.with_mount(load_mount(RUBBER_FILE))
+    np.testing.assert_allclose(nominal, problem.evaluate_car(car).F[0], rtol=1e-12)
+    # and it differs from the seed's Kelvin–Voigt mount (the rubber damps less at the motor mode)
+    seed = QuarterCarProblem(load_study(DEFAULT)).evaluate_baselines()["nominal"].F[0]
+    assert nominal[0] > seed[0] * 1.01

@@ -92,20 +92,38 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
     Parameters
     ----------
     num : array (..., m+1)
-        Numerator coefficients, ascending powers of s.
+        Numerator coefficients B, ascending powers of s; leading axes are a batch of designs.
     den : array (..., n+1)
-        Denominator coefficients, ascending powers of s, leading coefficient nonzero.
+        Denominator coefficients A, ascending powers of s, leading coefficient nonzero. The batch
+        axes of ``num`` and ``den`` broadcast against each other.
 
     Returns
     -------
     array (...)
-        The integral; ``inf`` where A is not Hurwitz (a Routh pivot <= 0, see :func:`hurwitz`) or
-        where B/A is not strictly proper with a nonzero direct term; NaN where A is not
-        :func:`regular` (non-finite, zero leading coefficient, A(0) = 0) or B is not finite.
+        The integral, **exact** (to rounding; no quadrature), over the broadcast batch shape. Its
+        unit is that of (B/A)² times rad/s (1/s when B/A is dimensionless). ``inf`` where A is not
+        Hurwitz (a Routh pivot <= 0, see :func:`hurwitz`: no finite integral exists) or where B/A is
+        not strictly proper with a nonzero direct term; NaN where A is not :func:`regular`
+        (non-finite, zero leading coefficient, A(0) = 0) or B is not finite. Each design of the batch
+        is decided on its own.
 
+    Notes
+    -----
     The frequency axis is first rescaled per design by ``ω_s = |A(0)/a_lead|^(1/n)`` (the geometric mean
     of the pole magnitudes) so that every coefficient is of order one; this keeps the recursion
     accurate to ~1e-13 relative for the degree-14 systems of the Wk-weighted 3-DOF quarter car.
+
+    Examples
+    --------
+    ``1/(s + 1)`` has ‖H‖₂² = 1/2; ``1/(s − 1)`` is unstable (inf); ``1/s`` has A(0) = 0 (NaN).
+    For ``1/(s² + 2ζω s + ω²)`` the integral is ``1/(4ζω³)``:
+
+    >>> import numpy as np
+    >>> from mounttune import h2_integral
+    >>> h2_integral(np.array([1.0]), np.array([[1.0, 1.0], [-1.0, 1.0], [0.0, 1.0]]))
+    array([0.5, inf, nan])
+    >>> round(float(h2_integral(np.array([1.0]), np.array([4.0, 0.4, 1.0]))), 12)  # ζ = 0.1, ω = 2
+    0.3125
     """
     den = np.asarray(den, dtype=float)
     num = np.asarray(num, dtype=float)
@@ -175,7 +193,51 @@ EXACT = "exact H2"
 
 
 def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[str]) -> dict[str, NDArray[np.float64]]:
-    """Exact variances (SI units squared) under white road velocity; ``inf`` where unstable."""
+    """Exact variances (SI units squared) under white road velocity; ``inf`` where unstable.
+
+    Each variance is ``(S_u/2)·‖H_u‖₂²`` with S_u the spectrum's single-sided road-velocity PSD
+    (:attr:`RoadSpectrum.white_velocity_psd`) and ‖H_u‖₂² the :func:`h2_integral` of the output's
+    transfer function from road velocity. ``body_accel_wk`` is the body acceleration weighted by
+    the ISO 2631-1 Wk filter.
+
+    Parameters
+    ----------
+    car : QuarterCar
+        The quarter car; each parameter (kg, N/m, N·s/m) a scalar or an array over a batch of
+        designs, the batch shape being their broadcast shape (...).
+    spectrum : RoadSpectrum
+        A white-velocity spectrum (waviness w = 2, no band limits; :attr:`RoadSpectrum.is_white_velocity`).
+    outputs : sequence of str
+        Output names of the car's structure (:meth:`QuarterCar.output_names`) and/or ``body_accel_wk``.
+
+    Returns
+    -------
+    dict of str to array (...)
+        Per output, the variance in its SI unit squared (N², m², (m/s²)²), over the batch shape
+        (a 0-d value for a single design). **Exact** (H2 by Åström's recursion, ~1e-12 relative).
+        ``inf`` for a design that is unstable (no stationary response), and for every computable
+        design for an output whose variance is infinite under white road velocity
+        (``contact_force_total`` and ``wheel_accel``: the tyre damper feeds road velocity straight
+        through); NaN for a design that cannot be computed (a NaN or inf parameter, a zero mass,
+        k3 = 0). The other designs of the batch are unaffected.
+
+    Raises
+    ------
+    InputError
+        If ``spectrum`` is not white in road velocity (use :func:`rms`, which switches to
+        quadrature), or an output name is unknown for the car's motor position.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import RoadSpectrum, exact_variance, preset
+    >>> car = preset("seed-low", "suspended", k3=np.array([32000.0, -1000.0, 0.0]))
+    >>> var = exact_variance(car, RoadSpectrum.iso("C", 20.0), ["contact_force", "wheel_accel"])
+    >>> np.round(np.sqrt(var["contact_force"]), 3)  # RMS (N): stable, unstable, k3 = 0
+    array([679.041,     inf,     nan])
+    >>> var["wheel_accel"]
+    array([inf, inf, nan])
+    """
     if not spectrum.is_white_velocity:
         raise InputError("spectrum", spectrum.describe(), "have w = 2 and no band limits for an exact H2 RMS")
     return _exact_variance(car, spectrum, outputs)

@@ -37,6 +37,38 @@ class FrequencyResponse:
     design has no steady state (its response to a sine grows without bound): its amplitudes are
     ``inf`` at every frequency. A design that cannot be computed (a NaN or inf parameter, a zero
     mass, k3 = 0) has NaN amplitudes. The other designs of the batch are unaffected.
+
+    Built by :func:`frequency_response`. The amplitudes are **exact** (the transfer polynomials
+    evaluated at s = j2πf, to rounding).
+
+    Attributes
+    ----------
+    freqs_hz : array (F,)
+        The frequencies of the sweep (Hz).
+    road_amplitude : float
+        Amplitude of the sine road (m).
+    amplitude : dict of str to array (..., F)
+        Steady-state amplitude of each output, batch shape of the car then frequency, in
+        ``units[name]`` (N, m, m/s²).
+    units : dict of str to str
+        Display unit of each output (SI).
+    car : QuarterCar
+        The car as given (parameters over the batch shape ...).
+    transfer : Transfer
+        The transfer polynomials from road displacement, of the car with a trailing frequency axis on
+        every parameter (coefficients of shape ``batch + (1,)``).
+
+    Examples
+    --------
+    >>> from mounttune import frequency_response, preset
+    >>> fr = frequency_response(preset("seed-low", "suspended"), [1.0, 10.0], outputs=["contact_force"])
+    >>> fr.amplitude["contact_force"].round(3), fr.units["contact_force"]
+    (array([ 145.873, 1143.586]), 'N')
+    >>> fr.gain("contact_force", [5.0, 10.0]).round(3)  # any frequencies (Hz), same exact response
+    array([ 456.951, 1143.586])
+    >>> peak = frequency_response(fr.car, outputs=["contact_force"]).peaks()["contact_force"]
+    >>> round(float(peak.value), 3), round(float(peak.frequency_hz), 3), bool(peak.at_band_edge)
+    (1259.884, 13.961, False)
     """
 
     freqs_hz: NDArray[np.float64]
@@ -104,6 +136,47 @@ def frequency_response(
     Frequencies are ``freqs_hz`` (Hz) or ``points`` log-spaced values in [fmin, fmax]. Returns
     amplitudes of shape ``batch + (F,)``; an unstable design has ``inf`` amplitudes (no steady
     state exists), a design that cannot be computed NaN (see :class:`FrequencyResponse`).
+
+    Parameters
+    ----------
+    car : QuarterCar
+        The quarter car; parameters (kg, N/m, N·s/m) scalars or arrays over a batch of designs (...).
+    freqs_hz : array_like (F,), optional
+        Frequencies (Hz). When given, ``fmin``, ``fmax`` and ``points`` are ignored.
+    amplitude : float
+        Amplitude of the sine road displacement (m, > 0); default 0.005 (the seed's 5 mm).
+    outputs : sequence of str, optional
+        Output names (:meth:`QuarterCar.output_names`, and ``body_accel_wk``); default every output
+        of the structure plus ``body_accel_wk``.
+    fmin, fmax : float
+        Band of the default log-spaced grid (Hz, 0 < fmin < fmax); default 0.5–30 Hz.
+    points : int
+        Number of frequencies of the default grid (default 2000).
+
+    Returns
+    -------
+    FrequencyResponse
+        ``amplitude[name]`` of shape ``batch + (F,)`` in SI units (``units[name]``): **exact** to
+        rounding (the transfer polynomials evaluated at s = j2πf); ``inf`` per unstable design, NaN
+        per design that cannot be computed.
+
+    Raises
+    ------
+    InputError
+        If ``amplitude``, ``fmin`` or ``fmax`` is not positive, ``fmin >= fmax``, or an output name is
+        unknown for the car's motor position.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import frequency_response, preset
+    >>> car = preset("seed-low", "suspended", k3=np.array([32000.0, -1000.0, 0.0]))
+    >>> fr = frequency_response(car, [1.0, 10.0], outputs=["body_accel"])
+    >>> fr.amplitude["body_accel"].shape, fr.units["body_accel"]
+    ((3, 2), 'm/s²')
+    >>> fr.amplitude["body_accel"][1:]  # unstable (k3 < 0), cannot be computed (k3 = 0)
+    array([[inf, inf],
+           [nan, nan]])
     """
     check_positive("amplitude", amplitude, "m")
     if freqs_hz is None:
@@ -143,6 +216,31 @@ def modes(car: QuarterCar) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
     A mode with damping ratio ζ <= 0 does not decay: the design is unstable (ζ < 0 grows). A design
     whose state space cannot be formed (k3 = 0, a NaN parameter) returns NaN for every mode.
+
+    Parameters
+    ----------
+    car : QuarterCar
+        One design: every parameter a scalar (kg, N/m, N·s/m). A batch is not supported.
+
+    Returns
+    -------
+    freqs_hz : array (K,)
+        Natural frequencies ``|λ|/2π`` (Hz) from the eigenvalues λ of the state matrix A with
+        Im λ >= 0 (one per conjugate pair, one per real eigenvalue), ascending. Exact to the
+        rounding of the eigenvalue solver. K is the number of coordinates (2 or 3) when every mode
+        oscillates; an overdamped mode contributes two real eigenvalues.
+    damping_ratios : array (K,)
+        ``ζ = −Re λ/|λ|`` (dimensionless), in the same order; 1 for a real (overdamped) eigenvalue.
+        Both arrays are NaN (length = number of coordinates) when A is not finite.
+
+    Examples
+    --------
+    >>> from mounttune import modes, preset
+    >>> f, zeta = modes(preset("seed-low", "suspended"))  # body, motor, wheel hop
+    >>> f.round(3), zeta.round(3)
+    (array([ 1.078,  6.422, 12.562]), array([0.29 , 0.486, 0.61 ]))
+    >>> modes(preset("seed-low", "suspended", k3=0.0))[0]
+    array([nan, nan, nan])
     """
     net = car.network()
     ss = net.state_space(car.outputs(net)[:1])

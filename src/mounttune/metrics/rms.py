@@ -51,6 +51,40 @@ class RmsResult:
 
     ``method[name]`` is ``"exact H2"`` or ``"quadrature"``; ``rel_error[name]`` bounds the relative
     error of quadrature values (0 for exact ones, which are accurate to ~1e-12).
+
+    Built by :func:`rms`.
+
+    Attributes
+    ----------
+    values : dict of str to array (...)
+        RMS of each output in ``units[name]`` over the car's batch shape (a 0-d NumPy float for a
+        single design); ``inf`` for an unstable design or an output with infinite variance under the
+        spectrum, NaN for a design that cannot be computed.
+    units : dict of str to str
+        Display unit of each output (SI: N, m, m/s²).
+    method : dict of str to str
+        ``"exact H2"`` (white road velocity) or ``"quadrature"`` (band-limited or w ≠ 2).
+    rel_error : dict of str to float
+        Relative error bound of each output's quadrature values, the largest over the stable
+        designs of the batch (0.0 for exact values).
+    spectrum : RoadSpectrum
+        The road spectrum the values are for.
+    static_load : array (...) or float
+        Static wheel load of each design (N), for :meth:`road_holding`.
+
+    Examples
+    --------
+    >>> from mounttune import ISO_BAND, RoadSpectrum, preset, rms
+    >>> res = rms(preset("seed-low", "suspended"), RoadSpectrum.iso("C", 20.0, band=ISO_BAND),
+    ...           ["contact_force", "body_accel_wk"])
+    >>> res.method["contact_force"], res.rel_error["contact_force"] < 1e-9
+    ('quadrature', True)
+    >>> round(float(res.values["contact_force"]), 2), res.units["contact_force"]
+    (656.38, 'N')
+    >>> round(float(res.road_holding()["dynamic_load_ratio"]), 4)
+    0.1761
+    >>> res.comfort()
+    'fairly uncomfortable / uncomfortable'
     """
 
     values: dict[str, NDArray[np.float64]]
@@ -91,6 +125,45 @@ def rms(
     """RMS of the outputs of ``car`` (any batch shape) over ``spectrum``; see the module docstring.
 
     ``outputs`` defaults to every output of the structure plus ``body_accel_wk``.
+
+    Parameters
+    ----------
+    car : QuarterCar
+        The quarter car; parameters (kg, N/m, N·s/m) scalars or arrays over a batch of designs (...).
+    spectrum : RoadSpectrum
+        The road spectrum (ISO 8608 type, at the car's speed).
+    outputs : sequence of str, optional
+        Output names (:meth:`QuarterCar.output_names`, and ``body_accel_wk``).
+    chunk : int
+        Designs evaluated at once (memory bound only; the values do not depend on it).
+    rtol : float
+        Relative tolerance of the quadrature's convergence test (band-limited or w ≠ 2 spectra only).
+
+    Returns
+    -------
+    RmsResult
+        ``values[name]`` of the batch shape (a 0-d NumPy float for a single design), SI units.
+        Under white road velocity (w = 2, no band) the values are **exact** H2 norms
+        (``method = "exact H2"``, ``rel_error = 0``); otherwise **approximate**, Gauss–Legendre
+        quadrature with the relative error bound ``rel_error[name]`` (``method = "quadrature"``).
+        ``inf`` per unstable design (and for ``contact_force_total`` and ``wheel_accel`` under a
+        white spectrum), NaN per design that cannot be computed; the other designs are unaffected.
+
+    Raises
+    ------
+    InputError
+        If an output name is unknown for the car's motor position.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import RoadSpectrum, preset, rms
+    >>> car = preset("seed-low", "suspended", k3=np.array([20000.0, 32000.0]))
+    >>> res = rms(car, RoadSpectrum.iso("C", 20.0), ["contact_force", "motor_rattle"])
+    >>> res.method["contact_force"], res.values["contact_force"].shape
+    ('exact H2', (2,))
+    >>> round(float(res.values["contact_force"][1]), 3), f"{res.values['motor_rattle'][1]:.4g}"
+    (679.041, '0.002943')
     """
     names = list(outputs) if outputs is not None else car.output_names() + [WK_OUTPUT]
     outs, _ = select_outputs(car.with_(**{k: float(np.ravel(getattr(car, k))[0]) for k in PARAMETERS}), names)

@@ -67,7 +67,26 @@ class Link:
 
 @dataclass(frozen=True)
 class Term:
-    """``coef × d^order/dt^order (point)``; order 0 displacement, 1 velocity, 2 acceleration."""
+    """``coef × d^order/dt^order (point)``; order 0 displacement, 1 velocity, 2 acceleration.
+
+    Attributes
+    ----------
+    point : mapping of str to float
+        The point: coefficients of coordinates and road inputs, e.g. ``{"x2": 1.0, "x1": -1.0}``
+        for the travel x2 − x1 (a displacement in m, an angle in rad for a rotation).
+    order : int
+        Time derivative taken of the point: 0, 1 or 2 (a higher order is refused when the output
+        matrices are formed).
+    coef : float or array (...)
+        Factor in SI units (e.g. a stiffness in N/m turns a deflection into a force); an array is
+        over a batch of designs. Default 1.0.
+
+    Examples
+    --------
+    >>> from mounttune import Term
+    >>> Term({"x2": 1.0}, 2)  # the acceleration of coordinate x2 (m/s²)
+    Term(point={'x2': 1.0}, order=2, coef=1.0)
+    """
 
     point: Mapping[str, float]
     order: int
@@ -76,7 +95,28 @@ class Term:
 
 @dataclass(frozen=True)
 class Output:
-    """A named linear output of the network, in SI units (``unit`` is for display only)."""
+    """A named linear output of the network, in SI units (``unit`` is for display only).
+
+    The output is the sum of its terms.
+
+    Attributes
+    ----------
+    name : str
+        The output's name (a key of :data:`mounttune.units.QUANTITIES` for the built-in models).
+    unit : str
+        Its SI unit, for display.
+    terms : tuple of Term
+        The terms summed.
+    description : str
+        One line for tables (default empty).
+
+    Examples
+    --------
+    >>> from mounttune import Output, Term
+    >>> travel = Output("suspension_travel", "m", (Term({"x2": 1.0, "x1": -1.0}, 0),), "body − wheel")
+    >>> travel.name, travel.unit, len(travel.terms)
+    ('suspension_travel', 'm', 1)
+    """
 
     name: str
     unit: str
@@ -86,7 +126,37 @@ class Output:
 
 @dataclass
 class Network:
-    """Builder of a linear mass–spring–damper network. See the module docstring."""
+    """Builder of a linear mass–spring–damper network. See the module docstring.
+
+    Build it with :meth:`coordinate`, :meth:`spring`, :meth:`damper` and :meth:`inerter` (each
+    returns the network, so calls chain), then form :meth:`state_space` or :meth:`transfer` for a
+    list of :class:`Output`.
+
+    Attributes
+    ----------
+    coordinates : dict of str to float or array (...)
+        Generalised coordinates and their inertias (kg for heave, kg·m² for rotations); a scalar 0
+        marks a massless node. Arrays are over a batch of designs.
+    inputs : tuple of str
+        Names of the road inputs (prescribed displacements, m); default ``("road",)``.
+    links : list of Link
+        Springs (N/m), dampers (N·s/m) and inerters (kg) between points, values scalars or arrays
+        over the batch.
+
+    Examples
+    --------
+    One mass (100 kg) on a spring (10 kN/m) and a damper (200 N·s/m) over the road:
+
+    >>> from mounttune import Network, Output, Term
+    >>> net = Network().coordinate("x", 100.0).spring("k", "x", "road", 1e4).damper("c", "x", "road", 200.0)
+    >>> deflection = Output("deflection", "m", (Term({"x": 1.0, "road": -1.0}, 0),))
+    >>> ss = net.state_space([deflection])
+    >>> ss.A
+    array([[   0.,    1.],
+           [-100.,   -2.]])
+    >>> net.transfer([deflection]).den.dense()  # 100 s² + 200 s + 10000
+    array([10000.,   200.,   100.])
+    """
 
     coordinates: dict[str, Value] = field(default_factory=dict)
     inputs: tuple[str, ...] = ("road",)
@@ -559,7 +629,34 @@ def _is_zero(value: object) -> bool:
 
 @dataclass(frozen=True)
 class Transfer:
-    """Transfer functions from road displacement: ``Y(s)/X0(s) = num[y](s) / den(s)``."""
+    """Transfer functions from road displacement: ``Y(s)/X0(s) = num[y](s) / den(s)``.
+
+    Built by :meth:`Network.transfer`. The polynomials are exact (cofactor expansion, structural
+    zeros tracked); evaluating them at s = j2πf gives the exact frequency response.
+
+    Attributes
+    ----------
+    den : Poly
+        The common denominator Δ(s) = det(M s² + C s + K), ascending coefficients, each an array over
+        the batch of designs (``den.dense()`` has shape (..., n+1)).
+    num : dict of str to Poly
+        Numerator P_y(s) of each output (SI unit of the output per m of road).
+    stationary : dict of str to bool
+        Per output, whether its variance under white road velocity is finite (a relative quantity).
+    units : dict of str to str
+        Display unit of each output.
+
+    Examples
+    --------
+    >>> from mounttune import Network, Output, Term, h2_integral
+    >>> net = Network().coordinate("x", 100.0).spring("k", "x", "road", 1e4).damper("c", "x", "road", 200.0)
+    >>> tr = net.transfer([Output("deflection", "m", (Term({"x": 1.0, "road": -1.0}, 0),))])
+    >>> tr.num["deflection"].dense(), tr.stationary
+    (array([   0.,    0., -100.]), {'deflection': True})
+    >>> num_u = tr.velocity_numerator("deflection")  # over road velocity: −100 s
+    >>> float(h2_integral(num_u.dense(), tr.den.dense()))  # ‖H_u‖₂² = b1²/(2·a1·a2), exact
+    0.25
+    """
 
     den: Poly
     num: dict[str, Poly]
@@ -579,7 +676,36 @@ class Transfer:
 
 @dataclass(frozen=True)
 class StateSpace:
-    """Batch of linear systems ``ẋ = A x + B u, y = C x + D u`` (u: road velocities, m/s)."""
+    """Batch of linear systems ``ẋ = A x + B u, y = C x + D u`` (u: road velocities, m/s).
+
+    Built by :meth:`Network.state_space`; states are the deviations from the quasi-static position
+    (m or rad) and the velocities (m/s or rad/s). A design whose matrices cannot be formed (a
+    singular mass or stiffness matrix, a NaN parameter) has NaN matrices; an output that is not a
+    relative quantity has NaN rows in C and D.
+
+    Attributes
+    ----------
+    A : array (..., N, N)
+        State matrix, batch of designs in the leading axes.
+    B : array (..., N, r)
+        Input matrix from the r road velocities.
+    C : array (..., p, N)
+        Output matrix (SI unit of each output per state unit).
+    D : array (..., p, r)
+        Feedthrough from road velocity (e.g. the tyre damper c1 into the total tyre force).
+    states, inputs, outputs : tuple of str
+        Names of the N states (``"<q>-static"``, ``"d<q>/dt"``), the r inputs and the p outputs.
+
+    Examples
+    --------
+    >>> from mounttune import Network, Output, Term
+    >>> net = Network().coordinate("x", 100.0).spring("k", "x", "road", 1e4).damper("c", "x", "road", 200.0)
+    >>> ss = net.state_space([Output("deflection", "m", (Term({"x": 1.0, "road": -1.0}, 0),))])
+    >>> ss.states, ss.B.shape, ss.C.shape
+    (('x-static', 'dx/dt'), (2, 1), (1, 2))
+    >>> ss.frequency_response([1.0, 100.0]).shape  # (F, outputs, inputs)
+    (2, 1, 1)
+    """
 
     A: NDArray[np.float64]
     B: NDArray[np.float64]

@@ -50,6 +50,36 @@ class QuarterCar:
     None is today's Kelvin–Voigt k3/c3 mount, built exactly as before. In every layout k3 and c3
     remain the mount's design parameters (see :mod:`mounttune.models.mounts` for what they mean).
     ``repr`` shows the mount only when one is set, so existing fingerprints are unchanged.
+
+    Construction does not check values; :meth:`validated` does.
+
+    Attributes
+    ----------
+    motor : str
+        Motor position: ``"integral"``, ``"detached"`` or ``"suspended"`` (:data:`MOTOR_POSITIONS`).
+    m1, m2, m3 : float or array (...)
+        Wheel (unsprung), body (sprung) and motor mass (kg); m3 used by the suspended motor only.
+    k1, c1 : float or array (...)
+        Tyre stiffness (N/m) and damping (N·s/m).
+    k2, c2 : float or array (...)
+        Suspension stiffness (N/m) and damping (N·s/m).
+    k3, c3 : float or array (...)
+        Motor mount stiffness (N/m) and damping (N·s/m), suspended motor only; default 0.
+    mount : Mount or None
+        The mount's layout (suspended motor only); None for the Kelvin–Voigt k3/c3 mount.
+
+    Every numeric parameter may be an array over a batch of designs; the batch shape is their
+    broadcast shape (...), and every metric returns arrays of that shape.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import QuarterCar
+    >>> car = QuarterCar("integral", m1=60.0, m2=330.0, k1=180000.0, c1=50.0, k2=16000.0, c2=1496.0)
+    >>> car.output_names()[:3], round(float(car.static_load), 4)  # static load (m1 + m2)·g in N
+    (['contact_force', 'contact_force_total', 'body_accel'], 3824.5935)
+    >>> np.shape(car.with_(k2=np.array([12000.0, 16000.0, 20000.0])).k2)  # a batch of 3 designs
+    (3,)
     """
 
     motor: str
@@ -169,6 +199,32 @@ class CarSpec:
     """Physical description of one corner: the same masses whatever the motor position. SI units.
 
     ``m_wheel`` is the unsprung mass without the motor (wheel, hub, brake, upright share).
+
+    Attributes
+    ----------
+    m_wheel : float
+        Unsprung mass of the corner without the motor (kg).
+    m_motor : float
+        Mass of the motor (kg).
+    m_body : float
+        Body (sprung) mass of the corner without the motor (kg).
+    k1, c1 : float
+        Tyre stiffness (N/m) and damping (N·s/m).
+    k2, c2 : float
+        Suspension stiffness (N/m) and damping (N·s/m).
+    k3, c3 : float
+        Motor mount stiffness (N/m, default 32000) and damping (N·s/m, default 1000), used when the
+        motor is suspended.
+
+    :meth:`quarter` maps it to the seed's m1, m2, m3 for a motor position: integral m1 = wheel +
+    motor, detached m2 = body + motor, suspended m3 = motor.
+
+    Examples
+    --------
+    >>> from mounttune import CarSpec
+    >>> corner = CarSpec(m_wheel=30.0, m_motor=30.0, m_body=330.0, k1=180000.0, c1=50.0, k2=16000.0, c2=1496.0)
+    >>> corner.quarter("integral").m1, corner.quarter("detached").m2, corner.quarter("suspended").m3
+    (60.0, 360.0, 30.0)
     """
 
     m_wheel: float
@@ -244,7 +300,40 @@ PRESETS: dict[str, Callable[[str], CarSpec]] = {
 
 
 def preset(name: str, motor: str, **overrides: Value) -> QuarterCar:
-    """The quarter car of preset ``name`` (see :data:`PRESET_NOTES`) with the motor at ``motor``."""
+    """The quarter car of preset ``name`` (see :data:`PRESET_NOTES`) with the motor at ``motor``.
+
+    Parameters
+    ----------
+    name : str
+        Preset: ``"seed-high"``, ``"seed-low"``, ``"consistent-high"`` or ``"consistent-low"``
+        (:data:`PRESETS`).
+    motor : str
+        Motor position: ``"integral"``, ``"detached"`` or ``"suspended"``.
+    **overrides : float or array (...)
+        Parameters replaced by seed name (m1, m2, m3, k1, c1, k2, c2, k3, c3; SI units); an array
+        makes the car a batch of designs.
+
+    Returns
+    -------
+    QuarterCar
+        The car, SI units. The override values are not range-checked here
+        (:meth:`QuarterCar.validated` does that for scalars).
+
+    Raises
+    ------
+    InputError
+        If ``name``, ``motor`` or an override name is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import preset
+    >>> car = preset("seed-low", "suspended")
+    >>> car.m1, car.m2, car.m3, car.k3, car.c3
+    (30.0, 330.0, 20.0, 32000.0, 1000.0)
+    >>> preset("seed-low", "suspended", k3=np.array([20000.0, 32000.0])).k3.shape
+    (2,)
+    """
     check_choice("car", name, tuple(PRESETS))
     check_choice("motor", motor, MOTOR_POSITIONS)
     return PRESETS[name](motor).quarter(motor, **overrides)

@@ -60,19 +60,42 @@ class VehicleSpec:
 
     Attributes
     ----------
-    sprung_mass : body mass without the motors (kg).
-    pitch_inertia, roll_inertia : body inertia about its own mass centre, without motors (kg·m²).
-    lf, lr : distance from the body's mass centre to the front and rear axle (m).
-    track : lateral distance between left and right wheel centres (m).
-    m_wheel : unsprung mass of one corner without its motor (kg).
-    m_motor : mass of one motor (kg).
-    k1, c1 : tyre stiffness (N/m) and damping (N·s/m), per wheel.
-    k2, c2 : suspension stiffness (N/m) and damping (N·s/m), per corner.
-    k3, c3 : motor mount stiffness (N/m) and damping (N·s/m), suspended motor only.
-    name, source : display name and where the values come from.
+    sprung_mass : float
+        Body mass without the motors (kg).
+    pitch_inertia, roll_inertia : float
+        Body inertia about its own mass centre, without motors (kg·m²).
+    lf, lr : float
+        Distance from the body's mass centre to the front and rear axle (m).
+    track : float
+        Lateral distance between left and right wheel centres (m).
+    m_wheel : float or array (...)
+        Unsprung mass of one corner without its motor (kg).
+    m_motor : float or array (...)
+        Mass of one motor (kg).
+    k1, c1 : float or array (...)
+        Tyre stiffness (N/m) and damping (N·s/m), per wheel.
+    k2, c2 : float or array (...)
+        Suspension stiffness (N/m) and damping (N·s/m), per corner.
+    k3, c3 : float or array (...)
+        Motor mount stiffness (N/m, default 32000) and damping (N·s/m, default 1000), suspended
+        motor only.
+    name, source : str
+        Display name and where the values come from.
 
     Corner parameters may be arrays over a batch of designs (e.g. a k3 × c3 grid); the geometry
-    and body values are scalars.
+    and body values are scalars. Scalars are checked on construction (InputError outside their
+    plausible range, :func:`mounttune.units.check_parameter`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import PRESETS, VehicleSpec
+    >>> corner = PRESETS["seed-low"]("integral")  # the CarSpec of the seed-low corner
+    >>> spec = VehicleSpec.from_corner(corner, k3=np.array([2e4, 4e4]))
+    >>> spec.sprung_mass, spec.wheelbase, spec.batch_shape()  # small-EV body: 4 × 330 kg
+    (1320.0, 2.7, (2,))
+    >>> [round(float(w), 1) for w in spec.static_wheel_loads("integral").values()]  # N, fl fr rl rr
+    [3824.6, 3824.6, 3824.6, 3824.6]
     """
 
     sprung_mass: float
@@ -344,7 +367,40 @@ PRESET_NOTES: dict[str, str] = {
 
 
 def vehicle_preset(name: str, car: str, motor: str, **changes: Any) -> VehicleSpec:
-    """Vehicle preset ``name`` (small-ev | decoupled) with corners from quarter-car preset ``car``."""
+    """Vehicle preset ``name`` (small-ev | decoupled) with corners from quarter-car preset ``car``.
+
+    Parameters
+    ----------
+    name : str
+        ``"small-ev"`` or ``"decoupled"`` (see :data:`PRESET_NOTES`); the sprung mass is 4 × the
+        corner's body mass.
+    car : str
+        Quarter-car preset of the four corners (:data:`mounttune.models.quarter.PRESETS`).
+    motor : str
+        Motor position the corner preset is taken for: ``"integral"``, ``"detached"`` or
+        ``"suspended"`` (the seed presets' suspended motor is 20 kg, otherwise 30 kg).
+    **changes : float or array (...)
+        :class:`VehicleSpec` fields replaced (SI units); corner fields may be arrays over a batch.
+
+    Returns
+    -------
+    VehicleSpec
+        The vehicle, named ``"<name>/<car>"``, with ``source`` stating the preset's choices.
+
+    Raises
+    ------
+    InputError
+        If a name is unknown or a changed scalar is outside its plausible range.
+
+    Examples
+    --------
+    >>> from mounttune import vehicle_preset
+    >>> spec = vehicle_preset("small-ev", "seed-low", "suspended", k3=20000.0)
+    >>> spec.name, spec.sprung_mass, spec.m_motor, spec.k3
+    ('small-ev/seed-low', 1320.0, 20.0, 20000.0)
+    >>> round(spec.pitch_inertia, 3), round(spec.roll_inertia, 3)  # kg·m²: 0.9·m·lf·lr, 0.55·m·(t/2)²
+    (2165.13, 430.445)
+    """
     check_choice("vehicle", name, tuple(PRESET_NOTES))
     check_choice("car", car, tuple(PRESETS))
     check_choice("motor", motor, MOTOR_POSITIONS)
@@ -361,6 +417,37 @@ def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
     Layout: a ``[vehicle]`` table with optional ``preset`` (small-ev | decoupled), ``car``
     (a quarter-car preset for the corners, default seed-low) and any :data:`FIELDS` (SI units)
     overriding the preset. Without ``preset`` every field must be given.
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file. Fields are SI scalars (a vehicle file describes one design).
+    motor : str
+        Motor position the corner preset is taken for (``"integral"``, ``"detached"``,
+        ``"suspended"``); used with ``preset`` only.
+
+    Returns
+    -------
+    VehicleSpec
+        The validated vehicle; ``source`` is the file's path unless the file or the preset sets it.
+
+    Raises
+    ------
+    InputError
+        If the file is missing or not TOML, has no ``[vehicle]`` table, names an unknown field, gives
+        a non-number, or (without ``preset``) misses a field other than k3 and c3.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from mounttune import load_vehicle
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "car.toml")
+    ...     _ = path.write_text('[vehicle]\\npreset = "small-ev"\\nk2 = 20000\\n')
+    ...     spec = load_vehicle(path, "integral")
+    >>> spec.name, spec.k2, spec.k1
+    ('small-ev/seed-low', 20000.0, 180000.0)
     """
     p = Path(path)
     try:

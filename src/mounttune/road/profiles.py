@@ -75,7 +75,31 @@ def _axles(front_left: NDArray[np.float64], front_right: NDArray[np.float64], re
 @dataclass(frozen=True)
 class Jump:
     """A plateau of ``height`` (m) reached by linear ramps: up over [t_up, t_up + rise], down over
-    [t_down, t_down + fall] (s, at the front wheels). ``tracks``: "both" or "left"."""
+    [t_down, t_down + fall] (s, at the front wheels). ``tracks``: "both" or "left".
+
+    The defaults are the seed's jump (§V.C): 0.1 m, up at 6 s, down at 6.5 s, ramps of
+    :data:`JUMP_RAMP` = 0.05 s (our choice). The rear wheels see it one wheelbase later.
+
+    Attributes
+    ----------
+    height : float
+        Plateau height (m, > 0).
+    t_up, t_down : float
+        Start of the rise and of the fall at the front wheels (s; t_down >= t_up + rise).
+    rise, fall : float
+        Durations of the linear ramps (s, > 0).
+    tracks : str
+        ``"both"`` (both tracks) or ``"left"`` (the left wheels only; the right track stays flat).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import Jump
+    >>> Jump().track(np.array([5.0, 6.025, 6.2, 6.525, 7.0]))  # front-wheel height (m) at t (s)
+    array([0.  , 0.05, 0.1 , 0.05, 0.  ])
+    >>> Jump(tracks="left").wheel_inputs(np.array([6.2]), 20.0, 2.7)[:, 0]  # fl, fr, rl, rr (m)
+    array([0.1, 0. , 0.1, 0. ])
+    """
 
     height: float = JUMP_HEIGHT
     t_up: float = JUMP_UP
@@ -124,7 +148,32 @@ class Jump:
 @dataclass(frozen=True)
 class Sine:
     """A sine road of ``frequency`` (Hz at the front wheels) and ``amplitude`` (m) from time ``start``
-    (s), flat before; both tracks in phase."""
+    (s), flat before; both tracks in phase.
+
+    Attributes
+    ----------
+    frequency : float
+        Frequency at the front wheels (Hz, > 0); the rear wheels see the same road one wheelbase later.
+    amplitude : float
+        Amplitude (m, > 0); default :data:`SINE_AMPLITUDE` = 0.005 m (the seed's 5 mm).
+    start : float
+        Time the sine starts at the front wheels (s, >= 0); the road is flat before.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import Sine
+    >>> road = Sine(10.0)
+    >>> road.description
+    'sine 10 Hz, amplitude 5 mm from t = 0 s, both tracks'
+    >>> road.wheel_inputs(np.array([0.0, 0.025]), 20.0, 2.7).round(6)  # (4, T): fl, fr, rl, rr (m)
+    array([[0.   , 0.005],
+           [0.   , 0.005],
+           [0.   , 0.   ],
+           [0.   , 0.   ]])
+    >>> road.max_step(20.0)  # the largest time step (s) that resolves it
+    (0.01, '10 samples per period of its 10 Hz')
+    """
 
     frequency: float
     amplitude: float = SINE_AMPLITUDE
@@ -169,6 +218,35 @@ class RandomRoad:
 
     ``period_samples`` (default: the number of samples) sets ``Lp = period_samples·speed·Δt``;
     the realisation depends on the seed, the time grid and the speed.
+
+    Attributes
+    ----------
+    gd_n0 : float
+        Gd(n0), single-sided displacement PSD at n0 = 0.1 cycles/m (m³).
+    waviness : float
+        Exponent w of Gd(n) ∝ n^(−w) (dimensionless, default 2).
+    band : (float, float)
+        Spatial band of the components (cycles/m); default :data:`ISO_BAND` = (0.011, 2.83).
+    seed : int
+        Seed of the random number generator (a realisation is reproducible).
+    coherence_cutoff : float or None
+        Spatial frequency (cycles/m) of the left/right coherence ``exp(−n/coherence_cutoff)``; None
+        for uncorrelated tracks.
+    period_samples : int or None
+        Samples per period of the profile; None for the number of time samples.
+    label : str
+        Display name, e.g. "ISO C".
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import RandomRoad
+    >>> road = RandomRoad.iso("C", seed=1)
+    >>> road.description
+    'ISO C: Gd(n0) = 256e-6 m³, w = 2, band 0.011–2.83 cycles/m, seed 1, uncorrelated tracks'
+    >>> h = road.wheel_inputs(np.arange(2000) * 1e-3, 20.0, 2.7)  # (4, T), m
+    >>> h.shape, bool(np.allclose(h[2, 135:], h[0, :-135]))  # rear = front 2.7 m (135 samples) later
+    ((4, 2000), True)
     """
 
     gd_n0: float
@@ -259,6 +337,30 @@ class MeasuredRoad:
 
     The front wheels start one wheelbase into the profile so that both axles are on measured
     road from t = 0; past the last point the height is held. ``source`` names the file.
+
+    Attributes
+    ----------
+    distance : array (P,)
+        Distance along the road (m), strictly increasing, at least 2 points.
+    left, right : array (P,)
+        Heights of the left and right tracks (m), finite; linearly interpolated between points.
+    source : str
+        Where the profile comes from (the file, for :meth:`from_csv`).
+    description : str
+        One line naming the profile (set on construction).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import MeasuredRoad
+    >>> road = MeasuredRoad(np.arange(5.0), np.array([0.0, 0.01, 0.0, -0.01, 0.0]), np.zeros(5))
+    >>> road.description
+    'measured profile (0–4 m, 5 points)'
+    >>> road.wheel_inputs(np.array([0.0, 0.05]), 10.0, 2.7).round(6)  # front wheels start at 2.7 m
+    array([[-0.007, -0.008],
+           [ 0.   ,  0.   ],
+           [ 0.   ,  0.005],
+           [ 0.   ,  0.   ]])
     """
 
     distance: NDArray[np.float64]
@@ -378,7 +480,36 @@ ROAD_CHOICES = "jump, jump-left, sine10, sine15, sine:<Hz>, iso:<A..H>[:seed], o
 
 
 def parse_road(text: str) -> RoadProfile:
-    """The road named on the command line (see :data:`ROAD_CHOICES`)."""
+    """The road named on the command line (see :data:`ROAD_CHOICES`).
+
+    Parameters
+    ----------
+    text : str
+        ``jump`` (the seed's jump, :class:`Jump`), ``jump-left`` (left wheels only), ``sine10``,
+        ``sine15`` or ``sine:<Hz>`` (a 5 mm :class:`Sine`), ``iso:<A..H>[:seed]`` (a
+        :class:`RandomRoad` of that ISO 8608 class, seed default 0) or a path ending in ``.csv``
+        (a :class:`MeasuredRoad`, :meth:`MeasuredRoad.from_csv`).
+
+    Returns
+    -------
+    RoadProfile
+        The road: heights (m) under the four wheels at sample times (s), ``wheel_inputs`` of shape
+        (4, T).
+
+    Raises
+    ------
+    InputError
+        If ``text`` names no road, or the CSV file cannot be read (the message names the line).
+
+    Examples
+    --------
+    >>> from mounttune import parse_road
+    >>> parse_road("sine:12").description
+    'sine 12 Hz, amplitude 5 mm from t = 0 s, both tracks'
+    >>> road = parse_road("iso:c:3")
+    >>> type(road).__name__, road.label, road.seed
+    ('RandomRoad', 'ISO C', 3)
+    """
     if text == "jump":
         return Jump()
     if text == "jump-left":

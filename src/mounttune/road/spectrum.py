@@ -59,6 +59,22 @@ class RoadSpectrum:
         Spatial band (cycles/m) outside which the PSD is zero; None for no limits.
     label : str
         Display name, e.g. "ISO C".
+
+    Scalars are checked on construction (gd_n0 and speed in their plausible ranges of
+    :data:`mounttune.units.ROAD_PARAMETERS`, [1e-12, 10] m³ and [1e-3, 1e3] m/s; 0 < w <= 4;
+    0 < lower < upper band limit; InputError otherwise).
+
+    Examples
+    --------
+    >>> from mounttune import ISO_BAND, RoadSpectrum
+    >>> road = RoadSpectrum.iso("C", 20.0)
+    >>> road.gd_n0, road.is_white_velocity, f"{road.white_velocity_psd:.6g}"  # m³, -, m²/s²/Hz
+    (0.000256, True, '0.00202129')
+    >>> banded = RoadSpectrum.iso("C", 20.0, band=ISO_BAND)
+    >>> banded.is_white_velocity, tuple(round(f, 6) for f in banded.frequency_band)  # Hz
+    (False, (0.22, 56.6))
+    >>> RoadSpectrum.iso("C", 20.0, level="upper").label
+    'ISO C (upper bound)'
     """
 
     gd_n0: float

@@ -197,6 +197,41 @@ class SimulationResult:
     between samples). ``traces`` is ``batch + (outputs, samples)`` or None when not kept.
     ``stable`` is False for a design with a pole in the right half plane or non-finite matrices:
     its values are NaN.
+
+    The traces are the **exact** response (to rounding) to the piecewise-linear interpolant of
+    the sampled road (see the module docstring); undamped (marginal) modes are simulated.
+
+    Attributes
+    ----------
+    t : array (T,)
+        Uniform sample times (s).
+    road : array (r, T)
+        Road displacement at each input (m).
+    inputs, names, units : tuple of str
+        Road input names, output names and the outputs' SI units.
+    peak : array (..., p)
+        max |y| over the window ``t >= t_from``, per design and output (SI units).
+    rms : array (..., p)
+        √mean y² over the same samples (SI units).
+    stable : array of bool (...)
+        False where the design was not simulated (unstable or non-finite; NaN values).
+    t_from : float
+        Start of the statistics window (s).
+    traces : array (..., p, T) or None
+        The output traces, None when run with ``keep_traces=False``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import Network, Output, Term, simulate_network
+    >>> net = Network().coordinate("x", 100.0).spring("k", "x", "road", 1e4).damper("c", "x", "road", 200.0)
+    >>> accel = Output("accel", "m/s²", (Term({"x": 1.0}, 2),))
+    >>> t = np.arange(2001) * 1e-3
+    >>> res = simulate_network(net, [accel], t, np.interp(t, [0.1, 0.15], [0.0, 0.01])[None])
+    >>> res.peak.shape, res.trace("accel").shape, bool(res.stable)
+    ((1,), (2001,), True)
+    >>> round(float(res.peak[res.index("accel")]), 4)  # m/s²
+    1.2152
     """
 
     t: NDArray[np.float64]
@@ -359,7 +394,53 @@ def _outputs_modal(lam, mu, beta, vec, c, d, e, u, road):  # type: ignore[no-unt
 def simulate_network(
     net: Network, outputs: Sequence[Output], t: ArrayLike, road: ArrayLike, **kwargs: object
 ) -> SimulationResult:
-    """:func:`simulate` for a network and its outputs (builds state space and output map)."""
+    """:func:`simulate` for a network and its outputs (builds state space and output map).
+
+    Parameters
+    ----------
+    net : Network
+        The network; parameters scalars or arrays over a batch of designs (...).
+    outputs : sequence of Output
+        Outputs to report, absolute ones (like a pitch angle) included.
+    t : array_like (T,)
+        Uniform, increasing sample times (s), at least 2.
+    road : array_like (r, T)
+        Road displacement (m) at each of the network's r inputs and sample, shared by all designs;
+        linear between samples. The system starts at rest in its static position on ``road[:, 0]``.
+    **kwargs
+        ``t_from`` (float, s: start of the peak/RMS window, default 0) and ``keep_traces``
+        (bool, default True) of :func:`simulate`.
+
+    Returns
+    -------
+    SimulationResult
+        Peak and RMS of shape ``batch + (p,)`` and traces ``batch + (p, T)``, SI units: **exact**
+        (to rounding) for the piecewise-linear road, peak and RMS exact for the sampled trace. A
+        design with a pole in the right half plane or non-finite matrices has ``stable = False``
+        and NaN values (not inf: there is no trace to report); the other designs are unaffected.
+
+    Raises
+    ------
+    InputError
+        If ``t`` is not uniform, ``road`` has the wrong shape or non-finite values, or ``t_from`` is
+        after the last sample.
+
+    Examples
+    --------
+    A batch of three tyre stiffnesses (the last negative: unstable) over a 1 cm ramp:
+
+    >>> import numpy as np
+    >>> from mounttune import Network, Output, Term, simulate_network
+    >>> k = np.array([1e4, 4e4, -1e4])
+    >>> net = Network().coordinate("x", 100.0).spring("k", "x", "road", k).damper("c", "x", "road", 200.0)
+    >>> travel = Output("deflection", "m", (Term({"x": 1.0, "road": -1.0}, 0),))
+    >>> t = np.arange(2001) * 1e-3
+    >>> res = simulate_network(net, [travel], t, np.interp(t, [0.1, 0.15], [0.0, 0.01])[None], keep_traces=False)
+    >>> res.stable, res.peak.shape, res.traces is None
+    (array([ True,  True, False]), (3, 1), True)
+    >>> res.peak[:, 0].round(6)  # m
+    array([0.009125, 0.008234,      nan])
+    """
     ss = net.state_space(outputs)
     return simulate(ss, output_map(net, outputs, ss), t, road, **kwargs)  # type: ignore[arg-type]
 

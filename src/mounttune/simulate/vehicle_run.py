@@ -27,7 +27,32 @@ SINGLE = ("cg_accel", "pitch", "roll", "pitch_accel", "roll_accel")
 
 @dataclass(frozen=True)
 class VehicleRun:
-    """One simulated configuration: the car, its motor position, the road and the result."""
+    """One simulated configuration: the car, its motor position, the road and the result.
+
+    Built by :func:`simulate_vehicle`.
+
+    Attributes
+    ----------
+    spec : VehicleSpec
+        The car (corner parameters scalars or arrays over a batch of designs, ...).
+    motor : str
+        Motor position: ``"integral"``, ``"detached"`` or ``"suspended"``.
+    road : RoadProfile
+        The road driven (:class:`Jump`, :class:`Sine`, :class:`RandomRoad`, :class:`MeasuredRoad`).
+    speed : float
+        Driving speed (m/s).
+    result : SimulationResult
+        Traces, peaks and RMS of every output of :meth:`VehicleSpec.outputs` (SI units), peak and
+        RMS of shape ``batch + (outputs,)``.
+
+    Examples
+    --------
+    >>> from mounttune import Sine, simulate_vehicle, vehicle_preset
+    >>> run = simulate_vehicle(vehicle_preset("small-ev", "seed-low", "integral"), "integral", Sine(2.0), 20.0,
+    ...                        duration=1.0, dt=0.005)
+    >>> run.motor, run.speed, run.result.names[:3]
+    ('integral', 20.0, ('cg_accel', 'pitch', 'roll'))
+    """
 
     spec: "VehicleSpec"
     motor: str
@@ -52,7 +77,60 @@ def simulate_vehicle(
     Samples every ``dt`` (s, default 1 ms), which must resolve the road
     (:func:`mounttune.road.profiles.check_step`: ≥ 10 samples per period of its highest frequency,
     else InputError); ``duration`` defaults to the road's own. The response
-    is exact for the piecewise-linear interpolant of the sampled road (see the module docstring).
+    is exact for the piecewise-linear interpolant of the sampled road (see the module docstring
+    of :mod:`mounttune.simulate.engine`).
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+        The car; corner parameters scalars or arrays over a batch of designs (...).
+    motor : str
+        Motor position: ``"integral"``, ``"detached"`` or ``"suspended"``.
+    road : RoadProfile
+        The road (e.g. from :func:`parse_road`); heights (m) under fl, fr, rl, rr, the rear wheels
+        one wheelbase behind.
+    speed : float
+        Driving speed (m/s, > 0).
+    duration : float, optional
+        Simulated time (s); the grid is ``round(duration/dt) + 1`` samples from t = 0 (2 to 5e6 steps).
+        Default: the road's own (10 s for a jump, 5 s for a sine, 20 s for a random road, the
+        profile's length for a measured one).
+    dt : float
+        Time step (s, default 1e-3).
+    t_from : float
+        Start of the peak/RMS window (s, >= 0; default 0).
+    keep_traces : bool
+        Keep the traces (``batch × outputs × samples`` floats) or only peak and RMS.
+
+    Returns
+    -------
+    VehicleRun
+        The run; ``result`` is a :class:`SimulationResult` with peak and RMS of shape
+        ``batch + (outputs,)`` (SI units per ``result.units``), **exact** for the piecewise-linear
+        road and the sampled trace; ``stable = False`` and NaN values for a design that is unstable or
+        cannot be computed.
+
+    Raises
+    ------
+    InputError
+        If speed, dt or duration is not positive, dt does not resolve the road, the duration is
+        under 2 or over 5e6 steps, t_from is negative or after the last sample, or ``motor`` is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune import Sine, simulate_vehicle, vehicle_preset
+    >>> spec = vehicle_preset("small-ev", "seed-low", "suspended", k3=np.array([20000.0, 40000.0]))
+    >>> run = simulate_vehicle(spec, "suspended", Sine(10.0), 20.0, duration=0.5, keep_traces=False)
+    >>> res = run.result
+    >>> res.peak.shape, res.stable, res.t.shape  # 2 designs × 29 outputs; 501 samples of 1 ms
+    ((2, 29), array([ True,  True]), (501,))
+    >>> res.peak[:, res.index("motor_rattle_fl")].round(6)  # m
+    array([0.005471, 0.005841])
+    >>> simulate_vehicle(spec, "suspended", Sine(10.0), 20.0, dt=0.02)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    mounttune.errors.InputError: road must be resolved by the time step: dt = 0.02 s is above 0.01 s ...
     """
     check_positive("speed", speed, "m/s")
     dt = check_positive("dt", dt, "s")

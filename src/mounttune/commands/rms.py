@@ -9,6 +9,7 @@ from ..errors import InputError
 from ..metrics.comfort import WK_OUTPUT
 from ..metrics.exact import EXACT
 from ..metrics.rms import RmsResult, rms
+from ..metrics.validity import LIFT_OFF_LIMIT, ValidityWarning, spectral_warnings
 from ..report.tables import format_table, print_json
 from ..road.spectrum import ISO_CLASSES, RoadSpectrum
 from ..units import describe
@@ -52,6 +53,32 @@ def spectrum_from_args(args: argparse.Namespace) -> RoadSpectrum:
     return RoadSpectrum.iso(args.road_class, args.speed, args.waviness, band, args.road_level)  # type: ignore[arg-type]
 
 
+def validity(res: RmsResult) -> list[ValidityWarning]:
+    """The linear model's validity warnings for a quarter-car RMS result (:mod:`mounttune.metrics.validity`)."""
+    return spectral_warnings(res.values, res.static_load)
+
+
+def vehicle_validity(res: Any) -> list[ValidityWarning]:
+    """The same per wheel of a whole-vehicle RMS result (outputs ``<name>_<corner>``)."""
+    out: list[ValidityWarning] = []
+    for c, load in res.static_load.items():
+        values = {q: res.values[f"{q}_{c}"] for q in ("contact_force", "suspension_travel", "motor_rattle") if f"{q}_{c}" in res.values}
+        out += spectral_warnings(values, load, wheel=c)
+    return out
+
+
+def _print_validity(warnings: dict[str, list[ValidityWarning]]) -> None:
+    """One line per warning after the table, or one line saying the linear model holds."""
+    for m, ws in warnings.items():
+        for w in ws:
+            print(f"WARNING ({m}): {w.message}")
+        if not ws:
+            print(
+                f"linear model ({m}): ok — Gaussian lift-off probability ≤ {LIFT_OFF_LIMIT:g}, "
+                "3σ suspension travel and motor rattle within the default clearance and rattle space"
+            )
+
+
 def _detail(res: RmsResult) -> dict[str, Any]:
     return {
         "rms": res.values,
@@ -68,6 +95,7 @@ def _detail(res: RmsResult) -> dict[str, Any]:
             "band": res.spectrum.band,
             "convention": "single-sided PSD, n0 = 0.1 cycles/m",
         },
+        "validity": [w.as_dict() for w in validity(res)],
     }
 
 
@@ -111,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
     for key in ("dynamic_load_ratio", "lift_off_probability"):
         rows.append([key, "-"] + [float(results[m].road_holding()[key]) for m in motors] + ([] if exact else [""]))
     print(format_table(headers, rows))
+    _print_validity({m: validity(r) for m, r in results.items()})
     print("contact_force is the tyre spring force k1·(x1−x0); contact_force_total is the seed's Ft = k1·(x1−x0) + c1·(ẋ1−ẋ0)")
     for m in motors:
         aw = float(results[m].values[WK_OUTPUT])
@@ -165,6 +194,7 @@ def _run_vehicle(args: argparse.Namespace) -> int:
     for key in holding[motors[0]]:
         rows.append([key, "-"] + [float(holding[m][key]) for m in motors])
     print(format_table(["output", "unit"] + motors, rows))
+    _print_validity({m: vehicle_validity(r) for m, r in results.items()})
     print("contact_force_<c> is the tyre spring force k1·(x1−x0); dynamic_load_ratio and lift_off_probability without a corner are the worst wheel's")
     return 0
 
@@ -179,6 +209,7 @@ def _vehicle_detail(res: Any) -> dict[str, Any]:
         "variance_parts": {"direct": res.direct, "cross": res.cross},
         "road_holding": res.road_holding() | {"static_load": res.static_load},
         "tracks": res.tracks,
+        "validity": [w.as_dict() for w in vehicle_validity(res)],
         "delay_s": res.delay,
         "road": {
             "gd_n0": res.spectrum.gd_n0,

@@ -24,6 +24,7 @@ from ..metrics.comfort import WK_OUTPUT, comfort_reaction
 from ..metrics.exact import EXACT
 from ..metrics.response import frequency_response
 from ..metrics.rms import rms
+from ..metrics.validity import spectral_warnings
 from ..models.quarter import CarSpec, QuarterCar
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, small_ev_body
 from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
@@ -117,12 +118,16 @@ def _vehicle(study: Study, motor: str, values: dict[str, Any]) -> VehicleSpec:
 
 
 def _road_holding(car: QuarterCar, study: Study) -> dict[str, Any]:
-    """Comfort (a_w, label) and lift-off probability at the study's roughest operating point."""
+    """Comfort (a_w, label), lift-off probability and the linear model's validity warnings
+    (:mod:`mounttune.metrics.validity`) at the study's roughest operating point."""
     point = max(study.road, key=lambda p: p.spectrum().white_velocity_psd)
-    r = rms(car, point.spectrum(), ["contact_force", "body_accel", WK_OUTPUT])
+    extra = [q for q in ("suspension_travel", "motor_rattle") if q in car.output_names()]
+    r = rms(car, point.spectrum(), ["contact_force", "body_accel", WK_OUTPUT, *extra])
     aw = float(np.ravel(r.values[WK_OUTPUT])[0])
     p = float(np.ravel(r.road_holding()["lift_off_probability"])[0])
-    return {"aw": aw, "comfort": comfort_reaction(aw), "lift_off": p, "point": f"ISO {point.road_class} at {point.speed:g} m/s"}
+    warnings = spectral_warnings({q: r.values[q] for q in ("contact_force", *extra)}, r.static_load)
+    return {"aw": aw, "comfort": comfort_reaction(aw), "lift_off": p, "point": f"ISO {point.road_class} at {point.speed:g} m/s",
+            "validity": warnings}
 
 
 def build_context(res: Results) -> dict[str, Any]:
@@ -164,6 +169,8 @@ def build_context(res: Results) -> dict[str, Any]:
             "C": [_num(d["C"].get(c.name)) for c in cons],
             "aw": _num(d["aw"]), "comfort": d["comfort"], "lift_off": _num(d["lift_off"]),
             "active": ", ".join(d["active"]) or "none",
+            "linear": "warning: " + ", ".join(w.rule for w in d["validity"]) if d["validity"] else "ok",
+            "linear_why": " ".join(w.message for w in d["validity"]),
         })
     changes = []
     for d in designs:

@@ -11,7 +11,10 @@ from typing import Any
 
 import numpy as np
 
+from ..design.baselines import baseline_cars
 from ..design.study import Study
+from ..metrics.rms import rms
+from ..metrics.validity import LIFT_OFF_LIMIT, spectral_warnings
 from ..optimizers.front import Front, violation
 from ..optimizers.pareto import (
     compare_baseline,
@@ -22,9 +25,29 @@ from ..optimizers.pareto import (
 from .files import atomic_write_text, write_set
 from .tables import format_table, jsonable
 
-__all__ = ["build_report", "csv_text", "RESULT_FILES", "summary", "write_csv", "write_results"]
+__all__ = ["build_report", "csv_text", "design_validity", "RESULT_FILES", "summary", "write_csv", "write_results"]
 
 RESULT_FILES: tuple[str, ...] = ("front.json", "front.csv", "pareto.png")  # one run's result set
+
+
+def design_validity(study: Study, front: Front, knee: int) -> dict[str, list[dict[str, Any]]]:
+    """The linear model's validity warnings (:mod:`mounttune.metrics.validity`) of the chosen designs:
+    ``"knee"`` (when the front is not empty) and every baseline by name.
+
+    Checked on the study's roughest operating point (largest white-velocity PSD): every RMS grows with
+    it, so a design that passes there passes at every point.
+    """
+    spectrum = max((p.spectrum() for p in study.road), key=lambda s: s.white_velocity_psd)
+    cars = dict(baseline_cars(study))
+    if not front.empty:
+        cars = {"knee": study.car.with_(**{v: float(front.X[knee, j]) for j, v in enumerate(front.variables)})} | cars
+    out: dict[str, list[dict[str, Any]]] = {}
+    for name, car in cars.items():
+        outputs = [q for q in ("contact_force", "suspension_travel", "motor_rattle") if q in car.output_names()]
+        with np.errstate(all="ignore"):
+            res = rms(car, spectrum, outputs)
+        out[name] = [w.as_dict() for w in spectral_warnings(res.values, res.static_load)]
+    return out
 
 
 def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, Any]:
@@ -64,6 +87,11 @@ def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarr
             entry["knee_improvement_pct"] = {o: float(cmp.knee_improvement_pct[j]) for j, o in enumerate(objectives)}
         rows.append((name, entry))
     report["baselines"] = dict(rows)
+    validity = design_validity(study, front, knee)  # one more entry per chosen design; nothing else changes
+    if report["knee"] is not None:
+        report["knee"]["validity"] = validity["knee"]
+    for name, entry in report["baselines"].items():
+        entry["validity"] = validity[name]
     report["params"] = study.fixed_params
     report["motor"] = study.car.motor
     report["car"] = study.car_label
@@ -133,6 +161,16 @@ def write_results(
     return write_set(writers, field, remove=[out / "pareto.png", *(out / name for name in stale)])
 
 
+def validity_lines(report: dict[str, Any]) -> list[str]:
+    """The summary's lines on the linear model: one per warning of a chosen design, or one "ok" line."""
+    chosen = ([("knee", report["knee"])] if report.get("knee") else []) + list(report.get("baselines", {}).items())
+    warned = [(name, w) for name, d in chosen for w in d.get("validity", [])]
+    if not warned:
+        return [f"linear model: ok for the knee and every baseline (Gaussian lift-off probability ≤ {LIFT_OFF_LIMIT:g}, "
+                "3σ suspension travel and motor rattle within the default clearance and rattle space)"]
+    return [f"WARNING ({name}): {w['message']}" for name, w in warned]
+
+
 def summary(study: Study, front: Front, report: dict[str, Any], out: Path, written: list[Path] | None = None) -> str:
     """The human-readable summary: front extremes and knee, baselines, improvement, the files ``written``
     (default: the whole result set in ``out``)."""
@@ -173,6 +211,7 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path, writt
         imp = b.get("improvement_pct", {})
         brow.append([name, *(b[o] for o in objectives), b.get("dominated_by", 0), *(imp.get(o, float("nan")) for o in objectives)])
     lines.append(format_table(["baseline"] + objectives + ["dominated by"] + [f"best gain {o} %" for o in objectives], brow))
+    lines += validity_lines(report)
     lines.append("")
     files = written if written is not None else [out / name for name in ("front.csv", "front.json", "pareto.png")]
     lines.append("wrote " + ", ".join(str(f) for f in files))

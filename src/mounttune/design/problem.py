@@ -8,7 +8,7 @@ names (minimised), constraints ``value ≤ limit``, and
 * ``symbolic(x)`` — the same quantities as casadi expressions of a symbol vector x (for IPOPT's
   exact derivatives), built from the same transfer polynomials and Åström recursion.
 
-:class:`QuarterCarProblem` is the problem of a :class:`~mounttune.study.Study`. Under white road
+:class:`QuarterCarProblem` is the problem of a :class:`~mounttune.design.study.Study`. Under white road
 velocity (ISO 8608, w = 2, no band, every operating point of a study) every variance is
 ``(S_u/2)·‖H‖₂²`` with the same ‖H‖₂ for every point, so the variance at point i is the variance
 at the first point times ``S_u,i / S_u,0`` — exact, and one H2 evaluation per output whatever the

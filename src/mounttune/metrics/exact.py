@@ -283,7 +283,7 @@ def _variances(
 def h2_integral_casadi(num: Sequence[Any], den: Sequence[Any]) -> Any:
     """``(1/2π)∫|B(jω)/A(jω)|² dω`` for casadi coefficients (ascending powers; None = 0).
 
-    The same recursion and frequency rescaling as :func:`mounttune.polynomials.h2_integral`; the
+    The same recursion and frequency rescaling as :func:`mounttune.metrics.exact.h2_integral`; the
     caller guarantees a Hurwitz A (IPOPT stays inside the bounds, where the network is damped) and a
     strictly proper B/A (higher numerator coefficients are dropped: check them first).
     """

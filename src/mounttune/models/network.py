@@ -15,7 +15,7 @@ in front, ``(..., n, n)``. Two equivalent views are produced:
   asymptotically stable and its H2 norm is finite for every relative output. Under white road
   velocity (ISO 8608 with w = 2) an RMS is then an H2 norm.
 * :meth:`Network.transfer` — the same outputs as ratios of polynomials in s, formed by cofactor
-  expansion with structural zeros tracked (:mod:`mounttune.polynomials`). This is the fast exact
+  expansion with structural zeros tracked (:mod:`mounttune.models.polynomials`). This is the fast exact
   path for small networks (n ≤ 5 coordinates).
 
 Sign conventions: displacements and forces are positive upwards; the force of a link is

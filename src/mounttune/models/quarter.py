@@ -9,7 +9,7 @@ Motorized Wheels on Contact Force and Comfort for Electric Vehicle", ``shared/se
 ``suspended``  motor on the hub through k3/c3, 3 DOF: m1 = wheel, m2 = body, m3 = motor (Fig. 12).
 
 :class:`QuarterCar` holds the seed's own parameter names (m1, m2, m3, k1, c1, k2, c2, k3, c3; SI
-units) and builds the :class:`~mounttune.network.Network`. Any parameter may be an array over a
+units) and builds the :class:`~mounttune.models.network.Network`. Any parameter may be an array over a
 batch of designs.
 
 Coordinates: x1 wheel, x2 body, x3 motor (absolute, m, positive up); x0 the road. Outputs follow the

@@ -7,7 +7,7 @@ lifts the left side, so the body's corner above wheel ``c`` moves
     front left  z − lf·θ + (t/2)·φ        front right  z − lf·θ − (t/2)·φ
     rear left   z + lr·θ + (t/2)·φ        rear right   z + lr·θ − (t/2)·φ
 
-Each corner carries the quarter car of :mod:`mounttune.quarter`: a wheel on its tyre (k1, c1) and
+Each corner carries the quarter car of :mod:`mounttune.models.quarter`: a wheel on its tyre (k1, c1) and
 suspension (k2, c2) to the body corner, with the motor
 
 ``integral``   in the wheel: the wheel coordinate carries wheel + motor mass (7 DOF);
@@ -16,7 +16,7 @@ suspension (k2, c2) to the body corner, with the motor
 ``suspended``  on the hub through k3/c3 with its own heave coordinate (11 DOF).
 
 Road inputs are ``road_fl``, ``road_fr``, ``road_rl``, ``road_rr`` (m). The network is built with
-:class:`mounttune.network.Network`, the same builder as the quarter car, so every parameter may be an
+:class:`mounttune.models.network.Network`, the same builder as the quarter car, so every parameter may be an
 array over a batch of designs.
 
 The seed does not give the body (it cites its ref. 11); :data:`PRESET_NOTES` and ``docs/vehicle.md``

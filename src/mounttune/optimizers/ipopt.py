@@ -1,9 +1,9 @@
 """``ipopt``: an epsilon-constraint sweep with casadi + IPOPT on exact derivatives of the exact RMS.
 
 The transfer polynomials of the network are formed with casadi symbols as coefficients (the same
-:meth:`Network.transfer <mounttune.network.Network.transfer>` cofactor code, whose stationarity test
+:meth:`Network.transfer <mounttune.models.network.Network.transfer>` cofactor code, whose stationarity test
 is taken from a numeric nominal design) and the H2 integral is the same Åström recursion as
-:func:`mounttune.polynomials.h2_integral`, written with casadi operations. IPOPT therefore sees the
+:func:`mounttune.metrics.exact.h2_integral`, written with casadi operations. IPOPT therefore sees the
 exact RMS and its exact first and second derivatives (casadi's algorithmic differentiation).
 
 With two objectives f1, f2 the sweep is

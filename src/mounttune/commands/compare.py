@@ -25,13 +25,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..report.compare import REPORT_FILE, build_compare_context, load_designs
-    from ..report.files import atomic_write_text
-    from ..report.pages import check_out_dir, render_page
+    from ..report.files import check_output_dir
+    from ..report.pages import render_page, write_page
     from ..report.tables import format_table
 
     comp = load_designs(args.designs)
     out = Path(args.out) if args.out else Path("results") / comp.name
-    check_out_dir(out)
+    check_output_dir(out, "--out", [REPORT_FILE, REPORT_FILE.replace(".html", ".pdf")])
     if args.pdf:
         from ..report.pdf import find_chromium
 
@@ -44,14 +44,8 @@ def run(args: argparse.Namespace) -> int:
     rows = [[d["label"], d["motor"]] + [c["text"] for c in d["F"]] + [d["aw"]["text"], d["comfort"], d["lift_off"]["text"]]
             for d in ctx["designs"]]
     print(format_table(headers, rows))
-    target = out / REPORT_FILE
-    if args.pdf:
-        from ..report.pdf import print_pdf
-
-        out.mkdir(parents=True, exist_ok=True)
-        print_pdf(html, target.with_suffix(".pdf"))
-    written = atomic_write_text(target, html)
-    if args.pdf:
-        print(f"pdf: {target.with_suffix('.pdf')}")
-    print(f"report: {written}")
+    report, *pdf = write_page(html, out / REPORT_FILE, args.pdf)
+    for path in pdf:
+        print(f"pdf: {path}")
+    print(f"report: {report}")
     return 0

@@ -22,13 +22,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report.files import atomic_write_text
-    from ..report.pages import check_out_dir, render_page
+    from ..report.files import check_output_dir
+    from ..report.pages import render_page, write_page
     from ..report.paper import REPORT_FILE, build_paper_context
     from ..report.tables import format_table
 
     out = Path(args.out) if args.out else Path("results") / "paper"
-    check_out_dir(out)
+    check_output_dir(out, "--out", [REPORT_FILE, REPORT_FILE.replace(".html", ".pdf")])
     if args.pdf:
         from ..report.pdf import find_chromium
 
@@ -39,14 +39,8 @@ def run(args: argparse.Namespace) -> int:
     print(format_table(["claim", "where", "reproduced"], rows))
     n = ctx["counts"]
     print(f"{len(rows)} claims of the seed paper: {n['yes']} yes, {n['partly']} partly, {n['no']} no (reasons in the report)")
-    target = out / REPORT_FILE
-    if args.pdf:
-        from ..report.pdf import print_pdf
-
-        out.mkdir(parents=True, exist_ok=True)
-        print_pdf(html, target.with_suffix(".pdf"))
-    written = atomic_write_text(target, html)
-    if args.pdf:
-        print(f"pdf: {target.with_suffix('.pdf')}")
-    print(f"report: {written}")
+    report, *pdf = write_page(html, out / REPORT_FILE, args.pdf)
+    for path in pdf:
+        print(f"pdf: {path}")
+    print(f"report: {report}")
     return 0

@@ -79,6 +79,17 @@ def _print_validity(warnings: dict[str, list[ValidityWarning]]) -> None:
             )
 
 
+def _road_detail(spectrum: RoadSpectrum) -> dict[str, Any]:
+    """The road of a ``--detail`` report, with the PSD convention stated."""
+    return {
+        "gd_n0": spectrum.gd_n0,
+        "speed": spectrum.speed,
+        "waviness": spectrum.waviness,
+        "band": spectrum.band,
+        "convention": "single-sided PSD, n0 = 0.1 cycles/m",
+    }
+
+
 def _detail(res: RmsResult) -> dict[str, Any]:
     return {
         "rms": res.values,
@@ -88,13 +99,7 @@ def _detail(res: RmsResult) -> dict[str, Any]:
         "rel_error_bound": res.rel_error,
         "road_holding": res.road_holding() | {"static_load": res.static_load},
         "comfort": res.comfort(),
-        "road": {
-            "gd_n0": res.spectrum.gd_n0,
-            "speed": res.spectrum.speed,
-            "waviness": res.spectrum.waviness,
-            "band": res.spectrum.band,
-            "convention": "single-sided PSD, n0 = 0.1 cycles/m",
-        },
+        "road": _road_detail(res.spectrum),
         "validity": [w.as_dict() for w in validity(res)],
     }
 
@@ -211,11 +216,5 @@ def _vehicle_detail(res: Any) -> dict[str, Any]:
         "tracks": res.tracks,
         "validity": [w.as_dict() for w in vehicle_validity(res)],
         "delay_s": res.delay,
-        "road": {
-            "gd_n0": res.spectrum.gd_n0,
-            "speed": res.spectrum.speed,
-            "waviness": res.spectrum.waviness,
-            "band": res.spectrum.band,
-            "convention": "single-sided PSD, n0 = 0.1 cycles/m",
-        },
+        "road": _road_detail(res.spectrum),
     }

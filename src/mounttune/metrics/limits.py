@@ -531,7 +531,7 @@ def solve_constrained(
                 t *= 0.5
                 continue
             if g2 >= g - 1e-14 * max(1.0, abs(g)) or _kkt(trial, r2, floor) < resid:
-                lam, K, g, r, J = trial, K2, g2, r2, J2
+                lam, K, g, r = trial, K2, g2, r2
                 accepted = True
                 break
             t *= 0.5

@@ -378,19 +378,9 @@ def _vehicle_runs(study: Study, designs: list[dict[str, Any]], robust: dict[str,
 # ----- rendering --------------------------------------------------------------------------------
 def render(context: dict[str, Any]) -> str:
     """The report's HTML from :func:`build_context`'s dict (jinja2, autoescape on)."""
-    import jinja2
-    from markupsafe import Markup
+    from .pages import render_page
 
-    env = jinja2.Environment(
-        loader=jinja2.PackageLoader("mounttune.report", "templates"),
-        autoescape=True,
-        undefined=jinja2.StrictUndefined,
-        trim_blocks=True,
-        lstrip_blocks=True,
-    )
-    ctx = dict(context)
-    ctx["figures"] = [dict(f, svg=Markup(f["svg"])) for f in context["figures"]]
-    return env.get_template("report.html.j2").render(**ctx)
+    return render_page("report.html.j2", context)
 
 
 def write_report(folder: str | Path, out: str | Path | None = None) -> Path:

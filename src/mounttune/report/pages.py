@@ -2,8 +2,7 @@
 
 :func:`render_page` fills one of the package's jinja2 templates (autoescaped, strict) whose figures
 carry SVG text; :func:`reprefix` renames the element ids of an inline SVG so that several figures
-drawn by the same function can share one page; :func:`check_out_dir` refuses an output location
-before any work is done.
+drawn by the same function can share one page; :func:`write_page` writes a page (and its PDF).
 """
 
 from __future__ import annotations
@@ -12,9 +11,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
-
-__all__ = ["check_out_dir", "render_page", "reprefix"]
+__all__ = ["render_page", "reprefix", "write_page"]
 
 
 def render_page(template: str, context: dict[str, Any]) -> str:
@@ -44,12 +41,16 @@ def reprefix(svg: str, old: str, new: str) -> str:
     return re.sub(rf'href="#{re.escape(old)}-', f'href="#{new}-', svg)
 
 
-def check_out_dir(out: Path, flag: str = "--out") -> None:
-    """Refuse ``out`` unless it is an existing folder or can be created in an existing one."""
-    if out.exists() and not out.is_dir():
-        raise InputError(flag, str(out), "name a folder, not a file")
-    parent = out if out.exists() else out.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        raise InputError(flag, str(out), "be a folder in an existing location")
+def write_page(html: str, target: Path, pdf: bool) -> list[Path]:
+    """Write the page ``html`` to ``target`` (and, with ``pdf``, its print through headless Chromium
+    beside it, ``.pdf``), each through a temporary renamed into place; returns the paths written."""
+    from .files import atomic_write_text
+
+    written = []
+    if pdf:
+        from .pdf import print_pdf
+
+        target.parent.mkdir(parents=True, exist_ok=True)
+        print_pdf(html, target.with_suffix(".pdf"))
+        written.append(target.with_suffix(".pdf"))
+    return [atomic_write_text(target, html), *written]

@@ -472,20 +472,9 @@ def simulate_vehicle_nonsmooth(
     Returns the :class:`~mounttune.simulate.vehicle_run.VehicleRun` (its ``result`` the non-smooth
     traces, so reports and figures take it unchanged) and the :class:`NonSmoothResult`.
     """
-    from .vehicle_run import VehicleRun
+    from .vehicle_run import VehicleRun, road_samples
 
-    check_positive("speed", speed, "m/s")
-    dt = check_positive("dt", dt, "s")
-    if duration is None:
-        duration = road.default_duration(speed, spec.wheelbase)
-    duration = check_positive("duration", duration, "s")
-    steps = int(round(duration / dt))
-    if steps < 2:
-        raise InputError("duration", duration, f"be at least 2 time steps ({2 * dt:g} s)")
-    if steps > 5_000_000:
-        raise InputError("duration", duration, f"need at most 5e6 steps of {dt:g} s")
-    t = np.arange(steps + 1, dtype=np.float64) * dt
-    heights = road.wheel_inputs(t, speed, spec.wheelbase)
+    t, heights = road_samples(spec, road, speed, duration, dt)
     net = spec.network(motor)
     outs = spec.outputs(motor, net)
     els = vehicle_elements(spec, motor, ns, net, {o.name for o in outs})

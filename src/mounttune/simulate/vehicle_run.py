@@ -61,6 +61,44 @@ class VehicleRun:
     result: SimulationResult
 
 
+def road_samples(
+    spec: "VehicleSpec", road: "RoadProfile", speed: float, duration: float | None, dt: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Sample times (s) and road heights under the four wheels (m) for a run, checked once.
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+        The car (its wheelbase sets the rear wheels' delay).
+    road : RoadProfile
+        The road; ``duration`` defaults to its own.
+    speed : float
+        Speed (m/s).
+    duration, dt : float
+        Simulated time and step (s); ``dt`` must resolve the road (:func:`check_step`).
+
+    Returns
+    -------
+    t : array (T,)
+        Uniform sample times from 0 (s).
+    heights : array (4, T)
+        Road height under fl, fr, rl, rr (m).
+    """
+    check_positive("speed", speed, "m/s")
+    dt = check_positive("dt", dt, "s")
+    check_step(road, speed, dt)  # the one aliasing check: dt must resolve the road
+    if duration is None:
+        duration = road.default_duration(speed, spec.wheelbase)
+    duration = check_positive("duration", duration, "s")
+    steps = int(round(duration / dt))
+    if steps < 2:
+        raise InputError("duration", duration, f"be at least 2 time steps ({2 * dt:g} s)")
+    if steps > 5_000_000:
+        raise InputError("duration", duration, f"need at most 5e6 steps of {dt:g} s")
+    t: NDArray[np.float64] = np.arange(steps + 1, dtype=np.float64) * dt
+    return t, road.wheel_inputs(t, speed, spec.wheelbase)
+
+
 def simulate_vehicle(
     spec: "VehicleSpec",
     motor: str,
@@ -132,20 +170,8 @@ def simulate_vehicle(
     ...
     mounttune.errors.InputError: road must be resolved by the time step: dt = 0.02 s is above 0.01 s ...
     """
-    check_positive("speed", speed, "m/s")
-    dt = check_positive("dt", dt, "s")
-    check_step(road, speed, dt)  # the one aliasing check: dt must resolve the road
-    if duration is None:
-        duration = road.default_duration(speed, spec.wheelbase)
-    duration = check_positive("duration", duration, "s")
-    steps = int(round(duration / dt))
-    if steps < 2:
-        raise InputError("duration", duration, f"be at least 2 time steps ({2 * dt:g} s)")
-    if steps > 5_000_000:
-        raise InputError("duration", duration, f"need at most 5e6 steps of {dt:g} s")
     check_nonnegative("t_from", t_from, "s")
-    t: NDArray[np.float64] = np.arange(steps + 1, dtype=np.float64) * dt
-    heights = road.wheel_inputs(t, speed, spec.wheelbase)
+    t, heights = road_samples(spec, road, speed, duration, dt)
     net, outs, ss = spec.state_space(motor)
     res = simulate(ss, output_map(net, outs, ss), t, heights, t_from=t_from, keep_traces=keep_traces)
     return VehicleRun(spec, motor, road, float(speed), res)

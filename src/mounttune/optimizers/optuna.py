@@ -191,6 +191,9 @@ def _storage_errors() -> tuple[type[BaseException], ...]:
     return (sqlalchemy.exc.SQLAlchemyError, ImportError, OSError, RuntimeError, ValueError, KeyError)
 
 
+OPEN_WINDOW = 60.0  # s: how long opening a database storage retries a refused connection (a restart)
+
+
 def _is_transient(exc: BaseException) -> bool:
     """Whether ``exc`` says the storage is briefly unreachable (a database restart): a connection
     error of sqlalchemy, raised as such or wrapped by optuna (``StorageInternalError`` from a commit)."""
@@ -475,7 +478,7 @@ def open_study(
         field_name, where, kind = "optuna journal", str(journal), "journal"
     else:
         field_name, where, kind = "optuna storage", "in-memory", "memory"
-    try:
+    def connect() -> tuple[Any, Any]:
         if storage:
             store: Any = _rdb_storage(storage, heartbeat_interval, grace_period)
         elif journal is not None:
@@ -504,6 +507,20 @@ def open_study(
             )
         else:
             study = optuna.load_study(study_name=name, storage=store, sampler=optuna.samplers.RandomSampler(seed=0))
+        return study, store
+
+    try:
+        # a database that is restarting refuses connections for a moment: retry for OPEN_WINDOW s
+        deadline, delay = time.monotonic() + OPEN_WINDOW, 0.05
+        while True:
+            try:
+                study, store = connect()
+                break
+            except Exception as exc:
+                if kind != "rdb" or not _is_transient(exc) or time.monotonic() > deadline:
+                    raise
+                time.sleep(delay * random.uniform(0.5, 1.5))
+                delay = min(2 * delay, 2.0)
     except InputError:
         raise
     except KeyError as exc:

@@ -861,6 +861,12 @@ def run(
                 done, running, total = retry(counts)
                 if progress is not None:
                     progress(done, trials)
+            # the study is complete, but a dead worker's trial may still be RUNNING (its heartbeat or
+            # orphan age not yet stale): keep sweeping, bounded, so that no trial is left RUNNING
+            limit = time.monotonic() + ORPHAN_FACTOR * stored.grace_period + 5.0
+            while stop_after is None and done >= trials and running > 0 and signals.signum is None and time.monotonic() < limit:
+                time.sleep(0.5)
+                done, running, total = retry(counts)
         finally:
             for number in list(inflight):  # asked, never told: close them, none left RUNNING
                 with contextlib.suppress(Exception):

@@ -57,10 +57,10 @@ from ..models.quarter import (
 )
 from ..models.vehicle import PRESET_NOTES as VEHICLE_NOTES
 from ..models.vehicle import VehicleSpec, small_ev_body
-from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
+from ..road.profiles import SINE_AMPLITUDE
 from ..simulate.vehicle_run import simulate_vehicle
 from ..units import PARAMETERS
-from .figures_svg import response_figure, trace_figure
+from .figures_svg import response_figure
 from .files import atomic_write_text
 from .html import (
     FRF_OUTPUTS,
@@ -68,9 +68,12 @@ from .html import (
     METHODS,
     VEHICLE_DT,
     VEHICLE_OUTPUTS,
+    VEHICLE_ROADS,
     _num,
     _pct,
     quantity,
+    vehicle_figure,
+    vehicle_trace,
 )
 from .pages import render_page
 from .results import __version__, study_sha256
@@ -383,7 +386,6 @@ def _frf(comp: Comparison, robust: dict[str, dict[str, Any]]) -> tuple[dict[str,
 
 def _vehicle_runs(comp: Comparison, robust: dict[str, dict[str, Any]]) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
     speed = comp.road.speed
-    roads = (("fig-jump", Jump(), (5.5, 8.5)), ("fig-sine10", Sine(10.0), (4.0, 5.0)), ("fig-sine15", Sine(15.0), (4.0, 5.0)))
     figs, rows, fdata = [], [], {}
     specs = []
     for d in comp.designs:
@@ -395,41 +397,20 @@ def _vehicle_runs(comp: Comparison, robust: dict[str, dict[str, Any]]) -> tuple[
             spec = spec.with_(**{k: rb["X"][sel, j] for j, k in enumerate(rb["names"])})
             n = len(sel)
         specs.append((d, spec, n))
-    for fid, road, window in roads:
+    for fid, road, window in VEHICLE_ROADS:
         traces = []
         first = None
         for d, spec, n in specs:
-            run = simulate_vehicle(spec, d.motor, road, speed, dt=VEHICLE_DT)
-            result = run.result
+            result = simulate_vehicle(spec, d.motor, road, speed, dt=VEHICLE_DT).result
             first = first or result
             kind = "baseline" if d.name in comp.baselines else "chosen"
-            tr: dict[str, Any] = {"label": d.name, "kind": kind, "trace": {}}
-            band = {}
-            for out in VEHICLE_OUTPUTS:
-                if out not in result.names:
-                    continue
-                y = result.trace(out)
-                y = y.reshape(-1, y.shape[-1])
-                tr["trace"][out] = y[0]
-                if n > 1:
-                    band[out] = (y.min(axis=0), y.max(axis=0))
-            if band:
-                tr["band"] = band
+            tr, cells = vehicle_trace(d.name, kind, result, slice(0, n))
             traces.append(tr)
-            pk = result.peak.reshape(-1, len(result.names))[0]
-            rm = result.rms.reshape(-1, len(result.names))[0]
-            cells = [{"peak": _num(pk[result.index(o)]), "rms": _num(rm[result.index(o)])} if o in result.names
-                     else {"peak": _num(None), "rms": _num(None)} for o in VEHICLE_OUTPUTS]
             rows.append({"road": road.description, "design": d.name, "cells": cells})
         assert first is not None
         labels = {o: f"{o} ({quantity(o)[0]})" for o in VEHICLE_OUTPUTS}
-        title = f"{road.description} at {speed:g} m/s"
-        svg, fd = trace_figure(fid, title, first.t, window, VEHICLE_OUTPUTS, labels, traces, first.road)
-        figs.append({"id": fid, "title": "Whole vehicle: " + road.description.split(":")[0].split(",")[0], "svg": svg,
-                     "method": METHODS["vehicle"],
-                     "caption": f"Small-EV vehicle ({VEHICLE_NOTES['small-ev'].split(';')[0]}) with each design at every corner, "
-                     f"{title}; shown {window[0]:g}–{window[1]:g} s. Compared designs solid (shaded: envelope over the tolerance "
-                     "box's corners and centre), baselines dashed."})
+        fig, fd = vehicle_figure(fid, road, speed, window, first, traces, labels, "each design", "Compared")
+        figs.append(fig)
         fdata[fid] = fd
     return figs, rows, fdata
 

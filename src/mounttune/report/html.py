@@ -37,7 +37,7 @@ from .files import atomic_write_text
 from .results import Results, __version__, load_results
 from .robustness import Robustness, robustness
 
-__all__ = ["ACTIVE_TOL", "METHODS", "build_context", "chosen_designs", "quantity", "render", "write_report"]
+__all__ = ["ACTIVE_TOL", "build_context", "chosen_designs", "METHODS", "quantity", "render", "vehicle_figure", "VEHICLE_ROADS", "vehicle_trace", "write_report"]
 
 ACTIVE_TOL = 0.02  # a constraint is active when its value is within 2 % of its limit
 FRF_OUTPUTS = ("body_accel", "contact_force", "suspension_travel", "motor_rattle")
@@ -305,12 +305,56 @@ def _frf(study: Study, designs: list[dict[str, Any]], robust: dict[str, Robustne
     return fig, data
 
 
+VEHICLE_ROADS = (("fig-jump", Jump(), (5.5, 8.5)), ("fig-sine10", Sine(10.0), (4.0, 5.0)), ("fig-sine15", Sine(15.0), (4.0, 5.0)))
+
+
+def vehicle_trace(label: str, kind: str, result: Any, rows: slice) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """One design's plotted traces and table cells from a batched vehicle run.
+
+    ``rows`` are the design's rows of the batch: the first is the design itself (its trace, peak and
+    RMS), all of them (a tolerance box's corners and centre) give the shaded band when there are
+    several.
+    """
+    tr: dict[str, Any] = {"label": label, "kind": kind, "trace": {}}
+    band = {}
+    for out in VEHICLE_OUTPUTS:
+        if out not in result.names:
+            continue
+        y = result.trace(out)
+        y = y.reshape(-1, y.shape[-1])
+        tr["trace"][out] = y[rows.start]
+        if rows.stop - rows.start > 1:
+            band[out] = (y[rows].min(axis=0), y[rows].max(axis=0))
+    if band:
+        tr["band"] = band
+    pk = result.peak.reshape(-1, len(result.names))[rows.start]
+    rm = result.rms.reshape(-1, len(result.names))[rows.start]
+    cells = [{"peak": _num(pk[result.index(o)]), "rms": _num(rm[result.index(o)])} if o in result.names
+             else {"peak": _num(None), "rms": _num(None)} for o in VEHICLE_OUTPUTS]
+    return tr, cells
+
+
+def vehicle_figure(
+    fid: str, road: Any, speed: float, window: tuple[float, float], first: Any, traces: list[dict[str, Any]],
+    labels: dict[str, str], subject: str, solid: str,
+) -> tuple[dict[str, Any], Any]:
+    """The figure entry of one road's vehicle traces (and its plotted data): ``subject`` says what
+    sits at every corner, ``solid`` which designs are drawn solid."""
+    title = f"{road.description} at {speed:g} m/s"
+    svg, fd = trace_figure(fid, title, first.t, window, VEHICLE_OUTPUTS, labels, traces, first.road)
+    fig = {"id": fid, "title": "Whole vehicle: " + road.description.split(":")[0].split(",")[0], "svg": svg,
+           "method": METHODS["vehicle"],
+           "caption": f"Small-EV vehicle ({PRESET_NOTES['small-ev'].split(';')[0]}) with {subject} at every corner, "
+           f"{title}; shown {window[0]:g}–{window[1]:g} s. {solid} designs solid (shaded: envelope over the tolerance "
+           "box's corners and centre), baselines dashed."}
+    return fig, fd
+
+
 def _vehicle_runs(study: Study, designs: list[dict[str, Any]], robust: dict[str, Robustness]) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
     if study.car.motor != "suspended" or not designs:
         return [], [], {}
     speed = study.road[0].speed
     vnames = study.variable_names
-    roads = (("fig-jump", Jump(), (5.5, 8.5)), ("fig-sine10", Sine(10.0), (4.0, 5.0)), ("fig-sine15", Sine(15.0), (4.0, 5.0)))
     # suspended designs in one batch: each chosen design's box corners and centre, then listed baselines
     batch: list[np.ndarray] = []
     slots: list[tuple[dict[str, Any], slice]] = []
@@ -326,7 +370,7 @@ def _vehicle_runs(study: Study, designs: list[dict[str, Any]], robust: dict[str,
         batch.append(X)
     Xs = np.vstack(batch)
     figs, rows, fdata = [], [], {}
-    for fid, road, window in roads:
+    for fid, road, window in VEHICLE_ROADS:
         runs: list[tuple[dict[str, Any], Any, slice]] = []
         spec = _vehicle(study, "suspended", {v: Xs[:, j] for j, v in enumerate(vnames)})
         sus = simulate_vehicle(spec, "suspended", road, speed, dt=VEHICLE_DT)
@@ -340,37 +384,12 @@ def _vehicle_runs(study: Study, designs: list[dict[str, Any]], robust: dict[str,
         runs.sort(key=lambda x: order[x[0]["label"]])
         traces = []
         for d, result, sl in runs:
-            tr: dict[str, Any] = {"label": d["label"], "kind": d["kind"], "trace": {}}
-            band = {}
-            for out in VEHICLE_OUTPUTS:
-                if out not in result.names:
-                    continue
-                y = result.trace(out)
-                y = y.reshape(-1, y.shape[-1]) if y.ndim > 1 else y[None, :]
-                tr["trace"][out] = y[sl.start]
-                if sl.stop - sl.start > 1:
-                    band[out] = (y[sl].min(axis=0), y[sl].max(axis=0))
-            if band:
-                tr["band"] = band
+            tr, cells = vehicle_trace(d["label"], d["kind"], result, sl)
             traces.append(tr)
-            pk = result.peak.reshape(-1, len(result.names))[sl.start]
-            rm = result.rms.reshape(-1, len(result.names))[sl.start]
-            cells = []
-            for out in VEHICLE_OUTPUTS:
-                if out in result.names:
-                    cells.append({"peak": _num(pk[result.index(out)]), "rms": _num(rm[result.index(out)])})
-                else:
-                    cells.append({"peak": _num(None), "rms": _num(None)})
             rows.append({"road": road.description, "design": d["label"], "cells": cells})
-        res0 = runs[0][1]
         labels = {o: _label(o) for o in VEHICLE_OUTPUTS}
-        title = f"{road.description} at {speed:g} m/s"
-        svg, fd = trace_figure(fid, title, res0.t, window, VEHICLE_OUTPUTS, labels, traces, res0.road)
-        figs.append({"id": fid, "title": "Whole vehicle: " + road.description.split(":")[0].split(",")[0], "svg": svg,
-                     "method": METHODS["vehicle"],
-                     "caption": f"Small-EV vehicle ({PRESET_NOTES['small-ev'].split(';')[0]}) with the study car at every corner, "
-                     f"{title}; shown {window[0]:g}–{window[1]:g} s. Chosen designs solid (shaded: envelope over the tolerance "
-                     "box's corners and centre), baselines dashed."})
+        fig, fd = vehicle_figure(fid, road, speed, window, runs[0][1], traces, labels, "the study car", "Chosen")
+        figs.append(fig)
         fdata[fid] = fd
     return figs, rows, fdata
 

@@ -134,15 +134,17 @@ def _worker(index: int, cwd: str, storage: str | None, trials: int, batch: int |
     if batch is not None:
         argv += ["--batch", str(batch)]
     barrier.wait()
+    cpu0 = time.process_time()  # this process's CPU, every thread (the heartbeat's too)
     with contextlib.redirect_stdout(io.StringIO()):
         try:
             rc = mounttune.cli.main(argv)
         except SystemExit as exc:
             rc = exc.code
+    cpu = time.process_time() - cpu0
     if rc:
         errors.put(f"worker {index}: exit status {rc}")
-    if sql is not None and storage:
-        sql.put(statements[0])
+    if sql is not None:
+        sql.put((statements[0], cpu))
 
 
 def _cli(argv: list[str], cwd: str) -> None:
@@ -204,9 +206,10 @@ def run_case(store: str, workers: int, trials: int, pg: PgCluster | None, batch:
         if failures or any(p.exitcode for p in procs):
             raise RuntimeError(f"{store} × {workers}: {failures or [p.exitcode for p in procs]}")
         n = _complete(cwd, storage)
-        statements = 0
+        statements, worker_cpu = 0, 0.0
         while not sql.empty():
-            statements += sql.get()
+            n_sql, cpu = sql.get()
+            statements, worker_cpu = statements + n_sql, worker_cpu + cpu
     busy = (cpu1[0] - cpu0[0]) / max(cpu1[1] - cpu0[1], 1) * (os.cpu_count() or 1)
     return {
         "wall_s": wall,
@@ -215,6 +218,7 @@ def run_case(store: str, workers: int, trials: int, pg: PgCluster | None, batch:
         "trials_per_s": n["complete"] / wall,
         "machine_busy_cores": busy,  # every process of the machine, others' too
         "server_cpu_s": pg1 - pg0 if pg is not None and storage else None,
+        "worker_cpu_s": worker_cpu,  # the workers' own CPU (process time), summed
         "sql_statements_per_trial": statements / n["all"] if storage else None,  # all workers' statements / stored trials
         "loadavg_1min_at_start": load,
     }
@@ -299,6 +303,7 @@ def main() -> None:
     busy: dict[str, list[float]] = {}
     server: dict[str, list[float]] = {}
     statements: dict[str, list[float]] = {}
+    cpu: dict[str, list[float]] = {}
     loads: dict[str, list[float]] = {}
     pg = PgCluster() if "postgresql" in stores else None
     try:
@@ -320,6 +325,9 @@ def main() -> None:
                         extra.setdefault(key, []).append(r["complete"] - args.trials)
                         busy.setdefault(key, []).append(r["machine_busy_cores"])
                         loads.setdefault(key, []).append(r["loadavg_1min_at_start"])
+                        # CPU per trial, the workers' and the server's: what bounds the rate once the
+                        # cores are full, unlike the rate independent of other load on the machine
+                        cpu.setdefault(key, []).append(1000 * (r["worker_cpu_s"] + (r["server_cpu_s"] or 0.0)) / r["complete"])
                         if r["server_cpu_s"] is not None:
                             server.setdefault(key, []).append(1000 * r["server_cpu_s"] / r["complete"])
                             statements.setdefault(key, []).append(r["sql_statements_per_trial"])
@@ -331,6 +339,7 @@ def main() -> None:
     out["trials_per_s"] = {k: _summary(v) for k, v in rates.items()}
     out["machine_busy_cores"] = busy  # per case and repetition: every process of the machine, others' too
     out["postgresql_server_cpu_ms_per_trial"] = server
+    out["cpu_ms_per_trial"] = cpu  # workers' process time + the server's (PostgreSQL), per complete trial
     # round trips: every worker's SQL statements (SQLAlchemy's before_cursor_execute) / stored trials;
     # unlike the rates, independent of the machine's load
     out["postgresql_sql_statements_per_trial"] = statements

@@ -282,32 +282,6 @@ class _Mirror:
         return params, dict(attrs)
 
 
-def _planned(space: dict[str, Any], seed: int | None) -> Any:
-    """A sampler that gives a trial the parameters planned for its number (``sampler.plan[number]``,
-    drawn by :class:`_Mirror`), without reading the storage; a trial with no plan is sampled at
-    random (``seed``)."""
-    import optuna
-
-    base = optuna.samplers.BaseSampler
-
-    class Planned(base):  # type: ignore[misc,valid-type]
-        def __init__(self) -> None:
-            self.space = dict(space)
-            self.plan: dict[int, dict[str, float]] = {}
-            self._random = optuna.samplers.RandomSampler(seed=seed)
-
-        def infer_relative_search_space(self, study: Any, trial: Any) -> dict[str, Any]:
-            return dict(self.space)
-
-        def sample_relative(self, study: Any, trial: Any, search_space: dict[str, Any]) -> dict[str, Any]:
-            return dict(self.plan.get(trial.number, {}))
-
-        def sample_independent(self, study: Any, trial: Any, name: str, distribution: Any) -> Any:
-            return self._random.sample_independent(study, trial, name, distribution)
-
-    return Planned()
-
-
 def _storage_errors() -> tuple[type[BaseException], ...]:
     """What opening a storage raises when the storage, not mounttune, is at fault."""
     import sqlalchemy.exc
@@ -688,27 +662,27 @@ class _Heartbeats:
 
     def __init__(self, stored: StoredStudy, interval: float) -> None:
         self._storage = stored.storage
-        self._ids: dict[int, int] = {}  # trial number → trial id
+        self._ids: set[int] = set()  # storage ids of the in-flight trials
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._interval = interval
         self._thread = threading.Thread(target=self._beat, name="mounttune-heartbeat", daemon=True)
         self._thread.start()
 
-    def add(self, number: int, tid: int) -> None:
-        """Beat now for the trial ``number`` (storage id ``tid``) and then every interval."""
+    def add(self, tid: int) -> None:
+        """Beat now for the trial of storage id ``tid`` and then every interval."""
         self._storage.record_heartbeat(tid)
         with self._lock:
-            self._ids[number] = tid
+            self._ids.add(tid)
 
-    def discard(self, number: int) -> None:
+    def discard(self, tid: int) -> None:
         with self._lock:
-            self._ids.pop(number, None)
+            self._ids.discard(tid)
 
     def _beat(self) -> None:
         while not self._stop.wait(self._interval):
             with self._lock:
-                ids = list(self._ids.values())
+                ids = list(self._ids)
             for tid in ids:
                 try:
                     self._storage.record_heartbeat(tid)
@@ -745,34 +719,37 @@ class _Retry:
                 delay = min(2 * delay, 2.0)
 
 
-def _sweep(stored: StoredStudy, workers: _JournalWorkers | None, own: set[int]) -> None:
-    """Fail (and retry) the RUNNING trials of dead workers; never a live worker's (``own``: this one's)."""
+def _sweep(stored: StoredStudy, workers: _JournalWorkers | None, trials: list[Any], own_numbers: set[int], own_ids: set[int], study_id: int) -> bool:
+    """Fail (and retry) the RUNNING trials of dead workers among ``trials`` (the study's trials, just
+    read); never a live worker's (this one's: ``own_numbers`` on the journal, ``own_ids``, storage
+    ids, on a database). Whether any was failed here (then ``trials`` is out of date); trials failed
+    by optuna's heartbeat check are not counted: the next read sees them."""
     import optuna
     from optuna.trial import TrialState
 
     study = stored.study
+    running = [t for t in trials if t.state == TrialState.RUNNING]
+    now = _dt.datetime.now()
     if stored.kind == "rdb":
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
             optuna.storages.fail_stale_trials(study)
         # a worker killed between creating a trial and recording its first heartbeat leaves a RUNNING
-        # trial that no heartbeat will ever fail: taken as lost once older than ORPHAN_FACTOR grace periods
-        running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
-        now = _dt.datetime.now()
-        old = [t for t in running if t.number not in own and t.datetime_start is not None and (now - t.datetime_start).total_seconds() > ORPHAN_FACTOR * stored.grace_period]
-        _fail_and_retry(study, [t.number for t in old])
-        return
+        # trial that no heartbeat will ever fail: taken as lost once older than ORPHAN_FACTOR grace
+        # periods (the age first: the storage id costs a query and only old trials need one)
+        old = [t for t in running if t.datetime_start is not None and (now - t.datetime_start).total_seconds() > ORPHAN_FACTOR * stored.grace_period]
+        lost = [t.number for t in old if stored.storage.get_trial_id_from_study_id_trial_number(study_id, t.number) not in own_ids]
+        _fail_and_retry(study, lost)
+        return bool(lost)
     if workers is None:
-        return
-    running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+        return False
     if not running:
         workers.survey()  # still clear dead workers' files
-        return
+        return False
     live, dead, others = workers.survey()
-    now = _dt.datetime.now()
     failed = []
     for t in running:
-        if t.number in live:
+        if t.number in live or t.number in own_numbers:
             continue
         age = (now - t.datetime_start).total_seconds() if t.datetime_start is not None else math.inf
         # unlisted: killed between its ask and its listing, or left by an older mounttune; with no
@@ -780,6 +757,7 @@ def _sweep(stored: StoredStudy, workers: _JournalWorkers | None, own: set[int]) 
         if t.number in dead or others == 0 or age > stored.grace_period:
             failed.append(t.number)
     _fail_and_retry(study, failed)
+    return bool(failed)
 
 
 def _fail_and_retry(study: Any, numbers: list[int]) -> None:
@@ -904,35 +882,121 @@ def run(
         beats = _Heartbeats(stored, heartbeat_interval) if stored.kind == "rdb" else None
         if beats is not None:
             stack.callback(beats.close)
-        inflight: dict[int, Any] = {}  # number → Trial asked by this worker and not yet told
-
         study_id = retry(lambda: stored.storage.get_study_id_from_name(name))
-        trial_ids: dict[int, int] = {}  # number → storage trial id of this worker's in-flight trials
+        storage = stored.storage
+        mirror: _Mirror | None = None  # set below: the database path of NSGA-II
+        # this worker's trials asked and not yet told, key → parameters. The key is the trial's number
+        # when optuna's ask made it (``asked_trials`` holds the Trial), or its storage id when it was
+        # created from a template (database + mirror: the number is never needed, no query for it)
+        inflight: dict[int, dict[str, float]] = {}
+        asked_trials: dict[int, Any] = {}  # number → Trial (optuna's ask)
+        trial_ids: dict[int, int] = {}  # number → storage id (optuna's ask)
 
-        def forget(number: int) -> None:
-            inflight.pop(number, None)
-            trial_ids.pop(number, None)
-            if beats is not None:
-                beats.discard(number)
+        def tid_of(key: int) -> int:
+            return key if mirror is not None else trial_ids[key]
 
-        def tell_fail(number: int, reason: str | None) -> None:
+        def forget(key: int) -> None:
+            tid = key if mirror is not None else trial_ids.get(key)
+            inflight.pop(key, None)
+            asked_trials.pop(key, None)
+            trial_ids.pop(key, None)
+            if beats is not None and tid is not None:
+                beats.discard(tid)
+
+        def tell_fail(key: int, reason: str | None) -> None:
             def op() -> None:
-                with contextlib.suppress(ValueError, optuna.exceptions.UpdateFinishedTrialError):
-                    if reason:
-                        inflight[number].set_user_attr("fail_reason", reason)
-                    study.tell(number, state=TrialState.FAIL, skip_if_finished=True)
+                with contextlib.suppress(ValueError, optuna.exceptions.UpdateFinishedTrialError):  # closed by another worker
+                    if mirror is not None:
+                        if reason:
+                            storage.set_trial_user_attr(key, "fail_reason", reason)
+                        storage.set_trial_state_values(key, TrialState.FAIL)
+                    else:
+                        if reason:
+                            asked_trials[key].set_user_attr("fail_reason", reason)
+                        study.tell(key, state=TrialState.FAIL, skip_if_finished=True)
 
             retry(op)
-            forget(number)
+            forget(key)
 
-        seen: list[Any] = []  # the COMPLETE and RUNNING trials at the last count
+        def tell_complete(key: int, f: np.ndarray, g: np.ndarray) -> None:
+            def op() -> None:
+                try:
+                    # the storage's own write: Trial.set_constraint reads the trial back first
+                    for attr, value in _constraint_attrs(names, g).items():
+                        storage.set_trial_system_attr(tid_of(key), attr, value)
+                    if mirror is not None:  # study.tell would read the trial back twice
+                        storage.set_trial_state_values(key, TrialState.COMPLETE, [float(x) for x in f])
+                    else:
+                        study.tell(asked_trials[key], [float(x) for x in f], skip_if_finished=True)
+                except optuna.exceptions.UpdateFinishedTrialError:
+                    pass  # another worker took it for dead and closed it: skip
+
+            retry(op)
+            forget(key)
+
+        seen: list[Any] = []  # the study's trials at the last count
+        waiting: list[Any] = []  # ... of them WAITING: failed trials enqueued again, asked first
 
         def counts() -> tuple[int, int, int]:
-            _sweep(stored, workers, set(inflight))
-            ts = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.RUNNING))
+            # one read of the study per count: on a database every read fetches all workers'
+            # unfinished trials again (optuna's cache keeps only finished ones)
+            ts = study.get_trials(deepcopy=False)
+            own_ids = set(inflight) if mirror is not None else set(trial_ids.values())
+            if _sweep(stored, workers, ts, set(inflight) if mirror is None else set(), own_ids, study_id):
+                ts = study.get_trials(deepcopy=False)
             seen[:] = ts
+            waiting[:] = sorted((t for t in ts if t.state == TrialState.WAITING), key=lambda t: t.number)
             done = sum(t.state == TrialState.COMPLETE for t in ts)
-            return done, len(ts) - done, len(study.get_trials(deepcopy=False))
+            return done, sum(t.state == TrialState.RUNNING for t in ts), len(ts)
+
+        def ask() -> int:  # optuna's ask: the sampler draws on the stored study
+            t = study.ask()
+            asked_trials[t.number] = t
+            trial_ids[t.number] = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
+            if beats is not None:
+                beats.add(trial_ids[t.number])
+            inflight[t.number] = {}
+            return int(t.number)
+
+        def pop_waiting() -> tuple[int, dict[str, float]] | None:
+            """A WAITING trial made this worker's, as optuna's ask does (whoever sets it RUNNING owns
+            it), with its parameters; None when none is left."""
+            while waiting:
+                t = waiting.pop(0)
+                tid = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
+                try:
+                    if not storage.set_trial_state_values(tid, TrialState.RUNNING):
+                        continue  # another worker took it
+                except optuna.exceptions.UpdateFinishedTrialError:
+                    continue
+                params = {**t.system_attrs.get("fixed_params", {}), **t.params}
+                missing_names = [v.name for v in problem.variables if v.name not in params]
+                if missing_names and mirror is not None:  # an enqueued trial without all parameters
+                    params.update({n: x for n, x in mirror.draw()[0].items() if n in missing_names})
+                for n in (v.name for v in problem.variables):
+                    if n not in t.params:  # stored like optuna's suggest would
+                        storage.set_trial_param(tid, n, space[n].to_internal_repr(params[n]), space[n])
+                return tid, {v.name: float(params[v.name]) for v in problem.variables}
+            return None
+
+        def create_drawn(params: dict[str, float], attrs: dict[str, Any]) -> int:
+            """A RUNNING database trial, beating, holding the drawn ``params`` and the sampler's
+            ``attrs``. Created bare, then written: optuna locks the study's row while it creates a
+            trial (its number), and a template's parameters and attributes would be written under
+            that lock — four workers on two cores then queue on it (measured: 4 workers ≈ 15 % slower)."""
+            tid = int(retry(lambda: storage.create_new_trial(study_id)))
+            if beats is not None:  # from here a killed worker's trial is found by its heartbeat
+                retry(lambda: beats.add(tid))
+
+            def write() -> None:
+                with contextlib.suppress(optuna.exceptions.UpdateFinishedTrialError):  # closed by another worker
+                    for n, x in params.items():
+                        storage.set_trial_param(tid, n, space[n].to_internal_repr(x), space[n])
+                    for key, value in attrs.items():
+                        storage.set_trial_system_attr(tid, key, value)
+
+            retry(write)
+            return tid
 
         try:
             if record_worker:
@@ -943,11 +1007,11 @@ def run(
             resumed = done
             # the sampler's seed: the study's seed, moved on by what the storage already holds (a resumed
             # study continues the random stream instead of replaying it) and by the worker's index
-            sampler = _sampler(sampler_name, None if seed is None else seed + total + 7919 * worker, population, space)
+            sampler_seed = None if seed is None else seed + total + 7919 * worker
+            sampler = _sampler(sampler_name, sampler_seed, population, space)
             # NSGA-II only: its draws on the copy are checked equal to its draws on the storage (TPE's are not)
             mirror = _Mirror(sampler, problem) if stored.kind == "rdb" and sampler_name == "nsga2" else None
-            planned = _planned(space, seed) if mirror is not None else None
-            study.sampler = sampler if planned is None else planned
+            study.sampler = sampler
             while stop_after is None or new < stop_after:
                 if signals.signum is not None:
                     break
@@ -959,59 +1023,40 @@ def run(
                     done, running, total = retry(counts)
                     continue
                 k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)
-                asked = []
-                for _ in range(k):
-
-                    def ask() -> Any:
-                        t = study.ask()
-                        inflight[t.number] = t
-                        trial_ids[t.number] = stored.storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
-                        if beats is not None:
-                            beats.add(t.number, trial_ids[t.number])
-                        return t
-
-                    asked.append(retry(ask))
+                asked: list[int] = []
+                if mirror is None:
+                    asked = [retry(ask) for _ in range(k)]
+                else:
+                    mirror.sync(seen)
+                    for _ in range(k):
+                        got = retry(pop_waiting) if waiting else None
+                        if got is None:
+                            params, attrs = mirror.draw()
+                            got = create_drawn(params, attrs), params
+                        elif beats is not None:
+                            retry(lambda: beats.add(got[0]))
+                        inflight[got[0]] = got[1]
+                        asked.append(got[0])
                 # listed once per batch: a trial asked but not yet listed is left alone by other live
                 # workers for a grace period, and the batch is asked in milliseconds
                 if workers is not None:
                     workers.own(set(inflight))
                 if on_batch is not None:
                     on_batch(len(asked))
-                if mirror is not None and planned is not None:
-                    mirror.sync(seen)
-                    for t in asked:
-                        params, attrs = mirror.draw()
-                        planned.plan[t.number] = params
-
-                        def write(t: Any = t, attrs: dict[str, Any] = attrs) -> None:
-                            with contextlib.suppress(optuna.exceptions.UpdateFinishedTrialError):  # closed by another worker
-                                for key, value in attrs.items():
-                                    stored.storage.set_trial_system_attr(trial_ids[t.number], key, value)
-
-                        retry(write)
-                X = np.array([[retry(lambda: t.suggest_float(v.name, v.low, v.high, log=v.log)) for v in problem.variables] for t in asked])
-                if planned is not None:
-                    planned.plan.clear()
+                if mirror is None:
+                    for key in asked:
+                        t = asked_trials[key]
+                        inflight[key] = {v.name: retry(lambda: t.suggest_float(v.name, v.low, v.high, log=v.log)) for v in problem.variables}
+                X = np.array([[inflight[key][v.name] for v in problem.variables] for key in asked]).reshape(len(asked), len(problem.variables))
                 F, C, reasons = _evaluate(problem, X)
                 G = normalised_constraints(C, limits)
-                for t, f, g, reason in zip(asked, F, G, reasons):
+                for key, f, g, reason in zip(asked, F, G, reasons):
                     if reason is not None:
-                        tell_fail(t.number, reason)
+                        tell_fail(key, reason)
                         failed_in_row += 1
                         last_reason = reason
                         continue
-
-                    def tell(t: Any = t, f: Any = f, g: Any = g) -> None:
-                        try:
-                            # the storage's own write: Trial.set_constraint reads the trial back first
-                            for key, value in _constraint_attrs(names, g).items():
-                                stored.storage.set_trial_system_attr(trial_ids[t.number], key, value)
-                            study.tell(t, [float(x) for x in f], skip_if_finished=True)
-                        except optuna.exceptions.UpdateFinishedTrialError:
-                            pass  # another worker took it for dead and closed it: skip
-
-                    retry(tell)
-                    forget(t.number)
+                    tell_complete(key, f, g)
                     failed_in_row = 0
                 new += k
                 if workers is not None:
@@ -1033,9 +1078,9 @@ def run(
                 time.sleep(0.5)
                 done, running, total = retry(counts)
         finally:
-            for number in list(inflight):  # asked, never told: close them, none left RUNNING
+            for key in list(inflight):  # asked, never told: close them, none left RUNNING
                 with contextlib.suppress(Exception):
-                    tell_fail(number, "interrupted")
+                    tell_fail(key, "interrupted")
         if signals.signum is not None:
             raise Interrupted(signals.signum)
         notes = f"optuna {optuna.__version__}; {resumed} completed trials found in storage, {new} asked in this run"

@@ -391,25 +391,49 @@ def pg_counts(url: str) -> dict[str, int]:
     return out
 
 
-def test_postgres_worker_draws_the_trials_of_the_journal_path(tmp_path: Path, postgres_url: str) -> None:
-    """On a database the sampler draws on an in-memory copy of the completed trials (``_Mirror``);
-    on the journal it reads the stored trials itself. One worker, one seed, six NSGA-II generations
-    (population 10): the same 60 designs in the same order, and the same stored generations."""
+# per sampler: settings that reach its model-based draws within a few seconds (TPE and GP start
+# modelling after 10 complete trials, NSGA-II after one generation) with a batch of several in flight
+JOURNAL_VS_DATABASE = {
+    "nsga2": {"trials": 60, "population": 10, "batch": 10},
+    "tpe": {"trials": 30, "batch": 10},
+    "gp": {"trials": 14, "batch": 2},
+}
+
+
+@pytest.mark.parametrize("sampler", sorted(JOURNAL_VS_DATABASE))
+def test_postgres_worker_draws_the_trials_of_the_journal_path(tmp_path: Path, postgres_url: str, sampler: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """On a database the sampler draws on an in-memory copy of the study's trials (``_Mirror``);
+    on the journal it reads the stored trials itself. One worker, one seed: the same designs in the
+    same order, and the same system attributes stored with each trial (the constraints, NSGA-II's
+    generation, TPE's and GP's relative parameters, which they read back from the batch's RUNNING
+    trials)."""
     import optuna
 
+    from mounttune.optimizers import optuna as mt_optuna
+
+    if sampler == "gp":
+        pytest.importorskip("torch", reason="GPSampler needs torch")
     p = QuarterCarProblem(load_study(DEFAULT))
-    settings = {"trials": 60, "population": 10, "batch": 10}
+    settings = {**JOURNAL_VS_DATABASE[sampler], "sampler": sampler}
     journal = optimize(p, "optuna", settings, seed=1, results_dir=tmp_path, study_name="default")
+    draws = []
+    draw = mt_optuna._Mirror.draw
+    monkeypatch.setattr(mt_optuna._Mirror, "draw", lambda self: draws.append(1) or draw(self))
     database = optimize(p, "optuna", {**settings, "storage": postgres_url}, seed=1, study_name="default")
+    assert len(journal.candidates.X) == settings["trials"] == len(draws)  # the database's were drawn on the copy
     assert np.array_equal(journal.candidates.X, database.candidates.X)
     assert np.array_equal(journal.candidates.F, database.candidates.F)
 
-    def generations(storage: Any) -> list[dict[str, Any]]:  # NSGA-II's own bookkeeping ("...:generation")
+    def bookkeeping(storage: Any) -> list[dict[str, Any]]:  # the system attributes: the sampler's and the constraints
         study = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
-        return [{k: v for k, v in t.system_attrs.items() if k.endswith(":generation")} for t in study.get_trials()]
+        return [t.system_attrs for t in study.get_trials()]
 
-    on_journal = generations(optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal"))))
-    assert generations(postgres_url) == on_journal and on_journal[-1] and list(on_journal[-1].values()) == [5]
+    on_journal = bookkeeping(optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal"))))
+    assert bookkeeping(postgres_url) == on_journal
+    if sampler == "nsga2":
+        assert on_journal[-1]["NSGAIISampler:generation"] == 5  # the last of six generations
+    else:  # the last batch was modelled (relative parameters), not sampled at random
+        assert all(f"{sampler}:relative_params:0" in attrs for attrs in on_journal[-settings["batch"] :])
 
 
 def test_workers_started_together_on_a_fresh_database_all_start(tmp_path: Path, postgres_url: str) -> None:

@@ -53,9 +53,10 @@ interruption after it was evaluated. A trial's cost is the storage's, so the rou
 with optuna's public API: NSGA-II is given the problem's search space instead of inferring it from
 the stored trials (:func:`_fixed_space`); constraints are written with the storage's
 ``set_trial_system_attr`` in optuna's own format (``Trial.set_constraint`` reads the trial back
-before each); on a database NSGA-II draws on an in-memory copy of the completed trials
-(:class:`_Mirror`), so no draw reads the study's unfinished trials — every worker's batch in
-flight — back from the database. The drawn trials are the same as optuna's own (tests compare).
+before each); on a database the sampler draws on an in-memory copy of the trials counted before
+each batch (:class:`_Mirror`), so no draw reads the study's unfinished trials — every worker's
+batch in flight — back from the database. The drawn trials are the same as optuna's own (tests
+compare, for each sampler).
 Trials with non-finite objectives (unstable designs) and trials
 whose evaluation raised are told FAIL with their parameters and a ``fail_reason`` user attribute;
 after ``max(100, trials)`` failures in a row the run stops with an :class:`InputError` (every design
@@ -240,17 +241,30 @@ def _fixed_space(sampler: Any, space: dict[str, Any]) -> Any:
 
 
 class _Mirror:
-    """The sampler of a database study, run on an in-memory copy of the study's completed trials.
+    """The sampler of a database study, run on an in-memory copy of the study's trials.
 
-    Drawing a trial's parameters on the database itself makes NSGA-II read every unfinished trial of
-    the study back, once or twice per trial (its parent population, its generation), and all workers'
+    Drawing a trial's parameters on the database itself makes the sampler read every unfinished
+    trial of the study back (NSGA-II once or twice per trial: its parent population, its generation;
+    TPE and GP on every draw: they take in-flight trials as pending points), and all workers'
     in-flight batches are unfinished: the cost per trial grows with the number of workers. Here the
-    completed trials the worker counts before each batch anyway are copied (once each, with their
-    system attributes: NSGA-II's generation) into an in-memory study where the sampler draws; the
-    parameters and the sampler's system attributes are then written to the database trial asked for
-    them (:class:`_planned` hands the parameters to optuna's own ``suggest_float``). A draw is told
-    FAIL in the copy at once: the copy counts only the database's completed trials, as the sampler
-    would see them on the database, where the batch is still RUNNING while it is drawn.
+    trials the worker counts before each batch anyway are copied into an in-memory study where the
+    sampler draws; the parameters and the sampler's system attributes are then written to the
+    database trial asked for them (:class:`_planned` hands the parameters to optuna's own
+    ``suggest_float``).
+
+    The copy holds what the sampler would read on the database while it draws the batch:
+
+    * the COMPLETE trials, copied once each in number order with their system attributes
+      (NSGA-II's generation, the constraints);
+    * the batch drawn so far, RUNNING: TPE (``constant_liar``, optuna 5's default) and GP read the
+      RUNNING trials and their relative parameters, so each draw of a batch sees the earlier ones
+      (a draw told FAIL at once hid it from the later ones: their draws differed from the journal's).
+
+    The batch is told FAIL at the next :meth:`sync`, whose trials bring the completed ones back as
+    COMPLETE copies: TPE, GP and NSGA-II read no FAIL trial, and the trials they read keep their
+    order (number order on the database) in the copy for one worker. With several workers a trial
+    that completes after higher-numbered ones is copied after them: the draws then take other
+    random numbers from the same distribution, not the journal path's.
     """
 
     def __init__(self, sampler: Any, problem: Problem) -> None:
@@ -260,25 +274,34 @@ class _Mirror:
         self.study = optuna.create_study(storage=self.storage, directions=["minimize"] * len(problem.objectives), sampler=sampler)
         self._study_id = self.storage.get_study_id_from_name(self.study.study_name)
         self._variables = problem.variables
-        self._seen: set[int] = set()  # numbers of the database trials copied
+        self._seen: set[int] = set()  # numbers of the database's COMPLETE trials copied
+        self._open: list[int] = []  # numbers in the copy of its RUNNING trials (the batch's draws)
 
     def sync(self, trials: list[Any]) -> None:
-        """Copy the COMPLETE ``trials`` (frozen trials of the database study) not copied yet."""
+        """Bring the copy to ``trials`` (frozen trials of the database study, counted before the
+        batch): the draws of the last batch are told FAIL, the COMPLETE trials not copied yet are
+        copied.
+
+        Called before every batch, with no trial of this worker's batch RUNNING among ``trials``
+        (its RUNNING draws stand for them).
+        """
         from optuna.trial import TrialState, create_trial
 
+        for number in self._open:
+            self.study.tell(number, state=TrialState.FAIL)
+        self._open.clear()
         new = sorted((t for t in trials if t.state == TrialState.COMPLETE and t.number not in self._seen), key=lambda t: t.number)
         for t in new:
             self.study.add_trial(create_trial(values=t.values, params=t.params, distributions=t.distributions, system_attrs=t.system_attrs))
             self._seen.add(t.number)
 
     def draw(self) -> tuple[dict[str, float], dict[str, Any]]:
-        """One trial's parameters (the problem's variables) and the system attributes the sampler set."""
-        from optuna.trial import TrialState
-
+        """One trial's parameters (the problem's variables) and the system attributes the sampler set;
+        the draw stays RUNNING in the copy until the next :meth:`sync`."""
         t = self.study.ask()
         params = {v.name: t.suggest_float(v.name, v.low, v.high, log=v.log) for v in self._variables}
         attrs = self.storage.get_trial_system_attrs(self.storage.get_trial_id_from_study_id_trial_number(self._study_id, t.number))
-        self.study.tell(t, state=TrialState.FAIL)
+        self._open.append(t.number)
         return params, dict(attrs)
 
 
@@ -944,8 +967,8 @@ def run(
             # the sampler's seed: the study's seed, moved on by what the storage already holds (a resumed
             # study continues the random stream instead of replaying it) and by the worker's index
             sampler = _sampler(sampler_name, None if seed is None else seed + total + 7919 * worker, population, space)
-            # NSGA-II only: its draws on the copy are checked equal to its draws on the storage (TPE's are not)
-            mirror = _Mirror(sampler, problem) if stored.kind == "rdb" and sampler_name == "nsga2" else None
+            # every sampler: its draws on the copy are checked equal to its draws on the storage
+            mirror = _Mirror(sampler, problem) if stored.kind == "rdb" else None
             planned = _planned(space, seed) if mirror is not None else None
             study.sampler = sampler if planned is None else planned
             while stop_after is None or new < stop_after:

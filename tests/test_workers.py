@@ -436,6 +436,37 @@ def test_postgres_worker_draws_the_trials_of_the_journal_path(tmp_path: Path, po
         assert all(f"{sampler}:relative_params:0" in attrs for attrs in on_journal[-settings["batch"] :])
 
 
+@pytest.mark.parametrize("sampler", ["tpe", "gp"])
+def test_mirror_draws_as_the_study_with_other_workers_trials_in_flight(sampler: str) -> None:
+    """TPE and GP take the RUNNING trials of other workers as pending points: synced with a study
+    that holds 12 complete and 3 RUNNING trials, the mirror draws what the same sampler (same seed)
+    draws on the study itself, with the same relative parameters stored."""
+    import optuna
+
+    from mounttune.optimizers.optuna import _Mirror, _sampler
+
+    if sampler == "gp":
+        pytest.importorskip("torch", reason="GPSampler needs torch")
+    toy = Toy()
+    study = optuna.create_study(directions=["minimize"] * 2, sampler=optuna.samplers.RandomSampler(seed=3))
+    for _ in range(12):
+        t = study.ask()
+        x = [t.suggest_float(v.name, v.low, v.high) for v in toy.variables]
+        study.tell(t, [float(f) for f in toy.evaluate(x).F[0]])
+    for k3 in (0.2, 0.5, 0.8):  # another worker's batch in flight, on the toy's front (c3 = 0)
+        study.enqueue_trial({"k3": k3, "c3": 0.0})
+        t = study.ask()
+        for v in toy.variables:
+            t.suggest_float(v.name, v.low, v.high)
+    mirror = _Mirror(_sampler(sampler, 5, 10), toy)
+    mirror.sync(study.get_trials(deepcopy=False))
+    drawn, attrs = mirror.draw()
+    study.sampler = _sampler(sampler, 5, 10)
+    t = study.ask()
+    assert drawn == {v.name: t.suggest_float(v.name, v.low, v.high) for v in toy.variables}
+    assert attrs == study.trials[-1].system_attrs and f"{sampler}:relative_params:0" in attrs
+
+
 def test_workers_started_together_on_a_fresh_database_all_start(tmp_path: Path, postgres_url: str) -> None:
     """optuna's schema creation races (``duplicate key value violates unique constraint
     "pg_type_typname_nsp_index"``); creation is retried, so 4 processes started at once all succeed."""

@@ -258,13 +258,15 @@ class _Mirror:
       (NSGA-II's generation, the constraints);
     * the batch drawn so far, RUNNING: TPE (``constant_liar``, optuna 5's default) and GP read the
       RUNNING trials and their relative parameters, so each draw of a batch sees the earlier ones
-      (a draw told FAIL at once hid it from the later ones: their draws differed from the journal's).
+      (a draw told FAIL at once hid it from the later ones: their draws differed from the journal's);
+    * stand-ins, RUNNING, for the RUNNING trials of the count (other workers' in-flight trials),
+      as of that count.
 
-    The batch is told FAIL at the next :meth:`sync`, whose trials bring the completed ones back as
-    COMPLETE copies: TPE, GP and NSGA-II read no FAIL trial, and the trials they read keep their
-    order (number order on the database) in the copy for one worker. With several workers a trial
-    that completes after higher-numbered ones is copied after them: the draws then take other
-    random numbers from the same distribution, not the journal path's.
+    The batch and the stand-ins are told FAIL at the next :meth:`sync`, whose trials bring the
+    completed ones back as COMPLETE copies: TPE, GP and NSGA-II read no FAIL trial, and the trials
+    they read keep their order (number order on the database) in the copy for one worker. With
+    several workers a trial that completes after higher-numbered ones is copied after them: the
+    draws then take other random numbers from the same distribution, not the journal path's.
     """
 
     def __init__(self, sampler: Any, problem: Problem) -> None:
@@ -275,12 +277,12 @@ class _Mirror:
         self._study_id = self.storage.get_study_id_from_name(self.study.study_name)
         self._variables = problem.variables
         self._seen: set[int] = set()  # numbers of the database's COMPLETE trials copied
-        self._open: list[int] = []  # numbers in the copy of its RUNNING trials (the batch's draws)
+        self._open: list[int] = []  # numbers in the copy of its RUNNING trials (draws, stand-ins)
 
     def sync(self, trials: list[Any]) -> None:
         """Bring the copy to ``trials`` (frozen trials of the database study, counted before the
-        batch): the draws of the last batch are told FAIL, the COMPLETE trials not copied yet are
-        copied.
+        batch): the draws and stand-ins of the last batch are told FAIL, the COMPLETE trials not
+        copied yet are copied, and each RUNNING one gets a RUNNING stand-in.
 
         Called before every batch, with no trial of this worker's batch RUNNING among ``trials``
         (its RUNNING draws stand for them).
@@ -294,6 +296,10 @@ class _Mirror:
         for t in new:
             self.study.add_trial(create_trial(values=t.values, params=t.params, distributions=t.distributions, system_attrs=t.system_attrs))
             self._seen.add(t.number)
+        for t in sorted((t for t in trials if t.state == TrialState.RUNNING), key=lambda t: t.number):
+            # its relative parameters (system attributes) or parameters are what TPE and GP read
+            stand_in = create_trial(state=TrialState.RUNNING, params=t.params, distributions=t.distributions, system_attrs=t.system_attrs)
+            self._open.append(self.storage.get_trial_number_from_id(self.storage.create_new_trial(self._study_id, template_trial=stand_in)))
 
     def draw(self) -> tuple[dict[str, float], dict[str, Any]]:
         """One trial's parameters (the problem's variables) and the system attributes the sampler set;

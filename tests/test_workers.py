@@ -276,6 +276,15 @@ def test_study_whose_every_design_fails_stops_with_a_user_error(tmp_path: Path) 
         optimize(Toy(inf=True), "optuna", {"trials": 30, "population": 10}, seed=1, results_dir=tmp_path)
 
 
+def test_gp_sampler_without_torch_is_a_user_error_before_any_trial(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """optuna's GPSampler imports torch only at its first model draw (after 10 trials): without
+    torch a GP study stops at once with a user error, not with a traceback mid-study."""
+    monkeypatch.setitem(sys.modules, "torch", None)  # ``import torch`` raises ImportError
+    with pytest.raises(InputError, match=r"^optimizer\.optuna\.sampler must have its dependencies installed \(.*torch"):
+        optimize(Toy(), "optuna", {"trials": 20, "batch": 5, "sampler": "gp"}, seed=1, results_dir=tmp_path)
+    assert states(tmp_path / "optuna.journal") == {}  # the study holds no trial
+
+
 # ----- mounttune study create|work|status|export ---------------------------------------------------------
 def study_cli(cwd: Path, *args: str, timeout: float = 180) -> subprocess.CompletedProcess[str]:
     return subprocess.run(CMD + ["study", *args], capture_output=True, text=True, env=ENV, cwd=cwd, timeout=timeout)

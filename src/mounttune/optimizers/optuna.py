@@ -70,6 +70,7 @@ import datetime as _dt
 import errno
 import fcntl
 import hashlib
+import importlib
 import inspect
 import json
 import math
@@ -186,6 +187,9 @@ def _sampler(name: str, seed: int | None, population: int, space: dict[str, Any]
         return optuna.samplers.TPESampler(seed=seed, multivariate=True)
     if name == "gp":
         try:
+            # GPSampler imports torch only at its first model draw (optuna 5): check it here,
+            # not after n_startup_trials trials
+            importlib.import_module("torch")
             return optuna.samplers.GPSampler(seed=seed)
         except ImportError as exc:  # GPSampler needs torch
             raise InputError("optimizer.optuna.sampler", "gp", f"have its dependencies installed ({exc})") from None

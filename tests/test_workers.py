@@ -276,6 +276,15 @@ def test_study_whose_every_design_fails_stops_with_a_user_error(tmp_path: Path) 
         optimize(Toy(inf=True), "optuna", {"trials": 30, "population": 10}, seed=1, results_dir=tmp_path)
 
 
+def test_gp_sampler_without_torch_is_a_user_error_before_any_trial(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """optuna's GPSampler imports torch only at its first model draw (after 10 trials): without
+    torch a GP study stops at once with a user error, not with a traceback mid-study."""
+    monkeypatch.setitem(sys.modules, "torch", None)  # ``import torch`` raises ImportError
+    with pytest.raises(InputError, match=r"^optimizer\.optuna\.sampler must have its dependencies installed \(.*torch"):
+        optimize(Toy(), "optuna", {"trials": 20, "batch": 5, "sampler": "gp"}, seed=1, results_dir=tmp_path)
+    assert states(tmp_path / "optuna.journal") == {}  # the study holds no trial
+
+
 # ----- mounttune study create|work|status|export ---------------------------------------------------------
 def study_cli(cwd: Path, *args: str, timeout: float = 180) -> subprocess.CompletedProcess[str]:
     return subprocess.run(CMD + ["study", *args], capture_output=True, text=True, env=ENV, cwd=cwd, timeout=timeout)
@@ -391,25 +400,80 @@ def pg_counts(url: str) -> dict[str, int]:
     return out
 
 
-def test_postgres_worker_draws_the_trials_of_the_journal_path(tmp_path: Path, postgres_url: str) -> None:
-    """On a database the sampler draws on an in-memory copy of the completed trials (``_Mirror``);
-    on the journal it reads the stored trials itself. One worker, one seed, six NSGA-II generations
-    (population 10): the same 60 designs in the same order, and the same stored generations."""
+# per sampler: settings that reach its model-based draws within a few seconds (TPE and GP start
+# modelling after 10 complete trials, NSGA-II after one generation) with a batch of several in flight
+JOURNAL_VS_DATABASE = {
+    "nsga2": {"trials": 60, "population": 10, "batch": 10},
+    "tpe": {"trials": 30, "batch": 10},
+    "gp": {"trials": 14, "batch": 2},
+}
+
+
+@pytest.mark.parametrize("sampler", sorted(JOURNAL_VS_DATABASE))
+def test_postgres_worker_draws_the_trials_of_the_journal_path(tmp_path: Path, postgres_url: str, sampler: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """On a database the sampler draws on an in-memory copy of the study's trials (``_Mirror``);
+    on the journal it reads the stored trials itself. One worker, one seed: the same designs in the
+    same order, and the same system attributes stored with each trial (the constraints, NSGA-II's
+    generation, TPE's and GP's relative parameters, which they read back from the batch's RUNNING
+    trials)."""
     import optuna
 
+    from mounttune.optimizers import optuna as mt_optuna
+
+    if sampler == "gp":
+        pytest.importorskip("torch", reason="GPSampler needs torch")
     p = QuarterCarProblem(load_study(DEFAULT))
-    settings = {"trials": 60, "population": 10, "batch": 10}
+    settings = {**JOURNAL_VS_DATABASE[sampler], "sampler": sampler}
     journal = optimize(p, "optuna", settings, seed=1, results_dir=tmp_path, study_name="default")
+    draws = []
+    draw = mt_optuna._Mirror.draw
+    monkeypatch.setattr(mt_optuna._Mirror, "draw", lambda self: draws.append(1) or draw(self))
     database = optimize(p, "optuna", {**settings, "storage": postgres_url}, seed=1, study_name="default")
+    assert len(journal.candidates.X) == settings["trials"] == len(draws)  # the database's were drawn on the copy
     assert np.array_equal(journal.candidates.X, database.candidates.X)
     assert np.array_equal(journal.candidates.F, database.candidates.F)
 
-    def generations(storage: Any) -> list[dict[str, Any]]:  # NSGA-II's own bookkeeping ("...:generation")
+    def bookkeeping(storage: Any) -> list[dict[str, Any]]:  # the system attributes: the sampler's and the constraints
         study = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
-        return [{k: v for k, v in t.system_attrs.items() if k.endswith(":generation")} for t in study.get_trials()]
+        return [t.system_attrs for t in study.get_trials()]
 
-    on_journal = generations(optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal"))))
-    assert generations(postgres_url) == on_journal and on_journal[-1] and list(on_journal[-1].values()) == [5]
+    on_journal = bookkeeping(optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal"))))
+    assert bookkeeping(postgres_url) == on_journal
+    if sampler == "nsga2":
+        assert on_journal[-1]["NSGAIISampler:generation"] == 5  # the last of six generations
+    else:  # the last batch was modelled (relative parameters), not sampled at random
+        assert all(f"{sampler}:relative_params:0" in attrs for attrs in on_journal[-settings["batch"] :])
+
+
+@pytest.mark.parametrize("sampler", ["tpe", "gp"])
+def test_mirror_draws_as_the_study_with_other_workers_trials_in_flight(sampler: str) -> None:
+    """TPE and GP take the RUNNING trials of other workers as pending points: synced with a study
+    that holds 12 complete and 3 RUNNING trials, the mirror draws what the same sampler (same seed)
+    draws on the study itself, with the same relative parameters stored."""
+    import optuna
+
+    from mounttune.optimizers.optuna import _Mirror, _sampler
+
+    if sampler == "gp":
+        pytest.importorskip("torch", reason="GPSampler needs torch")
+    toy = Toy()
+    study = optuna.create_study(directions=["minimize"] * 2, sampler=optuna.samplers.RandomSampler(seed=3))
+    for _ in range(12):
+        t = study.ask()
+        x = [t.suggest_float(v.name, v.low, v.high) for v in toy.variables]
+        study.tell(t, [float(f) for f in toy.evaluate(x).F[0]])
+    for k3 in (0.2, 0.5, 0.8):  # another worker's batch in flight, on the toy's front (c3 = 0)
+        study.enqueue_trial({"k3": k3, "c3": 0.0})
+        t = study.ask()
+        for v in toy.variables:
+            t.suggest_float(v.name, v.low, v.high)
+    mirror = _Mirror(_sampler(sampler, 5, 10), toy)
+    mirror.sync(study.get_trials(deepcopy=False))
+    drawn, attrs = mirror.draw()
+    study.sampler = _sampler(sampler, 5, 10)
+    t = study.ask()
+    assert drawn == {v.name: t.suggest_float(v.name, v.low, v.high) for v in toy.variables}
+    assert attrs == study.trials[-1].system_attrs and f"{sampler}:relative_params:0" in attrs
 
 
 def test_workers_started_together_on_a_fresh_database_all_start(tmp_path: Path, postgres_url: str) -> None:

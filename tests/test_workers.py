@@ -591,3 +591,32 @@ def test_optuna_dashboard_shows_the_study_its_trials_and_metric_names(tmp_path: 
     finally:
         proc.kill()
         proc.wait(timeout=10)
+
+
+def test_heartbeats_keep_a_live_trial_fresh_with_fewer_beats_than_every_interval() -> None:
+    """``_Heartbeats`` beats a trial at once, then only once its last beat is older than
+    max(interval, grace/3): over 3 s at interval 0.2 s and grace 1.2 s, no gap between two beats
+    longer than max(interval, grace/3) + interval/2 = 0.5 s (plus scheduling slack, far under the
+    grace period), and about 3 / 0.4 beats instead of 3 / 0.2; a discarded trial is not beaten."""
+    from mounttune.optimizers.optuna import StoredStudy, _Heartbeats
+
+    beats: dict[int, list[float]] = {}
+
+    class Storage:
+        def record_heartbeat(self, tid: int) -> None:
+            beats.setdefault(tid, []).append(time.monotonic())
+
+    stored = StoredStudy(None, Storage(), "fake", "rdb", None, 1.2)
+    hb = _Heartbeats(stored, 0.2)
+    try:
+        hb.add(7)
+        hb.add(8)
+        time.sleep(0.3)
+        hb.discard(8)
+        time.sleep(2.7)
+    finally:
+        hb.close()
+    gaps = np.diff(beats[7])
+    assert beats[7][0] <= beats[8][0] + 0.05 and len(beats[8]) == 1  # at once; none after discard
+    assert gaps.max() < 0.5 + 0.15, gaps
+    assert 5 <= len(beats[7]) <= 9, len(beats[7])  # ≈ 3 s / 0.4 s (every interval: ≈ 15)

@@ -691,36 +691,49 @@ class _Signals:
 
 
 class _Heartbeats:
-    """Records the heartbeat of a database worker's in-flight trials every ``interval`` seconds."""
+    """Records the heartbeats of a database worker's in-flight trials: at once, then again once a
+    trial's last beat is older than ``max(interval, grace/3)`` (checked every ``interval/2`` s).
+
+    optuna's own heartbeat thread beats every trial every interval; a worker's batch stays in flight
+    for seconds when several workers share the cores (a batch of 50 at 4 workers: ≈ 3 s), and a beat
+    is a database transaction: beating only what could come near the grace period saves one or two
+    transactions per trial, and a live trial's last beat is still never older than
+    ``max(interval, grace/3) + interval/2`` (4.3 s at the defaults, against a grace period of 10 s;
+    1.5 s at interval 1 s and grace 2 s)."""
 
     def __init__(self, stored: StoredStudy, interval: float) -> None:
         self._storage = stored.storage
-        self._ids: set[int] = set()  # storage ids of the in-flight trials
+        self._last: dict[int, float] = {}  # storage id of an in-flight trial → time of its last beat (monotonic)
+        self._refresh = max(float(interval), stored.grace_period / 3)
         self._lock = threading.Lock()
         self._stop = threading.Event()
-        self._interval = interval
+        self._interval = float(interval) / 2
         self._thread = threading.Thread(target=self._beat, name="mounttune-heartbeat", daemon=True)
         self._thread.start()
 
     def add(self, tid: int) -> None:
-        """Beat now for the trial of storage id ``tid`` and then every interval."""
+        """Beat now for the trial of storage id ``tid``, and later while it is in flight."""
         self._storage.record_heartbeat(tid)
         with self._lock:
-            self._ids.add(tid)
+            self._last[tid] = time.monotonic()
 
     def discard(self, tid: int) -> None:
         with self._lock:
-            self._ids.discard(tid)
+            self._last.pop(tid, None)
 
     def _beat(self) -> None:
         while not self._stop.wait(self._interval):
             with self._lock:
-                ids = list(self._ids)
-            for tid in ids:
+                now = time.monotonic()
+                due = [tid for tid, last in self._last.items() if now - last >= self._refresh]
+            for tid in due:
                 try:
                     self._storage.record_heartbeat(tid)
                 except Exception:  # the database is away: the main loop retries and reports
                     break
+                with self._lock:
+                    if tid in self._last:
+                        self._last[tid] = time.monotonic()
 
     def close(self) -> None:
         self._stop.set()

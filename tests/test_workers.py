@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -402,20 +403,48 @@ def pg_counts(url: str) -> dict[str, int]:
 
 # per sampler: settings that reach its model-based draws within a few seconds (TPE and GP start
 # modelling after 10 complete trials, NSGA-II after one generation) with a batch of several in flight
-JOURNAL_VS_DATABASE = {
+OWN_LOOP = {  # small runs: a few batches of each sampler, its model draws included
     "nsga2": {"trials": 60, "population": 10, "batch": 10},
     "tpe": {"trials": 30, "batch": 10},
     "gp": {"trials": 14, "batch": 2},
 }
 
 
-@pytest.mark.parametrize("sampler", sorted(JOURNAL_VS_DATABASE))
-def test_postgres_worker_draws_the_trials_of_the_journal_path(tmp_path: Path, postgres_url: str, sampler: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    """On a database the sampler draws on an in-memory copy of the study's trials (``_Mirror``);
-    on the journal it reads the stored trials itself. One worker, one seed: the same designs in the
-    same order, and the same system attributes stored with each trial (the constraints, NSGA-II's
-    generation, TPE's and GP's relative parameters, which they read back from the batch's RUNNING
-    trials)."""
+def optuna_own_loop(p: QuarterCarProblem, sampler: str, seed: int, trials: int, batch: int, population: int = 10) -> Any:
+    """The reference: optuna's own batched ask/suggest/tell on an in-memory study, written here from
+    optuna's public API and the sampler settings mounttune documents (NSGA-II with SBX crossover,
+    TPE multivariate, GP): every trial of a batch asked before any is told, the normalised
+    constraints (value − limit)/|limit| set with ``Trial.set_constraint``."""
+    import optuna
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        make = {
+            "nsga2": lambda: optuna.samplers.NSGAIISampler(population_size=population, seed=seed, crossover=optuna.samplers.nsgaii.SBXCrossover()),
+            "tpe": lambda: optuna.samplers.TPESampler(seed=seed, multivariate=True),
+            "gp": lambda: optuna.samplers.GPSampler(seed=seed),
+        }[sampler]
+        study = optuna.create_study(directions=["minimize"] * len(p.objectives), sampler=make())
+    limits = np.asarray(p.limits, dtype=float)
+    complete = lambda: sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)  # noqa: E731
+    while complete() < trials:
+        asked = [study.ask() for _ in range(min(batch, trials - complete()))]
+        X = np.array([[t.suggest_float(v.name, v.low, v.high, log=v.log) for v in p.variables] for t in asked])
+        ev = p.evaluate(X)
+        for t, f, c in zip(asked, np.asarray(ev.F), np.asarray(ev.C)):
+            for name, value, limit in zip(p.constraint_names, c, limits):
+                t.set_constraint(name, float((value - limit) / abs(limit)))
+            study.tell(t, [float(x) for x in f])
+    return study
+
+
+@pytest.mark.parametrize("sampler", sorted(OWN_LOOP))
+def test_workers_on_every_store_draw_the_trials_of_optunas_own_loop(tmp_path: Path, postgres_url: str, sampler: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every store's worker draws on an in-memory copy of the study's trials (``_Mirror``) and writes
+    each draw to the storage itself (no ask, suggest or tell). One worker, one seed, on the journal
+    and on PostgreSQL: the designs and objectives of optuna's own batched loop (:func:`optuna_own_loop`),
+    in the same order, with the same system attributes stored with each trial (the constraints,
+    NSGA-II's generation, TPE's and GP's relative parameters)."""
     import optuna
 
     from mounttune.optimizers import optuna as mt_optuna
@@ -423,22 +452,26 @@ def test_postgres_worker_draws_the_trials_of_the_journal_path(tmp_path: Path, po
     if sampler == "gp":
         pytest.importorskip("torch", reason="GPSampler needs torch")
     p = QuarterCarProblem(load_study(DEFAULT))
-    settings = {**JOURNAL_VS_DATABASE[sampler], "sampler": sampler}
-    journal = optimize(p, "optuna", settings, seed=1, results_dir=tmp_path, study_name="default")
+    settings = {**OWN_LOOP[sampler], "sampler": sampler}
+    own = optuna_own_loop(p, sampler, 1, settings["trials"], settings["batch"], settings.get("population", 10))
+    own_X = np.array([[t.params[v.name] for v in p.variables] for t in own.trials])
+    own_F = np.array([t.values for t in own.trials])
     draws = []
     draw = mt_optuna._Mirror.draw
     monkeypatch.setattr(mt_optuna._Mirror, "draw", lambda self: draws.append(1) or draw(self))
+    journal = optimize(p, "optuna", settings, seed=1, results_dir=tmp_path, study_name="default")
     database = optimize(p, "optuna", {**settings, "storage": postgres_url}, seed=1, study_name="default")
-    assert len(journal.candidates.X) == settings["trials"] == len(draws)  # the database's were drawn on the copy
-    assert np.array_equal(journal.candidates.X, database.candidates.X)
-    assert np.array_equal(journal.candidates.F, database.candidates.F)
+    assert len(own.trials) == len(journal.candidates.X) == settings["trials"] and len(draws) == 2 * settings["trials"]
+    for front in (journal, database):
+        assert np.array_equal(front.candidates.X, own_X)
+        assert np.array_equal(front.candidates.F, own_F)
 
     def bookkeeping(storage: Any) -> list[dict[str, Any]]:  # the system attributes: the sampler's and the constraints
         study = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
         return [t.system_attrs for t in study.get_trials()]
 
     on_journal = bookkeeping(optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal"))))
-    assert bookkeeping(postgres_url) == on_journal
+    assert on_journal == [t.system_attrs for t in own.trials] == bookkeeping(postgres_url)
     if sampler == "nsga2":
         assert on_journal[-1]["NSGAIISampler:generation"] == 5  # the last of six generations
     else:  # the last batch was modelled (relative parameters), not sampled at random

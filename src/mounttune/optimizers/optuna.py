@@ -2,8 +2,8 @@
 
 Constraints go through optuna's public constraint interface: each trial gets its normalised constraint
 values G = (value − limit)/|limit| (:func:`~mounttune.optimizers.constraints.normalised_constraints`,
-feasible when ≤ 0) by :meth:`optuna.trial.Trial.set_constraint`, under the constraint's name, before
-it is told; every optuna sampler reads them from the trial (optuna 5 deprecated the samplers'
+feasible when ≤ 0) in the format of :meth:`optuna.trial.FrozenTrial.set_constraint`, under the
+constraint's name, before it is told; every optuna sampler reads them from the trial (optuna 5 deprecated the samplers'
 ``constraints_func`` argument for this). Journals written before keep their constraints under
 optuna's older list format, which :attr:`optuna.trial.FrozenTrial.constraints` still reads.
 
@@ -50,13 +50,18 @@ kept beside it; a journal damaged anywhere else is refused with a message saying
 Speed: trials are asked in batches of ``batch`` (by default one NSGA-II generation), evaluated
 together by the vectorised exact H2 path, then told one by one, so a batch is never lost to an
 interruption after it was evaluated. A trial's cost is the storage's, so the round trips are cut
-with optuna's public API: NSGA-II is given the problem's search space instead of inferring it from
-the stored trials (:func:`_fixed_space`); constraints are written with the storage's
-``set_trial_system_attr`` in optuna's own format (``Trial.set_constraint`` reads the trial back
-before each); on a database the sampler draws on an in-memory copy of the trials counted before
-each batch (:class:`_Mirror`), so no draw reads the study's unfinished trials — every worker's
-batch in flight — back from the database. The drawn trials are the same as optuna's own (tests
-compare, for each sampler).
+with optuna's public API. The sampler draws on an in-memory copy of the study's trials counted
+before each batch (:class:`_Mirror`; NSGA-II is given the problem's search space instead of
+inferring it, :func:`_fixed_space`), so no draw reads the stored trials — on a database every
+worker's batch in flight — back. Each draw becomes a RUNNING trial written through the storage
+(``create_new_trial``: one journal record with its parameters and the sampler's attributes; on a
+database a bare trial, its heartbeat, then its parameters, outside the lock optuna holds on the
+study while numbering a trial), and is told through the storage by its id (the constraints with
+``set_trial_system_attr`` in the format ``FrozenTrial.set_constraint`` produces, then
+``set_trial_state_values``): optuna's ask, suggest and tell read the trial back several times.
+The drawn trials are optuna's own: tests compare every store and sampler against optuna's own
+batched ask/tell loop. Each count reads the study once; a database worker re-beats a trial only as
+it nears the grace period (:class:`_Heartbeats`).
 Trials with non-finite objectives (unstable designs) and trials
 whose evaluation raised are told FAIL with their parameters and a ``fail_reason`` user attribute;
 after ``max(100, trials)`` failures in a row the run stops with an :class:`InputError` (every design
@@ -893,7 +898,7 @@ def run(
     (what ``mounttune study status`` counts as ``workers_seen``).
     """
     import optuna
-    from optuna.trial import TrialState
+    from optuna.trial import TrialState, create_trial
 
     t0 = time.perf_counter()
     space = _distributions(problem)
@@ -930,55 +935,38 @@ def run(
             stack.callback(beats.close)
         study_id = retry(lambda: stored.storage.get_study_id_from_name(name))
         storage = stored.storage
-        mirror: _Mirror | None = None  # set below: the database path of NSGA-II
-        # this worker's trials asked and not yet told, key → parameters. The key is the trial's number
-        # when optuna's ask made it (``asked_trials`` holds the Trial), or its storage id when it was
-        # created from a template (database + mirror: the number is never needed, no query for it)
+        mirror: _Mirror  # set below, once the storage's trials are counted
+        # this worker's trials asked and not yet told: storage id → parameters (and, on the journal,
+        # → number: other workers learn from the listing which RUNNING trials are alive)
         inflight: dict[int, dict[str, float]] = {}
-        asked_trials: dict[int, Any] = {}  # number → Trial (optuna's ask)
-        trial_ids: dict[int, int] = {}  # number → storage id (optuna's ask)
+        numbers: dict[int, int] = {}
 
-        def tid_of(key: int) -> int:
-            return key if mirror is not None else trial_ids[key]
-
-        def forget(key: int) -> None:
-            tid = key if mirror is not None else trial_ids.get(key)
-            inflight.pop(key, None)
-            asked_trials.pop(key, None)
-            trial_ids.pop(key, None)
-            if beats is not None and tid is not None:
+        def forget(tid: int) -> None:
+            inflight.pop(tid, None)
+            numbers.pop(tid, None)
+            if beats is not None:
                 beats.discard(tid)
 
-        def tell_fail(key: int, reason: str | None) -> None:
+        def tell_fail(tid: int, reason: str | None) -> None:
             def op() -> None:
-                with contextlib.suppress(ValueError, optuna.exceptions.UpdateFinishedTrialError):  # closed by another worker
-                    if mirror is not None:
-                        if reason:
-                            storage.set_trial_user_attr(key, "fail_reason", reason)
-                        storage.set_trial_state_values(key, TrialState.FAIL)
-                    else:
-                        if reason:
-                            asked_trials[key].set_user_attr("fail_reason", reason)
-                        study.tell(key, state=TrialState.FAIL, skip_if_finished=True)
+                with contextlib.suppress(optuna.exceptions.UpdateFinishedTrialError):  # closed by another worker
+                    if reason:
+                        storage.set_trial_user_attr(tid, "fail_reason", reason)
+                    storage.set_trial_state_values(tid, TrialState.FAIL)
 
             retry(op)
-            forget(key)
+            forget(tid)
 
-        def tell_complete(key: int, f: np.ndarray, g: np.ndarray) -> None:
+        def tell_complete(tid: int, f: np.ndarray, g: np.ndarray) -> None:
             def op() -> None:
-                try:
-                    # the storage's own write: Trial.set_constraint reads the trial back first
+                # through the storage: optuna's Trial.set_constraint and study.tell read the trial back
+                with contextlib.suppress(optuna.exceptions.UpdateFinishedTrialError):  # taken for dead and closed by another worker
                     for attr, value in _constraint_attrs(names, g).items():
-                        storage.set_trial_system_attr(tid_of(key), attr, value)
-                    if mirror is not None:  # study.tell would read the trial back twice
-                        storage.set_trial_state_values(key, TrialState.COMPLETE, [float(x) for x in f])
-                    else:
-                        study.tell(asked_trials[key], [float(x) for x in f], skip_if_finished=True)
-                except optuna.exceptions.UpdateFinishedTrialError:
-                    pass  # another worker took it for dead and closed it: skip
+                        storage.set_trial_system_attr(tid, attr, value)
+                    storage.set_trial_state_values(tid, TrialState.COMPLETE, [float(x) for x in f])
 
             retry(op)
-            forget(key)
+            forget(tid)
 
         seen: list[Any] = []  # the study's trials at the last count
         waiting: list[Any] = []  # ... of them WAITING: failed trials enqueued again, asked first
@@ -987,22 +975,12 @@ def run(
             # one read of the study per count: on a database every read fetches all workers'
             # unfinished trials again (optuna's cache keeps only finished ones)
             ts = study.get_trials(deepcopy=False)
-            own_ids = set(inflight) if mirror is not None else set(trial_ids.values())
-            if _sweep(stored, workers, ts, set(inflight) if mirror is None else set(), own_ids, study_id):
+            if _sweep(stored, workers, ts, set(numbers.values()), set(inflight), study_id):
                 ts = study.get_trials(deepcopy=False)
             seen[:] = ts
             waiting[:] = sorted((t for t in ts if t.state == TrialState.WAITING), key=lambda t: t.number)
             done = sum(t.state == TrialState.COMPLETE for t in ts)
             return done, sum(t.state == TrialState.RUNNING for t in ts), len(ts)
-
-        def ask() -> int:  # optuna's ask: the sampler draws on the stored study
-            t = study.ask()
-            asked_trials[t.number] = t
-            trial_ids[t.number] = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
-            if beats is not None:
-                beats.add(trial_ids[t.number])
-            inflight[t.number] = {}
-            return int(t.number)
 
         def pop_waiting() -> tuple[int, dict[str, float]] | None:
             """A WAITING trial made this worker's, as optuna's ask does (whoever sets it RUNNING owns
@@ -1016,20 +994,26 @@ def run(
                 except optuna.exceptions.UpdateFinishedTrialError:
                     continue
                 params = {**t.system_attrs.get("fixed_params", {}), **t.params}
-                missing_names = [v.name for v in problem.variables if v.name not in params]
-                if missing_names and mirror is not None:  # an enqueued trial without all parameters
-                    params.update({n: x for n, x in mirror.draw()[0].items() if n in missing_names})
+                missing = [v.name for v in problem.variables if v.name not in params]
+                if missing:  # an enqueued trial without all parameters: drawn
+                    params.update({n: x for n, x in mirror.draw()[0].items() if n in missing})
                 for n in (v.name for v in problem.variables):
-                    if n not in t.params:  # stored like optuna's suggest would
+                    if n not in t.params:  # stored as optuna's suggest would
                         storage.set_trial_param(tid, n, space[n].to_internal_repr(params[n]), space[n])
                 return tid, {v.name: float(params[v.name]) for v in problem.variables}
             return None
 
         def create_drawn(params: dict[str, float], attrs: dict[str, Any]) -> int:
-            """A RUNNING database trial, beating, holding the drawn ``params`` and the sampler's
-            ``attrs``. Created bare, then written: optuna locks the study's row while it creates a
-            trial (its number), and a template's parameters and attributes would be written under
-            that lock — four workers on two cores then queue on it (measured: 4 workers ≈ 15 % slower)."""
+            """A RUNNING trial holding the drawn ``params`` and the sampler's ``attrs`` (and, on a
+            database, beating); its storage id.
+
+            On a database it is created bare, then beats, then is written: optuna locks the study's
+            row while it creates a trial (to number it), and a template's parameters and attributes
+            would be written under that lock — four workers on two cores then queue on it (measured:
+            ≈ 15 % fewer trials per second). Elsewhere one template: one journal record, not four."""
+            if stored.kind != "rdb":
+                template = create_trial(state=TrialState.RUNNING, params=params, distributions=space, system_attrs=attrs)
+                return int(retry(lambda: storage.create_new_trial(study_id, template_trial=template)))
             tid = int(retry(lambda: storage.create_new_trial(study_id)))
             if beats is not None:  # from here a killed worker's trial is found by its heartbeat
                 retry(lambda: beats.add(tid))
@@ -1054,10 +1038,9 @@ def run(
             # the sampler's seed: the study's seed, moved on by what the storage already holds (a resumed
             # study continues the random stream instead of replaying it) and by the worker's index
             sampler = _sampler(sampler_name, None if seed is None else seed + total + 7919 * worker, population, space)
-            # every sampler: its draws on the copy are checked equal to its draws on the storage;
-            # NSGA-II reads only COMPLETE trials, TPE and GP also the RUNNING ones (pending points)
-            mirror = _Mirror(sampler, problem, pending=sampler_name != "nsga2") if stored.kind == "rdb" else None
-            study.sampler = sampler
+            # every store: the sampler draws on the copy (NSGA-II reads only COMPLETE trials, TPE and
+            # GP also the RUNNING ones: pending points); its draws are checked equal to optuna's own
+            mirror = _Mirror(sampler, problem, pending=sampler_name != "nsga2")
             while stop_after is None or new < stop_after:
                 if signals.signum is not None:
                     break
@@ -1070,43 +1053,38 @@ def run(
                     continue
                 k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)
                 asked: list[int] = []
-                if mirror is None:
-                    asked = [retry(ask) for _ in range(k)]
-                else:
-                    mirror.sync(seen)
-                    for _ in range(k):
-                        got = retry(pop_waiting) if waiting else None
-                        if got is None:
-                            params, attrs = mirror.draw()
-                            got = create_drawn(params, attrs), params
-                        elif beats is not None:
-                            retry(lambda: beats.add(got[0]))
-                        inflight[got[0]] = got[1]
-                        asked.append(got[0])
+                mirror.sync(seen)
+                for _ in range(k):
+                    got = retry(pop_waiting) if waiting else None
+                    if got is None:
+                        params, attrs = mirror.draw()
+                        got = create_drawn(params, attrs), params
+                    elif beats is not None:
+                        retry(lambda: beats.add(got[0]))
+                    inflight[got[0]] = got[1]
+                    asked.append(got[0])
+                    if workers is not None:
+                        numbers[got[0]] = int(storage.get_trial_number_from_id(got[0]))
                 # listed once per batch: a trial asked but not yet listed is left alone by other live
                 # workers for a grace period, and the batch is asked in milliseconds
                 if workers is not None:
-                    workers.own(set(inflight))
+                    workers.own(set(numbers.values()))
                 if on_batch is not None:
                     on_batch(len(asked))
-                if mirror is None:
-                    for key in asked:
-                        t = asked_trials[key]
-                        inflight[key] = {v.name: retry(lambda: t.suggest_float(v.name, v.low, v.high, log=v.log)) for v in problem.variables}
-                X = np.array([[inflight[key][v.name] for v in problem.variables] for key in asked]).reshape(len(asked), len(problem.variables))
+                X = np.array([[inflight[tid][v.name] for v in problem.variables] for tid in asked]).reshape(len(asked), len(problem.variables))
                 F, C, reasons = _evaluate(problem, X)
                 G = normalised_constraints(C, limits)
-                for key, f, g, reason in zip(asked, F, G, reasons):
+                for tid, f, g, reason in zip(asked, F, G, reasons):
                     if reason is not None:
-                        tell_fail(key, reason)
+                        tell_fail(tid, reason)
                         failed_in_row += 1
                         last_reason = reason
                         continue
-                    tell_complete(key, f, g)
+                    tell_complete(tid, f, g)
                     failed_in_row = 0
                 new += k
                 if workers is not None:
-                    workers.own(set(inflight))
+                    workers.own(set(numbers.values()))
                 if failed_in_row >= cap:
                     raise InputError(
                         "study",
@@ -1124,9 +1102,9 @@ def run(
                 time.sleep(0.5)
                 done, running, total = retry(counts)
         finally:
-            for key in list(inflight):  # asked, never told: close them, none left RUNNING
+            for tid in list(inflight):  # asked, never told: close them, none left RUNNING
                 with contextlib.suppress(Exception):
-                    tell_fail(key, "interrupted")
+                    tell_fail(tid, "interrupted")
         if signals.signum is not None:
             raise Interrupted(signals.signum)
         notes = f"optuna {optuna.__version__}; {resumed} completed trials found in storage, {new} asked in this run"

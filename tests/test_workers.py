@@ -179,8 +179,10 @@ def test_live_worker_trials_are_left_alone_a_dead_one_is_failed_and_retried(tmp_
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
     study = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
     failed = {t.number: t.params for t in study.get_trials(states=(optuna.trial.TrialState.FAIL,))}
-    retried = {t.system_attrs["failed_trial"]: t.params for t in study.get_trials() if "failed_trial" in t.system_attrs}
-    assert set(retried) == set(failed)  # each failed trial was retried (with its parameters: none were set yet)
+    retried = {t.system_attrs["failed_trial"]: t for t in study.get_trials() if "failed_trial" in t.system_attrs}
+    assert set(retried) == set(failed) and len(failed) == 10  # each failed trial was retried ...
+    for number, t in retried.items():  # ... with its design (written when it was asked), to completion
+        assert t.state == optuna.trial.TrialState.COMPLETE and t.params == failed[number] and len(t.params) == 2
 
 
 def _cut(journal: Path) -> int:
@@ -576,9 +578,11 @@ def test_postgres_trial_of_a_killed_worker_is_failed_by_heartbeat_and_retried(po
     assert len(front.candidates) == 60
     (name,) = optuna.get_all_study_names(postgres_url)
     study = optuna.load_study(study_name=name, storage=postgres_url)
-    failed = [t.number for t in study.get_trials(states=(optuna.trial.TrialState.FAIL,))]
-    retried = [t.system_attrs["failed_trial"] for t in study.get_trials() if "failed_trial" in t.system_attrs]
-    assert sorted(failed) == sorted(retried) and len(failed) == 10
+    failed = {t.number: t.params for t in study.get_trials(states=(optuna.trial.TrialState.FAIL,))}
+    retried = {t.system_attrs["failed_trial"]: t for t in study.get_trials() if "failed_trial" in t.system_attrs}
+    assert set(retried) == set(failed) and len(failed) == 10
+    for number, t in retried.items():  # the failed trial's design (written when it was asked), completed
+        assert t.state == optuna.trial.TrialState.COMPLETE and t.params == failed[number] and len(t.params) == 2
     assert not study.get_trials(states=(optuna.trial.TrialState.RUNNING,))
 
 

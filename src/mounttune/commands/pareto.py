@@ -1,6 +1,7 @@
 """``mounttune pareto [STUDY.toml] [--optimizer ...] [--out DIR] [--json]``: tune the mount, show the trade-off.
 
-Writes ``front.csv``, ``front.json``, ``pareto.png``, a copy of the study (``study.toml``), every
+Writes ``front.csv``, ``front.json``, ``pareto.png``, a copy of the study (``study.toml``; with the
+vehicle file it names as ``vehicle.toml``, see :mod:`mounttune.report.results`), every
 evaluated candidate (``candidates.npz``) and the HTML report ``report.html`` to ``results/<study>/``
 (or ``--out``; with ``--semi-active`` the report also shows the simulated semi-active front), prints a summary table with the baselines and the improvement over each, or with
 ``--json`` the report described in ``docs/optimisation.md``; the HTML report's path is printed last
@@ -25,7 +26,7 @@ from ..optimizers import optimize
 from ..optimizers.contract import get_optimizer
 from ..report.files import check_output_dir
 from ..report.pareto import RESULT_FILES, build_report, summary, write_results
-from ..report.results import INPUT_FILES, input_writers, provenance_fields
+from ..report.results import INPUT_FILES, input_writers, provenance_fields, study_copy
 from ..report.tables import print_json
 
 __all__ = ["add_arguments", "default_study_path", "HELP", "InfeasibleStudy", "run"]
@@ -80,7 +81,7 @@ def _progress(total_hint: int, label: str) -> tuple[Callable[[int, int], None] |
 def run(args: argparse.Namespace) -> int:
     path = Path(args.study) if args.study else default_study_path()
     study = load_study(path)
-    study_bytes = path.read_bytes()
+    copy = study_copy(path)  # study.toml and a named vehicle file for the results folder: before any work
     semi_active = getattr(args, "semi_active", False)
     if semi_active:
         if args.no_report:
@@ -125,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall
-    report.update(provenance_fields(study_bytes))
+    report.update(provenance_fields(copy))
     figure: Callable[[Path], object] | None = None
     if not args.no_plot and not front.empty:
         from ..report.plots_pareto import save_front_figure
@@ -140,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
         figure = draw
     written = write_results(
         out, report, front, figure, out_field,
-        extra=input_writers(out, study_bytes, front),
+        extra=input_writers(out, copy, front),
         stale=("report.html",) if args.no_report else (),  # never a report of an older front
     )
     if args.json:

@@ -47,7 +47,7 @@ from ..optimizers.optuna import (
 )
 from ..report.files import check_output_dir
 from ..report.pareto import RESULT_FILES, build_report, write_results
-from ..report.results import INPUT_FILES, input_writers, provenance_fields
+from ..report.results import INPUT_FILES, input_writers, provenance_fields, study_copy
 from ..report.tables import format_table, jsonable, print_json
 from ..units import unit_of
 
@@ -273,17 +273,17 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     _check(stored, study, path)
     names = RESULT_FILES + INPUT_FILES + ("trials.json", "trials.csv", "report.html")
     out = check_output_dir(args.out if args.out else Path("results") / study.name / "export", "--out", names)
+    copy = study_copy(path)  # before any work: a problem is one line, nothing written
     problem = problem_for(study)
     front = stored_front(problem, stored.study, {"study_name": study.name, "storage": stored.where})
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["trials"] = _counts(stored)
-    study_bytes = path.read_bytes()
-    report.update(provenance_fields(study_bytes))
+    report.update(provenance_fields(copy))
     records = _trial_records(stored, study)
     trials_json = json.dumps(jsonable(records), indent=2)
     trials_csv = _trials_csv(records, study)
-    extra = input_writers(out, study_bytes, front)
+    extra = input_writers(out, copy, front)
     extra[out / "trials.json"] = lambda tmp: tmp.write_text(trials_json, encoding="utf-8")
     extra[out / "trials.csv"] = lambda tmp: tmp.write_text(trials_csv, encoding="utf-8")
     written = write_results(out, report, front, None, "--out", extra=extra)

@@ -85,6 +85,7 @@ from ..units import PARAMETERS, QUANTITIES, axle_parameter
 __all__ = [
     "Baseline", "BASELINE_KINDS", "check_name", "check_seed", "Constraint", "DESIGN_VARIABLES", "load_study",
     "metric_names", "NAME_MAX_BYTES", "OperatingPoint", "parse_study", "SEED_LIMIT", "Study", "TOP_KEYS",
+    "vehicle_file_named",
 ]
 
 DESIGN_VARIABLES: tuple[str, ...] = ("k3", "c3", "k1", "k2", "c2", "m3", "b3")
@@ -624,6 +625,29 @@ def _vehicle_car(t: dict[str, Any], path: Path | None) -> tuple[QuarterCar, str,
         label += "; " + seat_label(spec.seat)
     car = preset(corner_preset, motor, **{k: v for k, v in overrides.items() if k in PARAMETERS})
     return car.validated(), label, spec, tracks
+
+
+def vehicle_file_named(data: Mapping[str, Any]) -> str | None:
+    """The vehicle file a study's ``[car]`` names, as written (a path relative to the study file).
+
+    Parameters
+    ----------
+    data : mapping
+        The study's tables as :func:`tomllib.loads` returns them (a study :func:`parse_study` accepts).
+
+    Returns
+    -------
+    str or None
+        ``car.vehicle`` when it names a vehicle file (the rule of :func:`_vehicle_car`), else None
+        (a quarter-car study, a vehicle preset, no ``vehicle`` key).
+    """
+    car = data.get("car")
+    if not isinstance(car, Mapping) or car.get("model") != "vehicle":
+        return None
+    name = car.get("vehicle", "small-ev")
+    if isinstance(name, str) and name not in PRESET_NOTES and name.endswith(".toml"):
+        return name
+    return None
 
 
 def _seat(value: Any) -> Seat:

@@ -29,6 +29,7 @@ from ..optimizers.pareto import (
     knee_point,
 )
 from .files import atomic_write_text, write_set
+from .results import VEHICLE_FILE
 from .tables import format_table, jsonable
 
 __all__ = ["build_report", "csv_text", "design_validity", "RESULT_FILES", "summary", "write_csv", "write_results"]
@@ -177,7 +178,8 @@ def write_results(
 
     A ``pareto.png`` of an older run that this one does not replace (``--no-plot``, an infeasible
     study) is removed with the commit, so the folder never holds a figure of another front; so are
-    the files named in ``stale`` (an older ``report.html`` when this run writes none).
+    the files named in ``stale`` (an older ``report.html`` when this run writes none) and an older
+    ``vehicle.toml`` that this run's ``extra`` does not write.
     """
     text = json.dumps(jsonable(report), indent=2, allow_nan=False)
     table = csv_text(front)
@@ -188,7 +190,8 @@ def write_results(
     if figure is not None:
         writers[out / "pareto.png"] = figure
     writers.update(extra or {})
-    return write_set(writers, field, remove=[out / "pareto.png", *(out / name for name in stale)])
+    # an older run's vehicle.toml goes with the commit unless this set writes one (write_set keeps targets)
+    return write_set(writers, field, remove=[out / "pareto.png", out / VEHICLE_FILE, *(out / name for name in stale)])
 
 
 def validity_lines(report: dict[str, Any]) -> list[str]:

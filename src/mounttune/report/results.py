@@ -10,6 +10,14 @@ rebuilt later without the original study file or a rerun:
 A study that names a mount file (``[car] mount = "file.toml"``) is read back with the mount table
 front.json records under ``mount`` (the mount file itself is not copied).
 
+A vehicle study that names a vehicle file (``[car] vehicle = "../cars/car.toml"``, relative to the
+study file) gets the file copied byte for byte as ``vehicle.toml`` (:data:`VEHICLE_FILE`), and its
+``study.toml`` is the study file with that one string changed to ``"vehicle.toml"`` (every other
+byte as the user wrote it), so the folder is read back without the original files, from any working
+directory. front.json then also records ``vehicle_file`` (``file``, ``sha256``, ``named``: the path
+as the study wrote it) and ``study_source_sha256`` (the sha256 of the study file as written);
+``study_sha256`` is always that of ``study.toml`` in the folder.
+
 ``front.json`` gains ``format`` (:data:`FORMAT`), ``mounttune_version``, ``study_sha256`` and
 ``study_file``; its other fields are unchanged. A folder written by another format or mounttune
 version is refused (one line, exit 2) rather than misread.
@@ -28,11 +36,12 @@ from typing import Any
 
 import numpy as np
 
-from ..design.study import Study, parse_study
+from ..design.study import Study, parse_study, vehicle_file_named
 from ..errors import InputError
 from ..optimizers.front import Candidates, Front, Provenance
 
-__all__ = ["CANDIDATES_FILE", "FORMAT", "STUDY_FILE", "Results", "load_results", "provenance_fields", "study_sha256", "input_writers", "INPUT_FILES"]
+__all__ = ["CANDIDATES_FILE", "FORMAT", "STUDY_FILE", "Results", "load_results", "provenance_fields", "study_sha256", "input_writers",
+           "INPUT_FILES", "StudyCopy", "study_copy", "VEHICLE_FILE"]
 
 FORMAT = "mounttune-results/1"
 
@@ -50,7 +59,8 @@ def _installed_version() -> str:
 __version__ = _installed_version()
 STUDY_FILE = "study.toml"
 CANDIDATES_FILE = "candidates.npz"
-INPUT_FILES: tuple[str, ...] = (STUDY_FILE, CANDIDATES_FILE)  # what a report reads beside front.json
+VEHICLE_FILE = "vehicle.toml"  # a vehicle study's vehicle file, copied beside study.toml
+INPUT_FILES: tuple[str, ...] = (STUDY_FILE, CANDIDATES_FILE, VEHICLE_FILE)  # what a report reads beside front.json
 
 
 def study_sha256(data: bytes) -> str:
@@ -58,19 +68,111 @@ def study_sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def provenance_fields(study_bytes: bytes) -> dict[str, Any]:
+@dataclass(frozen=True)
+class StudyCopy:
+    """What a results folder keeps of a study: ``study.toml`` and the files the study names.
+
+    Attributes
+    ----------
+    study : bytes
+        ``study.toml`` as written into the folder: the study file's bytes, with a named vehicle
+        file's path replaced by :data:`VEHICLE_FILE`.
+    source_sha256 : str
+        Hex sha256 of the study file as the user wrote it.
+    vehicle : bytes or None
+        The named vehicle file's bytes (``vehicle.toml`` in the folder), None for a preset.
+    vehicle_named : str or None
+        ``car.vehicle`` as the study file wrote it (relative to the study file).
+    """
+
+    study: bytes
+    source_sha256: str
+    vehicle: bytes | None = None
+    vehicle_named: str | None = None
+
+
+def study_copy(path: Path) -> StudyCopy:
+    """The results folder's copy of the study file ``path`` (already validated by ``load_study``).
+
+    Called before any work, so that a problem is one line and nothing is written.
+
+    Raises
+    ------
+    InputError
+        ``car.vehicle`` when the vehicle file cannot be read again, or when its path is not written
+        as a one-line TOML string that can be replaced in the copy.
+    """
+    raw = path.read_bytes()
+    data = tomllib.loads(raw.decode("utf-8"))
+    named = vehicle_file_named(data)
+    if named is None:
+        return StudyCopy(raw, study_sha256(raw))
+    file = path.parent / named
+    try:
+        vehicle = file.read_bytes()
+    except OSError as exc:
+        raise InputError("car.vehicle", named, f"name a readable vehicle file relative to the study file ({file}: {exc.strerror})") from None
+    return StudyCopy(_renamed_vehicle(raw, data, named), study_sha256(raw), vehicle, named)
+
+
+def _toml_basic(value: str) -> str:
+    """``value`` as a TOML basic string (escapes as TOML 1.0 spells them)."""
+    out = []
+    for ch in value:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append({"\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}.get(ch, f"\\u{ord(ch):04X}"))
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def _renamed_vehicle(raw: bytes, data: dict[str, Any], named: str) -> bytes:
+    """The study's bytes with the string token of ``car.vehicle`` replaced by ``"vehicle.toml"``.
+
+    The token is found as text (a basic or literal string equal to ``named``); an occurrence is
+    taken only if the edited text parses to the same tables with ``car.vehicle`` changed alone,
+    so a comment or another key holding the same string is never edited.
+    """
+    if named == VEHICLE_FILE:
+        return raw
+    text = raw.decode("utf-8")
+    want = {**data, "car": {**data["car"], "vehicle": VEHICLE_FILE}}
+    tokens = [_toml_basic(named)] + (["'" + named + "'"] if "'" not in named and "\n" not in named else [])
+    for token in tokens:
+        start = text.find(token)
+        while start >= 0:
+            edited = text[:start] + '"' + VEHICLE_FILE + '"' + text[start + len(token):]
+            try:
+                if tomllib.loads(edited) == want:
+                    return edited.encode("utf-8")
+            except tomllib.TOMLDecodeError:
+                pass
+            start = text.find(token, start + 1)
+    raise InputError("car.vehicle", named, "be written as a one-line TOML string (\"...\" or '...') so that the results "
+                     "folder's copy of the study can name its copy of the vehicle file")
+
+
+def provenance_fields(copy: StudyCopy) -> dict[str, Any]:
     """The fields ``mounttune pareto`` adds to front.json so that a report can check what it reads."""
-    return {
+    fields: dict[str, Any] = {
         "format": FORMAT,
         "mounttune_version": __version__,
-        "study_sha256": study_sha256(study_bytes),
+        "study_sha256": study_sha256(copy.study),
         "study_file": STUDY_FILE,
     }
+    if copy.vehicle is not None:
+        fields["study_source_sha256"] = copy.source_sha256
+        fields["vehicle_file"] = {"file": VEHICLE_FILE, "sha256": study_sha256(copy.vehicle), "named": copy.vehicle_named}
+    return fields
 
 
-def input_writers(out: Path, study_bytes: bytes, front: Front) -> dict[Path, Callable[[Path], object]]:
-    """Writers of ``study.toml`` and ``candidates.npz`` for the results folder ``out``, to go into
-    the run's all-or-nothing result set (:func:`mounttune.report.files.write_set`)."""
+def input_writers(out: Path, copy: StudyCopy, front: Front) -> dict[Path, Callable[[Path], object]]:
+    """Writers of ``study.toml``, ``candidates.npz`` and (a named vehicle file) ``vehicle.toml`` for
+    the results folder ``out``, to go into the run's all-or-nothing result set
+    (:func:`mounttune.report.files.write_set`; :func:`~mounttune.report.pareto.write_results`
+    removes an older run's ``vehicle.toml`` that this one does not write)."""
     cand = front.candidates
     buf = io.BytesIO()
     np.savez_compressed(
@@ -81,7 +183,12 @@ def input_writers(out: Path, study_bytes: bytes, front: Front) -> dict[Path, Cal
         front_index=np.asarray(front.candidate_index, dtype=np.int64),
     )
     data = buf.getvalue()
-    return {out / STUDY_FILE: lambda tmp: tmp.write_bytes(study_bytes), out / CANDIDATES_FILE: lambda tmp: tmp.write_bytes(data)}
+    writers: dict[Path, Callable[[Path], object]] = {
+        out / STUDY_FILE: lambda tmp: tmp.write_bytes(copy.study), out / CANDIDATES_FILE: lambda tmp: tmp.write_bytes(data)}
+    vehicle = copy.vehicle
+    if vehicle is not None:
+        writers[out / VEHICLE_FILE] = lambda tmp: tmp.write_bytes(vehicle)
+    return writers
 
 
 @dataclass(frozen=True)
@@ -123,6 +230,9 @@ def load_results(folder: str | Path) -> Results:
         raise InputError(f"{sp} sha256", study_sha256(raw), f"equal front.json's study_sha256 {data.get('study_sha256')!r}")
     text = raw.decode("utf-8")
     table = tomllib.loads(text)
+    named = vehicle_file_named(table)
+    if named is not None:
+        _check_vehicle_copy(d, data, named)
     car = table.get("car")
     if isinstance(car, dict) and isinstance(car.get("mount"), str) and isinstance(data.get("mount"), dict):
         # a study naming a mount file: front.json holds the mount as used (the file is not copied)
@@ -130,6 +240,19 @@ def load_results(folder: str | Path) -> Results:
     study = parse_study(table, default_name=str(data.get("study", "study")), path=sp)
     front = _front(d, data, study)
     return Results(d, data, study, text, front)
+
+
+def _check_vehicle_copy(d: Path, data: dict[str, Any], named: str) -> None:
+    """The vehicle file study.toml names must be the folder's copy, unchanged since the run."""
+    rec = data.get("vehicle_file")
+    if named != VEHICLE_FILE or not isinstance(rec, dict) or rec.get("file") != VEHICLE_FILE:
+        raise InputError(f"{d / STUDY_FILE} car.vehicle", named, f"be the folder's copy {VEHICLE_FILE!r} recorded in front.json (rerun mounttune pareto)")
+    vp = d / VEHICLE_FILE
+    if not vp.is_file():
+        raise InputError(str(vp), "missing", "exist (mounttune pareto copies the study's vehicle file there)")
+    sha = study_sha256(vp.read_bytes())
+    if sha != rec.get("sha256"):
+        raise InputError(f"{vp} sha256", sha, f"equal front.json's vehicle_file sha256 {rec.get('sha256')!r}")
 
 
 def _front(d: Path, data: dict[str, Any], study: Study) -> Front:

@@ -132,3 +132,21 @@ def test_vehicle_path_that_cannot_be_renamed_in_the_copy_is_refused_before_any_w
     _one_line_exit_2(_cli("pareto", str(study), "--out", str(out), "--no-plot", cwd=tmp_path),
                      "car.vehicle must be written as a one-line TOML string", "'../cars/car.toml'")
     assert not out.exists()
+
+
+def test_study_export_copies_the_vehicle_file_too(tmp_path: Path) -> None:
+    optuna_study = STUDY.replace('method = "grid"', 'method = "optuna"') + "\n[optimizer.optuna]\ntrials = 20\nbatch = 10\n"
+    study = _project(tmp_path, optuna_study)
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    for action in ("create", "work"):
+        r = _cli("study", action, str(study), cwd=run_dir)
+        assert r.returncode == 0, (action, r.stderr)
+    out = tmp_path / "exp"
+    r = _cli("study", "export", str(study), "--out", str(out), cwd=run_dir)
+    assert r.returncode == 0, r.stderr
+    assert (out / "vehicle.toml").read_bytes() == VEHICLE.encode()
+    assert 'vehicle = "vehicle.toml"' in (out / "study.toml").read_text()
+    shutil.move(str(tmp_path / "proj"), str(tmp_path / "moved"))
+    r = _cli("report", str(out), "--out", str(tmp_path / "again.html"), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr

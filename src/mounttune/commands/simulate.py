@@ -13,12 +13,13 @@ import numpy as np
 from ..errors import InputError, check_positive
 from ..models.nonsmooth import NonSmooth
 from ..models.quarter import MOTOR_POSITIONS
-from ..models.vehicle import PRESET_NOTES, VehicleSpec, load_vehicle, vehicle_preset
+from ..models.vehicle import PRESET_NOTES, SEAT_PRESETS, VehicleSpec, load_vehicle, vehicle_preset
 from ..report.files import check_output_dir, check_output_file, write_set
 from ..report.tables import format_table, jsonable, print_json
 from ..road.profiles import ROAD_CHOICES, MeasuredRoad, RoadProfile, parse_road
 from ..simulate.vehicle_run import (
     GROUPED,
+    SEAT,
     SINGLE,
     VehicleRun,
     simulate_vehicle,
@@ -52,6 +53,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--vehicle", default="small-ev",
         help=f"body preset ({', '.join(PRESET_NOTES)}) or a vehicle TOML file (default small-ev)",
+    )
+    parser.add_argument(
+        "--seat", help="a seat and occupant on the body, 'driver' (preset of our choice) or 'none'; default: the "
+        "vehicle file's [seat] table, else none. Adds the seat's acceleration seat_accel and cushion travel seat_travel",
     )
     parser.add_argument("--road", default="jump", help=f"road: {ROAD_CHOICES} (default jump)")
     parser.add_argument("--speed", type=finite_float, default=20.0, help="speed (m/s, default 20)")
@@ -131,7 +136,12 @@ def run(args: argparse.Namespace) -> int:
     road = parse_road(args.road)
     out_dir = check_out_dir(args)
     ns = nonsmooth_from_args(args)
+    seat_choice = getattr(args, "seat", None)
+    if seat_choice is not None and seat_choice not in ("none", *SEAT_PRESETS):
+        raise InputError("--seat", seat_choice, "be one of none, " + ", ".join(SEAT_PRESETS))
     specs = {motor: vehicle_from_args(args, motor) for motor in motors}
+    if seat_choice is not None:  # as rms --vehicle --seat: replaces a vehicle file's [seat]
+        specs = {m: s.with_(seat=None if seat_choice == "none" else SEAT_PRESETS[seat_choice]) for m, s in specs.items()}
     for spec in specs.values():
         _check_window(args, road, spec, speed)
     runs: list[VehicleRun] = []
@@ -180,14 +190,28 @@ def _report(run_: VehicleRun) -> dict[str, Any]:
         "degrees_of_freedom": len(spec.network(run_.motor).coordinates),
         "static_wheel_loads_N": {c: float(np.ravel(v)[0]) for c, v in loads.items()},
         "modes": _modes(spec, run_.motor),
+        **({} if spec.seat is None else {"seat": _seat(spec)}),
         **summary(run_.result),
     }
+
+
+def _seat(spec: VehicleSpec) -> dict[str, Any]:
+    """The seat's values (SI units) beside its simulated outputs."""
+    seat = spec.seat
+    assert seat is not None
+    return {"name": seat.name, "k_N_m": seat.k, "c_Ns_m": seat.c, "mass_kg": seat.mass, "x_m": seat.x, "y_m": seat.y,
+            "outputs": "seat_accel: the occupant's vertical acceleration (m/s², unweighted); seat_travel: the cushion's "
+            "travel, occupant minus the body point under the seat (m)"}
 
 
 def _print_tables(runs: list[VehicleRun], reports: dict[str, dict[str, Any]], road: str, speed: float) -> None:
     spec = runs[0].spec
     print(f"vehicle: {spec.name} — {spec.source}")
     print(f"road: {road} at {speed:g} m/s; {METHOD}")
+    seat = spec.seat
+    if seat is not None:
+        print(f"seat: {seat.name}, k = {seat.k:.6g} N/m, c = {seat.c:.6g} N·s/m, occupant {seat.mass:g} kg at "
+              f"x = {seat.x:g} m, y = {seat.y:g} m from the body's mass centre (seat_accel unweighted)")
     for run_ in runs:
         rep = reports[run_.motor]
         loads = ", ".join(f"{c} {v:.0f}" for c, v in rep["static_wheel_loads_N"].items())
@@ -195,11 +219,11 @@ def _print_tables(runs: list[VehicleRun], reports: dict[str, dict[str, Any]], ro
         print(format_table(["mode", "f (Hz)", "zeta"], [[m["mode"], m["frequency_hz"], m["damping_ratio"]] for m in rep["modes"]]))
     headers = ["quantity", "unit"] + [f"{r.motor} {k}" for r in runs for k in ("peak", "rms")]
     rows = []
-    for name in SINGLE + GROUPED:
+    for name in SINGLE + SEAT + GROUPED:
         if not any(name in reports[r.motor] for r in runs):
             continue
         unit = next(reports[r.motor][name]["unit"] for r in runs if name in reports[r.motor])
-        label = name if name in SINGLE else f"{name} (worst wheel)"
+        label = f"{name} (worst wheel)" if name in GROUPED else name
         row: list[Any] = [label, unit]
         for r in runs:
             entry = reports[r.motor].get(name)

@@ -16,13 +16,16 @@ if TYPE_CHECKING:
     from ..models.vehicle import VehicleSpec
     from ..road.profiles import RoadProfile
 
-__all__ = ["GROUPED", "simulate_vehicle", "SINGLE", "summary", "VehicleRun"]
+__all__ = ["GROUPED", "SEAT", "simulate_vehicle", "SINGLE", "summary", "VehicleRun"]
 
 
 
 # ----- whole vehicle ----------------------------------------------------------------------------
 GROUPED = ("wheel_accel", "body_accel", "contact_force", "contact_force_total", "suspension_travel", "motor_rattle")
 SINGLE = ("cg_accel", "pitch", "roll", "pitch_accel", "roll_accel")
+# a vehicle with a seat (VehicleSpec.seat): the occupant's vertical acceleration (m/s²) and the cushion's
+# travel, occupant minus the body point under the seat (m)
+SEAT = ("seat_accel", "seat_travel")
 
 
 @dataclass(frozen=True)
@@ -180,13 +183,14 @@ def simulate_vehicle(
 def summary(result: SimulationResult, design: tuple[int, ...] = ()) -> dict[str, object]:
     """Peak and RMS (SI units, exact for the sampled traces) of one design, grouped for reports.
 
-    Per-wheel quantities give the worst wheel's peak and RMS and, under ``per_wheel``, each wheel.
+    Per-wheel quantities give the worst wheel's peak and RMS and, under ``per_wheel``, each wheel;
+    a vehicle with a seat adds :data:`SEAT` (``seat_accel`` m/s², ``seat_travel`` m).
     """
     from ..models.vehicle import CORNERS
 
     out: dict[str, object] = {}
     peak, rms = result.peak[design], result.rms[design]
-    for name in SINGLE:
+    for name in SINGLE + SEAT:
         if name in result.names:
             i = result.index(name)
             out[name] = {"peak": peak[i], "rms": rms[i], "unit": result.units[i]}

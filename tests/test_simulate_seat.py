@@ -23,7 +23,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from mounttune.metrics.comfort import WE, WK, comfort_reaction, weighting_gain
 from mounttune.metrics.vehicle_rms import vehicle_rms
 from mounttune.models.vehicle import SEAT_PRESETS, vehicle_preset
 from mounttune.road.spectrum import RoadSpectrum
@@ -78,8 +80,9 @@ def test_stiff_cushion_seat_values_are_the_body_point_under_the_seat(tmp_path: P
 
 def test_seat_rms_on_long_random_roads_matches_the_exact_rms(tmp_path: Path) -> None:
     spec = vehicle_preset("small-ev", "seed-low", "suspended").with_(seat=SEAT_PRESETS["driver"])
-    exact = vehicle_rms(spec, "suspended", RoadSpectrum.iso("C", 20.0), ["seat_accel", "seat_travel"]).values
-    ratios = {"seat_accel": [], "seat_travel": []}
+    names = ["seat_accel", "seat_travel", "seat_accel_wk", "pitch_accel_we", "roll_accel_we", "seat_comfort_av"]
+    exact = vehicle_rms(spec, "suspended", RoadSpectrum.iso("C", 20.0), names).values
+    ratios: dict[str, list[float]] = {n: [] for n in names}
     for seed in (1, 2, 3, 4):
         p = _run("--seat", "driver", "--motor", "suspended", "--road", f"iso:C:{seed}", "--speed", "20",
                  "--duration", "200", "--from", "5", "--json")
@@ -88,10 +91,28 @@ def test_seat_rms_on_long_random_roads_matches_the_exact_rms(tmp_path: Path) -> 
         assert doc["seat"]["name"] == SEAT_PRESETS["driver"].name
         for name in ratios:
             ratios[name].append(doc[name]["rms"] / float(exact[name]))
-    # one 195 s window scatters by σ ≈ 1.3 % about the exact value (seeds 1-8, measured); the mean of
-    # four by ≈ 0.7 %: 3 % is > 4σ, and the road's band (0.011-2.83 cycles/m) removes < 0.5 % here
+    # one 195 s window scatters about the exact value by σ ≈ 0.9-1.5 % (roll_accel_we 2.4 %; seeds 1-8,
+    # measured); the mean of four by half that: 3 % (roll 5 %) is > 4σ, and the road's band
+    # (0.011-2.83 cycles/m) removes < 0.5 % here (mean over the 8 seeds 0.999-1.002, roll 0.989)
     for name, r in ratios.items():
-        assert abs(np.mean(r) - 1.0) < 0.03, (name, r)
+        assert abs(np.mean(r) - 1.0) < (0.05 if name == "roll_accel_we" else 0.03), (name, r)
+    assert doc["seat_comfort_av"]["comfort"] == comfort_reaction(doc["seat_comfort_av"]["rms"])
+
+
+def test_weighted_seat_traces_have_the_weighting_gain_on_a_sine_road() -> None:
+    # steady state on a sine road: a weighted output is the unweighted one times |W(j2πf)|, the
+    # weighting's gain from its sections (metrics.comfort.weighting_gain: the product of the section
+    # transfer functions, not the state space the simulation runs; Wk is checked against the
+    # ISO 2631-1 table for Wk in tests/test_comfort.py); observed agreement ~1e-5
+    for f in (1.0, 8.0):
+        p = _run("--seat", "driver", "--motor", "suspended", "--road", f"sine:{f:g}", "--duration", "12", "--from", "8", "--json")
+        assert p.returncode == 0, p.stderr
+        doc = json.loads(p.stdout)
+        for w, src, weighting in (("seat_accel_wk", "seat_accel", WK), ("pitch_accel_we", "pitch_accel", WE),
+                                  ("roll_accel_we", "roll_accel", WE)):
+            gain = float(weighting_gain(weighting, f))
+            assert doc[w]["peak"] / doc[src]["peak"] == pytest.approx(gain, rel=1e-3), (f, w)
+            assert doc[w]["rms"] / doc[src]["rms"] == pytest.approx(gain, rel=1e-3), (f, w)
 
 
 def test_seat_flag_none_removes_a_file_seat_and_bad_value_is_one_line(tmp_path: Path) -> None:
@@ -99,7 +120,7 @@ def test_seat_flag_none_removes_a_file_seat_and_bad_value_is_one_line(tmp_path: 
     p = _run("--vehicle", str(vehicle), "--motor", "integral", "--seat", "none", "--json")
     assert p.returncode == 0, p.stderr
     doc = json.loads(p.stdout)
-    assert "seat" not in doc and "seat_accel" not in doc and "seat_travel" not in doc
+    assert not {"seat", "seat_accel", "seat_travel", "seat_accel_wk", "seat_comfort_av"} & set(doc)
     p = _run("--seat", "passenger", "--out", str(tmp_path / "o"))
     assert p.returncode == 2 and p.stdout == "" and "Traceback" not in p.stderr
     assert p.stderr.strip() == "mounttune: error: --seat must be one of none, driver, got 'passenger'"
@@ -109,4 +130,6 @@ def test_seat_flag_none_removes_a_file_seat_and_bad_value_is_one_line(tmp_path: 
     assert p.returncode == 0, p.stderr
     lines = p.stdout.splitlines()
     assert any(line.startswith("seat: ") for line in lines)
-    assert [line.split()[:2] for line in lines if line.startswith(("seat_accel", "seat_travel"))] == [["seat_accel", "m/s²"], ["seat_travel", "m"]]
+    assert [line.split()[:2] for line in lines if line.startswith(("seat_", "pitch_accel_we", "roll_accel_we"))] == [
+        ["seat_accel", "m/s²"], ["seat_travel", "m"], ["seat_accel_wk", "m/s²"], ["pitch_accel_we", "rad/s²"], ["roll_accel_we", "rad/s²"]]
+    assert sum(line.startswith("ISO 2631-1 comfort at the seat (integral; simulated): a_v = ") for line in lines) == 1

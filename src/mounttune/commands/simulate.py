@@ -20,6 +20,7 @@ from ..road.profiles import ROAD_CHOICES, MeasuredRoad, RoadProfile, parse_road
 from ..simulate.vehicle_run import (
     GROUPED,
     SEAT,
+    SEAT_WEIGHTED,
     SINGLE,
     VehicleRun,
     simulate_vehicle,
@@ -56,7 +57,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--seat", help="a seat and occupant on the body, 'driver' (preset of our choice) or 'none'; default: the "
-        "vehicle file's [seat] table, else none. Adds the seat's acceleration seat_accel and cushion travel seat_travel",
+        "vehicle file's [seat] table, else none. Adds the seat's acceleration and cushion travel, their ISO 2631-1 "
+        "weighted accelerations (Wk, We) and a_v",
     )
     parser.add_argument("--road", default="jump", help=f"road: {ROAD_CHOICES} (default jump)")
     parser.add_argument("--speed", type=finite_float, default=20.0, help="speed (m/s, default 20)")
@@ -201,7 +203,10 @@ def _seat(spec: VehicleSpec) -> dict[str, Any]:
     assert seat is not None
     return {"name": seat.name, "k_N_m": seat.k, "c_Ns_m": seat.c, "mass_kg": seat.mass, "x_m": seat.x, "y_m": seat.y,
             "outputs": "seat_accel: the occupant's vertical acceleration (m/s², unweighted); seat_travel: the cushion's "
-            "travel, occupant minus the body point under the seat (m)"}
+            "travel, occupant minus the body point under the seat (m); seat_accel_wk, pitch_accel_we, roll_accel_we: "
+            "ISO 2631-1 Wk on seat_accel and We on the body's pitch and roll acceleration (the filters of rms --vehicle "
+            "--seat appended to the car's state); seat_comfort_av: the vibration total value of their RMS over the "
+            "statistics window (m/s²), a lower bound of the standard's twelve-axis a_v"}
 
 
 def _print_tables(runs: list[VehicleRun], reports: dict[str, dict[str, Any]], road: str, speed: float) -> None:
@@ -219,7 +224,7 @@ def _print_tables(runs: list[VehicleRun], reports: dict[str, dict[str, Any]], ro
         print(format_table(["mode", "f (Hz)", "zeta"], [[m["mode"], m["frequency_hz"], m["damping_ratio"]] for m in rep["modes"]]))
     headers = ["quantity", "unit"] + [f"{r.motor} {k}" for r in runs for k in ("peak", "rms")]
     rows = []
-    for name in SINGLE + SEAT + GROUPED:
+    for name in SINGLE + SEAT + SEAT_WEIGHTED + GROUPED:
         if not any(name in reports[r.motor] for r in runs):
             continue
         unit = next(reports[r.motor][name]["unit"] for r in runs if name in reports[r.motor])
@@ -231,6 +236,12 @@ def _print_tables(runs: list[VehicleRun], reports: dict[str, dict[str, Any]], ro
         rows.append(row)
     print()
     print(format_table(headers, rows))
+    for r in runs:
+        av = reports[r.motor].get("seat_comfort_av")
+        if av is not None:
+            print(f"ISO 2631-1 comfort at the seat ({r.motor}; simulated): a_v = {av['rms']:.3g} m/s² -> {av['comfort']} "
+                  "(RMS of the Wk/We-weighted traces over the statistics window; axes z, rx, ry of the standard's twelve: "
+                  "a lower bound of its a_v)")
 
 
 # ----- non-smooth elements, validity flags and --out (issue 11) ----------------------------------

@@ -9,14 +9,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, check_nonnegative, check_positive
+from ..metrics.comfort import comfort_reaction, vibration_total_value
+from ..metrics.vehicle_rms import COMFORT_OUTPUT, SEAT_AXES, WEIGHTED_OUTPUTS, _weighted_system
 from ..road.profiles import check_step
-from .engine import SimulationResult, output_map, simulate
+from .engine import OutputMap, SimulationResult, output_map, simulate
 
 if TYPE_CHECKING:
+    from ..models.network import StateSpace
     from ..models.vehicle import VehicleSpec
     from ..road.profiles import RoadProfile
 
-__all__ = ["GROUPED", "SEAT", "simulate_vehicle", "SINGLE", "summary", "VehicleRun"]
+__all__ = ["GROUPED", "SEAT", "SEAT_WEIGHTED", "simulate_vehicle", "SINGLE", "summary", "VehicleRun"]
 
 
 
@@ -26,6 +29,9 @@ SINGLE = ("cg_accel", "pitch", "roll", "pitch_accel", "roll_accel")
 # a vehicle with a seat (VehicleSpec.seat): the occupant's vertical acceleration (m/s²) and the cushion's
 # travel, occupant minus the body point under the seat (m)
 SEAT = ("seat_accel", "seat_travel")
+# and the ISO 2631-1 weighted accelerations of rms --vehicle --seat (Wk on seat_accel, We on pitch and roll
+# acceleration): the same filters (metrics.comfort.weighting_state_space) appended to the car's state
+SEAT_WEIGHTED: tuple[str, ...] = tuple(WEIGHTED_OUTPUTS)
 
 
 @dataclass(frozen=True)
@@ -176,24 +182,71 @@ def simulate_vehicle(
     check_nonnegative("t_from", t_from, "s")
     t, heights = road_samples(spec, road, speed, duration, dt)
     net, outs, ss = spec.state_space(motor)
-    res = simulate(ss, output_map(net, outs, ss), t, heights, t_from=t_from, keep_traces=keep_traces)
+    omap = output_map(net, outs, ss)
+    if spec.seat is not None:
+        ss, omap = _with_weightings(ss, omap)
+    res = simulate(ss, omap, t, heights, t_from=t_from, keep_traces=keep_traces)
     return VehicleRun(spec, motor, road, float(speed), res)
+
+
+def _with_weightings(ss: "StateSpace", omap: OutputMap) -> tuple["StateSpace", OutputMap]:
+    """The car with the ISO 2631-1 weighting filters of :data:`WEIGHTED_OUTPUTS` appended to its state
+    (``vehicle_rms``'s construction), and the weighted outputs after the others.
+
+    Driven by the car's own state and the road velocity, the filters are discretised exactly with it:
+    the weighted traces are exact for the piecewise-linear road like every other output. The filters
+    start at rest, as the car does; their sources are accelerations, which have no static part (E = 0).
+    """
+    from dataclasses import replace
+
+    n0 = ss.A.shape[-1]
+    a, b = ss.A, ss.B
+    rows: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+    states = list(ss.states)
+    for w, (src, weighting) in WEIGHTED_OUTPUTS.items():
+        i = omap.names.index(src)
+        if np.any(omap.E[..., i, :] != 0):  # pragma: no cover - accelerations never have one
+            raise ValueError(f"{src} has a static part; it cannot drive a weighting filter")
+        c_src = omap.C[..., i, :]
+        pad = np.zeros(c_src.shape[:-1] + (a.shape[-1] - n0,))
+        a, b, cw, dw = _weighted_system(a, b, np.concatenate([c_src, pad], axis=-1), omap.D[..., i, :], weighting)
+        states += [f"{w}-filter{j}" for j in range(a.shape[-1] - len(states))]
+        rows.append((cw[..., 0, :], dw[..., 0, :]))
+    n, batch = a.shape[-1], a.shape[:-2]
+
+    def padded(c: NDArray[np.float64]) -> NDArray[np.float64]:
+        c = np.broadcast_to(c, batch + c.shape[-2:])
+        return np.concatenate([c, np.zeros(c.shape[:-1] + (n - c.shape[-1],))], axis=-1)
+
+    big_c = np.concatenate([padded(omap.C)] + [padded(cw[..., None, :]) for cw, _ in rows], axis=-2)
+    big_d = np.concatenate([np.broadcast_to(omap.D, batch + omap.D.shape[-2:])]
+                           + [np.broadcast_to(dw[..., None, :], batch + (1, omap.D.shape[-1])) for _, dw in rows], axis=-2)
+    big_e = np.concatenate([np.broadcast_to(omap.E, batch + omap.E.shape[-2:]), np.zeros(batch + (len(rows), omap.E.shape[-1]))], axis=-2)
+    units = tuple(omap.units[omap.names.index(src)] for src, _ in WEIGHTED_OUTPUTS.values())
+    weighted = replace(ss, A=a, B=b, C=padded(ss.C), states=tuple(states))
+    return weighted, OutputMap(big_c, big_d, big_e, omap.names + SEAT_WEIGHTED, omap.units + units)
 
 
 def summary(result: SimulationResult, design: tuple[int, ...] = ()) -> dict[str, object]:
     """Peak and RMS (SI units, exact for the sampled traces) of one design, grouped for reports.
 
     Per-wheel quantities give the worst wheel's peak and RMS and, under ``per_wheel``, each wheel;
-    a vehicle with a seat adds :data:`SEAT` (``seat_accel`` m/s², ``seat_travel`` m).
+    a vehicle with a seat adds :data:`SEAT` (``seat_accel`` m/s², ``seat_travel`` m), the ISO 2631-1
+    weighted :data:`SEAT_WEIGHTED` (m/s², rad/s²) and ``seat_comfort_av`` (m/s², RMS only: the
+    vibration total value of the weighted RMS values, with its ISO 2631-1 Annex C label).
     """
     from ..models.vehicle import CORNERS
 
     out: dict[str, object] = {}
     peak, rms = result.peak[design], result.rms[design]
-    for name in SINGLE + SEAT:
+    for name in SINGLE + SEAT + SEAT_WEIGHTED:
         if name in result.names:
             i = result.index(name)
             out[name] = {"peak": peak[i], "rms": rms[i], "unit": result.units[i]}
+    if all(w in result.names for w in SEAT_WEIGHTED):
+        # ISO 2631-1 §8.2.3: a_v = √(Σ k² a_w²) from the weighted RMS of the sampled traces
+        av = float(vibration_total_value({SEAT_AXES[w]: rms[result.index(w)] for w in SEAT_WEIGHTED}))
+        out[COMFORT_OUTPUT] = {"rms": av, "unit": "m/s²", "comfort": comfort_reaction(av) if np.isfinite(av) else "n/a"}
     per_wheel: dict[str, dict[str, object]] = {c: {} for c in CORNERS}
     for group in GROUPED:
         names = [f"{group}_{c}" for c in CORNERS]

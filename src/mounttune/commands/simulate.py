@@ -13,7 +13,13 @@ import numpy as np
 from ..errors import InputError, check_positive
 from ..models.nonsmooth import NonSmooth
 from ..models.quarter import MOTOR_POSITIONS
-from ..models.vehicle import PRESET_NOTES, SEAT_PRESETS, VehicleSpec, load_vehicle, vehicle_preset
+from ..models.vehicle import (
+    PRESET_NOTES,
+    SEAT_PRESETS,
+    VehicleSpec,
+    load_vehicle,
+    vehicle_preset,
+)
 from ..report.files import check_output_dir, check_output_file, write_set
 from ..report.tables import format_table, jsonable, print_json
 from ..road.profiles import ROAD_CHOICES, MeasuredRoad, RoadProfile, parse_road

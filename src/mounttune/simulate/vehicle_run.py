@@ -10,7 +10,12 @@ from numpy.typing import NDArray
 
 from ..errors import InputError, check_nonnegative, check_positive
 from ..metrics.comfort import comfort_reaction, vibration_total_value
-from ..metrics.vehicle_rms import COMFORT_OUTPUT, SEAT_AXES, WEIGHTED_OUTPUTS, _weighted_system
+from ..metrics.vehicle_rms import (
+    COMFORT_OUTPUT,
+    SEAT_AXES,
+    WEIGHTED_OUTPUTS,
+    _weighted_system,
+)
 from ..road.profiles import check_step
 from .engine import OutputMap, SimulationResult, output_map, simulate
 

@@ -72,9 +72,9 @@ def test_stiff_cushion_seat_values_are_the_body_point_under_the_seat(tmp_path: P
         assert doc["seat"]["k_N_m"] == k and doc["seat"]["mass_kg"] == mass
         rel[k] = (abs(seat["peak"] / body_peak - 1.0), abs(seat["rms"] / body_rms - 1.0),
                   abs(doc["seat_travel"]["rms"] / (mass / k * seat["rms"]) - 1.0))
-    # 184 Hz cushion: within 1 % (observed 0.4 % peak, 0.2 % RMS, ~4 % travel from the damper's c·ω/k);
-    # the 18 Hz cushion is measurably off, so the check can tell the seat from the body point
-    assert rel[1e8][0] < 0.01 and rel[1e8][1] < 0.01 and rel[1e8][2] < 0.06, rel
+    # 184 Hz cushion: within 1 % (observed 0.06 % peak, 0.08 % RMS, 0.01 % travel); the 18 Hz cushion
+    # is measurably off (observed 9.3 % RMS), so the check can tell the seat from the body point
+    assert rel[1e8][0] < 0.01 and rel[1e8][1] < 0.01 and rel[1e8][2] < 0.01, rel
     assert rel[1e6][1] > 0.05, rel
 
 

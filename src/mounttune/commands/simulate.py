@@ -209,7 +209,7 @@ def _seat(spec: VehicleSpec) -> dict[str, Any]:
     assert seat is not None
     return {"name": seat.name, "k_N_m": seat.k, "c_Ns_m": seat.c, "mass_kg": seat.mass, "x_m": seat.x, "y_m": seat.y,
             "outputs": "seat_accel: the occupant's vertical acceleration (m/s², unweighted); seat_travel: the cushion's "
-            "travel, occupant minus the body point under the seat (m); seat_accel_wk, pitch_accel_we, roll_accel_we: "
+            "travel, occupant minus the body point under the seat (m); seat_accel_wk, pitch_accel_we, roll_accel_we (linear runs, not --nonlinear): "
             "ISO 2631-1 Wk on seat_accel and We on the body's pitch and roll acceleration (the filters of rms --vehicle "
             "--seat appended to the car's state); seat_comfort_av: the vibration total value of their RMS over the "
             "statistics window (m/s²), a lower bound of the standard's twelve-axis a_v"}

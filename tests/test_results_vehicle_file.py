@@ -103,6 +103,17 @@ def test_results_folder_of_a_vehicle_file_study_is_self_contained(tmp_path: Path
     # and it is the file's vehicle (k2 = 20 kN/m as written above), not the preset's 16 kN/m
     assert load_results(out).study.vehicle is not None and load_results(out).study.vehicle.k2 == 20000.0
 
+    # a front.json without the copy's record (a folder of the older code) is refused, not read with
+    # whatever file the path finds
+    spoiled = tmp_path / "spoiled"
+    shutil.copytree(out, spoiled)
+    data = json.loads((spoiled / "front.json").read_text())
+    del data["vehicle_file"]
+    (spoiled / "front.json").write_text(json.dumps(data))
+    (spoiled / "report.html").unlink()
+    _one_line_exit_2(_cli("report", str(spoiled), cwd=other), "car.vehicle must be the folder's copy 'vehicle.toml'")
+    assert not (spoiled / "report.html").exists()
+
     # an edited copy of the vehicle file is refused like an edited study copy: one line, nothing written
     (out / "vehicle.toml").write_text(VEHICLE.replace("20000.0", "21000.0"))
     (out / "report.html").unlink()

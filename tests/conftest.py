@@ -144,3 +144,13 @@ def postgres() -> Any:
 def postgres_url(postgres: PgCluster) -> str:
     """The URL of a fresh database on the session's cluster."""
     return postgres.new_database()
+
+
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    """The system Chromium for the browser tests (playwright drives it; no browser is downloaded)."""
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        pytest.skip("Chromium not found on PATH (Debian: apt-get install chromium; .ci/run installs it)")
+    pytest.importorskip("playwright.sync_api", reason="playwright not installed (pip install -e '.[test]')")
+    return exe

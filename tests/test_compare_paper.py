@@ -19,10 +19,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
-from test_report import (  # noqa: F401  (chromium: fixture)
+from test_report import (
     _one_line_exit_2,
     cells,
-    chromium,
     figure_data,
     mounttune,
     table_rows,

@@ -405,15 +405,6 @@ def test_report_command_rebuilds_the_same_file(results, tmp_path: Path, html) ->
 
 
 # ----- in the browser -----------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def chromium() -> str:
-    exe = shutil.which("chromium") or shutil.which("chromium-browser")
-    if exe is None:
-        pytest.skip("Chromium not found on PATH (Debian: apt-get install chromium; .ci/run installs it)")
-    pytest.importorskip("playwright.sync_api", reason="playwright not installed (pip install -e '.[test]')")
-    return exe
-
-
 def test_report_in_headless_chromium(results, chromium: str, tmp_path: Path) -> None:
     from playwright.sync_api import sync_playwright
 

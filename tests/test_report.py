@@ -625,6 +625,55 @@ def test_pareto_semi_active_writes_it_into_the_report(tmp_path: Path) -> None:
     assert len(figure_data(text)["fig-pareto"]["semi_active"]["points"]) == text.count('<tr data-point="') >= 1
 
 
+# k3 and c3 squeezed to [32000, 32003.2] N/m x [1000, 1000.1] N·s/m between a mount_sag limit just
+# above the sag at k3 = 32000 N/m (6.12916 mm) and a mount-force limit just above its RMS at 32003.2 N/m
+# (185.687 N, exact H2): every passive grid design is feasible, but the semi-active grid spans
+# 0.8 … 1.25 × the front's k3 (too soft for the sag, or too stiff for the force) with its gains
+# clipped to the same c3, so no semi-active design is feasible.
+SQUEEZED = (STUDY.replace("points = 40", "points = 4").replace("max = 0.010", "max = 0.0061292")
+            .replace("low = 5.0e3\nhigh = 5.0e5", "low = 32000.0\nhigh = 32003.2")
+            .replace("low = 10.0\nhigh = 1.0e4", "low = 1000.0\nhigh = 1000.1")
+            .replace("[variables.k3]", '[constraints.mount_force]\nmetric = "mount_force"\nsigma = 1.0\nmax = 185.69\n\n[variables.k3]'))
+
+
+def test_pareto_semi_active_failure_leaves_the_older_results_untouched(tmp_path: Path) -> None:
+    """No feasible semi-active design: one line, exit 2, found before anything is written, so the
+    folder still holds the older run's results with the report of that front."""
+    ok, squeezed, out = tmp_path / "ok.toml", tmp_path / "squeezed.toml", tmp_path / "o"
+    ok.write_text(STUDY.replace("points = 40", "points = 12"))
+    squeezed.write_text(SQUEEZED)
+    assert mounttune("pareto", str(ok), "--out", str(out), "--no-plot").returncode == 0
+    before = {x.name: x.read_bytes() for x in out.iterdir()}
+    assert "report.html" in before
+    p = mounttune("pareto", str(squeezed), "--out", str(tmp_path / "plain"), "--no-plot", "--no-report")
+    assert p.returncode == 0, p.stderr  # the passive front is feasible: the failure is the semi-active one's
+    p = mounttune("pareto", str(squeezed), "--out", str(out), "--no-plot", "--semi-active")
+    _one_line_exit_2(p, "feasible semi-active designs", "small")
+    assert {x.name: x.read_bytes() for x in out.iterdir()} == before
+
+
+def test_pareto_report_failure_leaves_no_older_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """Whatever fails while the report is built after the new results are written, no report.html of
+    the older front remains beside them."""
+    from mounttune.cli import main
+    from mounttune.report import html
+
+    study, out = tmp_path / "s.toml", tmp_path / "o"
+    study.write_text(STUDY.replace("points = 40", "points = 6"))
+    assert main(["pareto", str(study), "--out", str(out), "--no-plot"]) == 0
+    study.write_text(STUDY.replace("points = 40", "points = 7"))
+
+    def fail(*args: object, **kwargs: object) -> None:
+        raise InputError("report", "x", "be buildable")
+
+    monkeypatch.setattr(html, "build_context", fail)
+    capsys.readouterr()
+    assert main(["pareto", str(study), "--out", str(out), "--no-plot"]) == 2
+    assert "report must be buildable" in capsys.readouterr().err
+    assert not (out / "report.html").exists()
+    assert "points = 7" in (out / "study.toml").read_text()
+
+
 def _refused_study(tmp_path: Path, kind: str) -> Path:
     root = Path(__file__).resolve().parents[1] / "studies"
     if kind == "vehicle":

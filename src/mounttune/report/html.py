@@ -21,6 +21,7 @@ from ..design.baselines import baseline_cars
 from ..design.limits import compare_with_limit, limit_front
 from ..design.problem import QuarterCarProblem
 from ..design.semiactive import (
+    SemiActiveFront,
     SemiActiveSettings,
     semi_active_front,
     semi_active_summary,
@@ -208,7 +209,7 @@ def _vehicle_road_holding(spec: VehicleSpec, motor: str, study: Study) -> dict[s
             "point": f"ISO {point.road_class} at {point.speed:g} m/s", "validity": vehicle_spectral_warnings(r)}
 
 
-def build_context(res: Results, semi_active: bool = False) -> dict[str, Any]:
+def build_context(res: Results, semi_active: bool = False, semi: SemiActiveFront | None = None) -> dict[str, Any]:
     """Everything the template shows, as plain values (see the module docstring).
 
     Parameters
@@ -219,6 +220,11 @@ def build_context(res: Results, semi_active: bool = False) -> dict[str, Any]:
         Also simulate the semi-active front (a few seconds) and show it beside the active limit;
         the caller checks the study first (:func:`check_semi_active`). Without it the context is
         the same as before the option existed.
+    semi : SemiActiveFront, optional
+        With ``semi_active``: the semi-active front already computed for this study and front
+        (:func:`~mounttune.design.semiactive.semi_active_front`, default settings), so
+        ``mounttune pareto`` can find a failure before it writes anything and not simulate twice;
+        None simulates it here.
 
     Returns
     -------
@@ -314,7 +320,7 @@ def build_context(res: Results, semi_active: bool = False) -> dict[str, Any]:
         })
 
     # ---- the limit front (exact, two objectives)
-    limit = _limit(study, front, data.get("reference_point"), chosen, semi_active)
+    limit = _limit(study, front, data.get("reference_point"), chosen, semi_active, semi)
     semi = limit.get("semi") if limit else None
 
     # ---- figures
@@ -464,11 +470,13 @@ def check_semi_active(study: Study) -> None:
         )
 
 
-def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], semi_active: bool = False) -> dict[str, Any] | None:
+def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], semi_active: bool = False,
+           semi: SemiActiveFront | None = None) -> dict[str, Any] | None:
     """The active-mount limit front and the comparison with ``front`` for the report, or a reason
     why not (``{"reason": …}``): only for two objectives (the comparison's brackets are 2-D) and
     for the studies ``mounttune limits`` accepts. About 1 s (41 Riccati-based solves). With
-    ``semi_active`` also the semi-active front (``"semi"``, :func:`_semi`; a few seconds)."""
+    ``semi_active`` also the semi-active front (``"semi"``, :func:`_semi`; a few seconds, or ``semi``
+    when given)."""
     why = limit_unavailable(study)
     if why is None and (not len(front) or reference is None):
         why = "needs a feasible front and a reference point"
@@ -495,15 +503,17 @@ def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], sem
         "not_applied": lim.not_applied,
     }
     if semi_active:
-        out["semi"] = _semi(study, front, lim, ref, cmp.limit_hv_reachable)
+        out["semi"] = _semi(study, front, lim, ref, cmp.limit_hv_reachable, semi)
     return out
 
 
-def _semi(study: Study, front: Any, lim: Any, ref: np.ndarray, limit_hv: float) -> dict[str, Any]:
+def _semi(study: Study, front: Any, lim: Any, ref: np.ndarray, limit_hv: float, semi: SemiActiveFront | None = None) -> dict[str, Any]:
     """The semi-active front for the report: the same computation and summary as ``mounttune
     limits`` (:func:`~mounttune.design.semiactive.semi_active_front` with the default settings on
-    this front, :func:`~mounttune.design.semiactive.semi_active_summary`)."""
-    semi = semi_active_front(study, front, SemiActiveSettings())
+    this front, :func:`~mounttune.design.semiactive.semi_active_summary`); ``semi``: that front
+    already computed."""
+    if semi is None:
+        semi = semi_active_front(study, front, SemiActiveSettings())
     block = semi_active_summary(semi, lim, ref, limit_hv)
     objs = list(study.objectives)
     points = []
@@ -656,10 +666,11 @@ def render(context: dict[str, Any]) -> str:
     return render_page("report.html.j2", context)
 
 
-def write_report(folder: str | Path, out: str | Path | None = None, semi_active: bool = False) -> Path:
+def write_report(folder: str | Path, out: str | Path | None = None, semi_active: bool = False,
+                 semi: SemiActiveFront | None = None) -> Path:
     """Build the report of a results folder and write it (default ``folder/report.html``);
-    ``semi_active``: see :func:`build_context`."""
+    ``semi_active``, ``semi``: see :func:`build_context`."""
     res = load_results(folder)
     target = Path(out) if out is not None else res.folder / "report.html"
-    html = render(build_context(res, semi_active))
+    html = render(build_context(res, semi_active, semi))
     return atomic_write_text(target, html)

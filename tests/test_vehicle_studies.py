@@ -496,3 +496,55 @@ def test_ipopt_vehicle_front_is_exact_feasible_and_not_dominated_by_a_fine_grid(
         assert not np.any(np.all(G < f * (1 - 1e-6), axis=1)), f
     # the worst-wheel anchor reaches the grid's best worst-wheel force (the epigraph removes the kink)
     assert front.F[:, 0].min() <= G[:, 0].min() * (1 + 1e-9)
+
+
+# ----- IPOPT's objective pieces over operating points ----------------------------------------------
+VEHICLE_STUDY = Path(__file__).resolve().parents[1] / "studies" / "vehicle.toml"
+
+
+def _vehicle_study_with_points(tmp_path: Path, points: int, objectives: str | None = None) -> Path:
+    """studies/vehicle.toml with ``points`` operating points (ISO B/C, 10, 13, … m/s, equal weights)."""
+    rows = ",\n".join(f'  {{ class = "{"BC"[i % 2]}", speed = {10.0 + 3 * i}, weight = 1.0 }}' for i in range(points))
+    text = VEHICLE_STUDY.read_text(encoding="utf-8").replace('[road]\nclass = "C"\nspeed = 20.0', f"[road]\npoints = [\n{rows}\n]")
+    assert "points = [" in text
+    if objectives is not None:
+        text = re.sub(r"^objectives = .*$", f"objectives = {objectives}", text, count=1, flags=re.M)
+    path = tmp_path / f"vehicle-{points}.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_objective_pieces_count_what_symbolic_builds(tmp_path: Path) -> None:
+    """The count made without casadi equals the pieces symbolic() returns: a worst-wheel objective
+    over 3 operating points is one choice of wheel per point, 4·4·4 = 64; a_v at the seat is one."""
+    import casadi as ca
+
+    problem = VehicleProblem(load_study(_vehicle_study_with_points(tmp_path, 3, '["contact_force_worst", "seat_comfort_av", "motor_rattle_mean"]')))
+    assert problem.objective_pieces() == {"contact_force_worst": 64, "seat_comfort_av": 1, "motor_rattle_mean": 1}
+    F, _ = problem.symbolic(ca.MX.sym("x", len(problem.variables)))
+    assert [len(symbolic_pieces(f)) for f in F] == [64, 1, 1]
+
+
+def test_ipopt_refuses_too_many_objective_pieces_before_any_work(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """7 operating points: 4^7 = 16384 pieces of the worst-wheel objective > 4096, one line naming
+    road.points, exit 2, before the coarse grid is evaluated or a casadi expression is built, nothing
+    written; 6 points (4^6 = 4096) pass the check."""
+    from mounttune.cli import main
+    from mounttune.optimizers.ipopt import MAX_PIECES
+
+    def never(*args: object, **kwargs: object) -> None:
+        raise AssertionError("work started")
+
+    monkeypatch.setattr(VehicleProblem, "evaluate", never)
+    monkeypatch.setattr(VehicleProblem, "symbolic", never)
+    study = _vehicle_study_with_points(tmp_path, 7)
+    out = tmp_path / "out"
+    assert main(["pareto", str(study), "--optimizer", "ipopt", "--out", str(out), "--no-plot"]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mounttune: error: road.points must ") and lines[0].endswith("got 7")
+    assert "4^7 = 16384" in lines[0] and "at most 4096" in lines[0] and "ipopt" in lines[0]
+    assert captured.out == "" and not out.exists()
+    VehicleProblem(load_study(_vehicle_study_with_points(tmp_path, 6))).check_pieces(MAX_PIECES, "ipopt")
+    with pytest.raises(InputError, match="road.points"):
+        VehicleProblem(load_study(_vehicle_study_with_points(tmp_path, 7))).check_pieces(MAX_PIECES, "ipopt")

@@ -26,10 +26,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import InputError
 from ..metrics.vehicle_metrics import (
     metric_pieces,
     metric_sources,
     metric_value,
+    piece_count,
     rms_outputs,
 )
 from ..metrics.vehicle_rms import COMFORT_OUTPUT, WEIGHTED_OUTPUTS, vehicle_rms
@@ -181,6 +183,46 @@ class VehicleProblem:
                 F.append([ca.sqrt(sum(float(w) * v**2 for w, v in zip(self._weights, choice))) for choice in itertools.product(*vals)])
         C: list[Any] = [[c.sigma * v for vals in pieces(c.metric) for v in vals] for c in self.study.constraints]
         return F, C
+
+    def objective_pieces(self) -> dict[str, int]:
+        """How many smooth pieces :meth:`symbolic` gives for each objective, without building them.
+
+        Returns
+        -------
+        dict of str to int
+            Objective name → ``k**P``: ``k`` pieces per operating point
+            (:func:`~mounttune.metrics.vehicle_metrics.piece_count`, 4 for a worst-wheel metric) and
+            one choice per point of ``P`` operating points (the product in :meth:`symbolic`).
+        """
+        return {o: piece_count(o, self.motor) ** len(self.study.road) for o in self.objectives}
+
+    def check_pieces(self, cap: int, optimizer: str) -> None:
+        """Refuse a study with an objective of more than ``cap`` pieces (one epigraph constraint each
+        for ``optimizer``), before anything is built.
+
+        Parameters
+        ----------
+        cap : int
+            The largest number of pieces one objective may have.
+        optimizer : str
+            The optimiser's name, for the message.
+
+        Raises
+        ------
+        InputError
+            Naming ``road.points`` (the operating points multiply the pieces) with their number.
+        """
+        counts = self.objective_pieces()
+        worst = max(counts, key=lambda o: counts[o])
+        if counts[worst] <= cap:
+            return
+        points, k = len(self.study.road), piece_count(worst, self.motor)
+        raise InputError(
+            "road.points", points,
+            f"be few enough for optimizer {optimizer}: objective {worst} has {k} pieces per operating point, "
+            f"{k}^{points} = {counts[worst]} in all (one IPOPT constraint each; at most {cap}); "
+            f"use fewer points, a _mean metric, or optimizer grid or optuna",
+        )
 
     # ----- baselines ---------------------------------------------------------------------------
     def evaluate_baselines(self) -> dict[str, Evaluation]:

@@ -42,7 +42,7 @@ from ..models.vehicle import CORNERS, VehicleSpec
 from ..units import WHEEL_AGGREGATES
 from .vehicle_rms import COMFORT_OUTPUT, WEIGHTED_OUTPUTS
 
-__all__ = ["AGGREGATES", "metric_names", "metric_pieces", "metric_sources", "metric_value", "rms_outputs", "SEAT_METRICS"]
+__all__ = ["AGGREGATES", "metric_names", "metric_pieces", "piece_count", "metric_sources", "metric_value", "rms_outputs", "SEAT_METRICS"]
 
 
 AGGREGATES: dict[str, str] = WHEEL_AGGREGATES  # suffix -> what it means
@@ -133,6 +133,33 @@ def metric_pieces(
     if suffix == "mean":
         return [(parts[0] + parts[1] + parts[2] + parts[3]) / 4.0]
     return parts
+
+
+def piece_count(name: str, motor: str) -> int:
+    """How many pieces :func:`metric_pieces` gives for ``name`` on a vehicle with a known corner
+    spec, without evaluating anything (to bound an epigraph before it is built).
+
+    Parameters
+    ----------
+    name : str
+        A vehicle metric name.
+    motor : str
+        The motor position (``mount_sag`` has its two axles' pieces only for a suspended motor).
+
+    Returns
+    -------
+    int
+        4 for a worst-of-wheels metric, 2 for ``mount_sag`` of a suspended motor, else 1.
+
+    >>> piece_count("contact_force_worst", "suspended"), piece_count("mount_sag", "suspended"), piece_count("cg_accel", "suspended")
+    (4, 2, 1)
+    """
+    if name == "mount_sag":
+        return 2 if motor == "suspended" else 1
+    base, _, suffix = name.rpartition("_")
+    if suffix in AGGREGATES:
+        return 1 if suffix == "mean" else len(CORNERS)
+    return 1
 
 
 def _max(parts: list[Any], ops: Any) -> Any:

@@ -50,10 +50,16 @@ from .contract import (
 from .front import Candidates, Front, Provenance, violation
 from .grid import check_grid_size, grid_designs, require_finite
 
-__all__ = ["BACKOFF", "IpoptSettings", "MAX_POINTS", "OPTIMIZER", "run"]
+__all__ = ["BACKOFF", "IpoptSettings", "MAX_PIECES", "MAX_POINTS", "OPTIMIZER", "run"]
 
 BACKOFF = 1e-9  # normalised constraint back-off, (value − limit)/|limit|
 MAX_POINTS = 1000  # one IPOPT solve per front point (up to max_iter iterations each): bounds the sweep
+# Pieces of one objective (epigraph constraints). A worst-wheel objective over P operating points
+# has 4^P; building the vehicle's casadi graph and its solvers took 12 s for 4096 pieces
+# (6 points: 8.2 s expressions, 3.8 s nlpsol) and 41 s for 16384 (7 points), ~2.5-3 ms a piece,
+# x4 per added point (2-core machine under load). 4096 keeps the setup within the cost of a few
+# IPOPT iterations (~1.5-2.5 s each on the vehicle) and stops the 4^P growth before it costs minutes.
+MAX_PIECES = 4096
 
 
 @dataclass(frozen=True)
@@ -85,6 +91,9 @@ def run(problem: Problem, settings: IpoptSettings, seed: int | None = None, prog
     if m > 2:
         raise InputError("optimizer", "ipopt", f"be used with one or two objectives (the study has {m}); use grid or optuna")
     settings.check_size(len(problem.variables))
+    check_pieces = getattr(problem, "check_pieces", None)  # the vehicle's 4^P objective pieces, before any work
+    if check_pieces is not None:
+        check_pieces(MAX_PIECES, "ipopt")
     import casadi as ca
 
     points = settings.points if m == 2 else 1

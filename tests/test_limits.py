@@ -267,6 +267,26 @@ def test_limits_command_json(capsys):
     assert out["active"]["force_budget_N"]["mount"] > 0
 
 
+@pytest.mark.parametrize("study, flags, vectors", [
+    ("three-objectives", [], 231),  # default 21 per edge: 20 divisions of the triangle, 21·22/2
+    ("three-objectives", ["--weights", "5"], 15),  # 5·6/2: the flag overrides the default
+    ("default", [], 41),  # two objectives: 41 as before
+    ("default", ["--weights", "7"], 7),
+])
+def test_limits_default_weights_depend_on_the_number_of_objectives(study, flags, vectors, capsys):
+    """`limits --json` solves one LQ point per weight vector, for each limit: 21 per simplex edge
+    by default for three objectives, 41 for two, ``--weights N`` when given."""
+    import json
+
+    from mounttune.cli import main
+
+    assert main(["limits", str(DEFAULT.parent / f"{study}.toml"), "--json", *flags, "--points", "30", "--no-semi-active"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for block in ("active", "active_with_suspension"):
+        assert len(out[block]["points"]) == vectors
+        assert len({tuple(p["weights"]) for p in out[block]["points"]}) == vectors
+
+
 def test_limits_command_refuses_a_study_beyond_the_mount(tmp_path, capsys):
     from mounttune.cli import main
 
@@ -298,9 +318,9 @@ def test_limits_on_every_shipped_study_answers_or_refuses_in_one_line(study, cap
 
     if study.stem == "compare":
         pytest.skip("a designs file for `mounttune compare`, not a study")
-    # the three-objective study at the default 41 weights per edge (861 weight vectors): the
-    # stalled dual solve appeared there, not on coarse grids
-    weights = [] if study.stem == "three-objectives" else ["--weights", "5"]
+    # the three-objective study at 41 weights per edge (861 weight vectors, the default before it
+    # became 21 for three objectives): the stalled dual solve appeared there, not on coarse grids
+    weights = ["--weights", "41"] if study.stem == "three-objectives" else ["--weights", "5"]
     rc = main(["limits", str(study), "--json", *weights, "--points", "60", "--no-semi-active"])
     captured = capsys.readouterr()
     if study.stem in REFUSED:

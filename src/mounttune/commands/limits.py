@@ -38,11 +38,18 @@ from ..optimizers.pareto import default_reference_point, hypervolume
 from ..report.tables import format_table, print_json
 from .pareto import default_study_path
 
-__all__ = ["add_arguments", "HELP", "run", "SEMI_ACTIVE_NOTE"]
+__all__ = ["add_arguments", "default_weights", "HELP", "run", "SEMI_ACTIVE_NOTE"]
 
 HELP = "the study's passive front against the exact limit of an active mount (LQ state feedback under the study's constraints)"
 
 SEMI_ACTIVE_NOTE = "not computed (--no-semi-active)"
+# --weights default, per simplex edge: 41 for one or two objectives (41 weight vectors per limit);
+# 21 for three or more: 231 vectors for three instead of 861 at 41. On studies/three-objectives.toml
+# the active-mount limit's hypervolume (computed points only, a lower bound) is 3.7 % below 41's
+# (0.12356 vs 0.12826) and the passive fraction, an upper bound, 0.744 instead of 0.717; the whole
+# command 12.0 s instead of 28.3 s wall (13 per edge: 9.4 s, but 11.2 % below, fraction 0.807).
+DEFAULT_WEIGHTS_TWO = 41
+DEFAULT_WEIGHTS_MORE = 21
 MOUNT_VARIABLES = {"k3", "c3"}
 SUSPENSION_VARIABLES = {"k3", "c3", "k2", "c2"}
 
@@ -51,11 +58,31 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("study", nargs="?", help="study file (TOML); default studies/default.toml")
     p.add_argument("--json", action="store_true", help="print the fronts and figures as JSON")
     p.add_argument("--budget", type=float, help="RMS force budget per actuator, N (default: the largest RMS mount force on the passive front)")
-    p.add_argument("--weights", type=int, default=41, help="weight vectors per simplex edge on the limit front (default 41)")
+    p.add_argument("--weights", type=int,
+                   help=f"weight vectors per simplex edge on the limit front (default {DEFAULT_WEIGHTS_TWO} for two objectives; "
+                   f"{DEFAULT_WEIGHTS_MORE} for three or more, 231 vectors for three: on studies/three-objectives.toml the limit "
+                   f"hypervolume, a lower bound, 3.7 %% below {DEFAULT_WEIGHTS_TWO}'s, in under half the time)")
     p.add_argument("--points", type=int, help="grid points per variable for the passive front (default: the study's [optimizer.grid])")
     p.add_argument("--no-semi-active", dest="semi_active", action="store_false", help="skip the semi-active front (a random-road simulation, a few seconds)")
     p.add_argument("--c-min", type=float, help="semi-active damper's lowest damping, N·s/m (default: the study's c3 low bound)")
     p.add_argument("--c-max", type=float, help="semi-active damper's highest damping, N·s/m (default: the study's c3 high bound)")
+
+
+def default_weights(objectives: int) -> int:
+    """The ``--weights`` default for a study of ``objectives`` objectives (per simplex edge).
+
+    Parameters
+    ----------
+    objectives : int
+        Number of objectives.
+
+    Returns
+    -------
+    int
+        :data:`DEFAULT_WEIGHTS_TWO` (41) for one or two; :data:`DEFAULT_WEIGHTS_MORE` (21) for
+        more, where the simplex lattice has ``C(n + m − 2, m − 1)`` vectors (861 at 41 for three).
+    """
+    return DEFAULT_WEIGHTS_TWO if objectives <= 2 else DEFAULT_WEIGHTS_MORE
 
 
 def _reference(study: Study, problem: QuarterCarProblem, passive: Front) -> np.ndarray:
@@ -105,6 +132,7 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.weights is not None and args.weights < 3:
         raise InputError("--weights", args.weights, "be at least 3")
+    weights = args.weights if args.weights is not None else default_weights(len(study.objectives))
     c_min = getattr(args, "c_min", None)
     c_max = getattr(args, "c_max", None)
     if c_min is not None:
@@ -121,9 +149,9 @@ def run(args: argparse.Namespace) -> int:
     if passive.empty:
         raise InputError("study", study.name, "have feasible passive designs (none on the grid satisfies the constraints)")
     ref = _reference(study, problem, passive)
-    active = limit_front(study, ("mount",), budget=args.budget, passive=passive, weights=args.weights)
+    active = limit_front(study, ("mount",), budget=args.budget, passive=passive, weights=weights)
     budget = args.budget if args.budget is not None else active.budgets["mount"]
-    both = limit_front(study, ("mount", "suspension"), budget=budget, passive=passive, weights=args.weights)
+    both = limit_front(study, ("mount", "suspension"), budget=budget, passive=passive, weights=weights)
     cmp = compare_with_limit(active, passive.F, ref)
     cmp2 = compare_with_limit(both, passive.F, ref)
     semi = semi_active_front(study, passive, SemiActiveSettings(c_min=c_min, c_max=c_max)) if getattr(args, "semi_active", True) else None

@@ -637,8 +637,8 @@ SQUEEZED = (STUDY.replace("points = 40", "points = 4").replace("max = 0.010", "m
 
 
 def test_pareto_semi_active_failure_leaves_the_older_results_untouched(tmp_path: Path) -> None:
-    """No feasible semi-active design: one line, exit 2, found before anything is written, so the
-    folder still holds the older run's results with the report of that front."""
+    """No feasible semi-active design, or a limit front that fails: one line, exit 2, found before
+    anything is written, so the folder still holds the older run's results with the report of that front."""
     ok, squeezed, out = tmp_path / "ok.toml", tmp_path / "squeezed.toml", tmp_path / "o"
     ok.write_text(STUDY.replace("points = 40", "points = 12"))
     squeezed.write_text(SQUEEZED)
@@ -649,6 +649,27 @@ def test_pareto_semi_active_failure_leaves_the_older_results_untouched(tmp_path:
     assert p.returncode == 0, p.stderr  # the passive front is feasible: the failure is the semi-active one's
     p = mounttune("pareto", str(squeezed), "--out", str(out), "--no-plot", "--semi-active")
     _one_line_exit_2(p, "feasible semi-active designs", "small")
+    assert {x.name: x.read_bytes() for x in out.iterdir()} == before
+    # without the flag the report's limit fails on this study (its dual solve does not converge
+    # against a mount-force bound equal to the force budget): also found before anything is written
+    p = mounttune("pareto", str(squeezed), "--out", str(out), "--no-plot")
+    _one_line_exit_2(p, "limit front")
+    assert {x.name: x.read_bytes() for x in out.iterdir()} == before
+
+
+def test_study_export_limit_failure_leaves_the_older_results_untouched(tmp_path: Path) -> None:
+    """`mounttune study export` of the squeezed study (its report's limit solve fails): one line,
+    exit 2, before anything is written — the folder keeps the older results and their report."""
+    ok, squeezed, out = tmp_path / "ok.toml", tmp_path / "squeezed.toml", tmp_path / "o"
+    ok.write_text(STUDY.replace("points = 40", "points = 12"))
+    squeezed.write_text(SQUEEZED)
+    assert mounttune("pareto", str(ok), "--out", str(out), "--no-plot", cwd=tmp_path).returncode == 0
+    before = {x.name: x.read_bytes() for x in out.iterdir()}
+    for action, *more in (("create",), ("work", "--total-trials", "20")):
+        p = mounttune("study", action, str(squeezed), *more, cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+    p = mounttune("study", "export", str(squeezed), "--out", str(out), cwd=tmp_path)
+    _one_line_exit_2(p, "limit front")
     assert {x.name: x.read_bytes() for x in out.iterdir()} == before
 
 

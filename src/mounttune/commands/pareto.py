@@ -5,9 +5,9 @@ evaluated candidate (``candidates.npz``) and the HTML report ``report.html`` to 
 (or ``--out``; with ``--semi-active`` the report also shows the simulated semi-active front), prints a summary table with the baselines and the improvement over each, or with
 ``--json`` the report described in ``docs/optimisation.md``; the HTML report's path is printed last
 (not with ``--json``, whose stdout stays one JSON document). A study whose constraints nothing satisfies exits 2 after
-printing its least-infeasible candidates. With ``--semi-active`` the semi-active front is simulated
-before anything is written (a study without a feasible semi-active design exits 2 and leaves the
-folder as it was); whenever results are written an older ``report.html`` goes with them, so a
+printing its least-infeasible candidates. The report's limit front (and with ``--semi-active`` its
+semi-active front) is computed before anything is written (a study without a feasible semi-active
+design, or whose limit solve fails, exits 2 and leaves the folder as it was); whenever results are written an older ``report.html`` goes with them, so a
 report that then fails leaves none of an older front.
 """
 
@@ -125,13 +125,13 @@ def run(args: argparse.Namespace) -> int:
     finally:
         close()
     wall = time.perf_counter() - t0
-    semi = None
-    if semi_active and not front.empty:  # an empty front's report has no limit section, so no semi-active front
-        from ..design.semiactive import SemiActiveSettings, semi_active_front
+    limit, semi = None, None
+    if not args.no_report:
+        from ..report.html import limit_fronts
 
-        # before anything is written: a study with no feasible semi-active design exits 2 with the
-        # older results folder untouched, its report still that of its own front
-        semi = semi_active_front(study, front, SemiActiveSettings())
+        # before anything is written: a study with no feasible semi-active design, or a limit solve
+        # that fails, exits 2 with an older results folder untouched, its report still its own front's
+        limit, semi = limit_fronts(study, front, semi_active)
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall
@@ -161,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_report:
         from ..report.html import write_report
 
-        html = write_report(out, semi_active=semi_active, semi=semi)
+        html = write_report(out, semi_active=semi_active, semi_front=semi, active_limit=limit)
         if not args.json:  # with --json stdout stays one JSON document; the report is RESULTS_DIR/report.html
             print(f"report: {html}")
     if front.empty:

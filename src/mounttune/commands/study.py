@@ -9,7 +9,8 @@
   processes on any number of machines (see :mod:`mounttune.optimizers.optuna` for how they share it);
   a progress bar on a terminal.
 * ``status [--json]`` prints ``{"complete", "running", "failed", "pruned", "waiting", "workers_seen", "best"}``.
-* ``export [--out DIR]`` writes the front (``front.json``, ``front.csv``, as ``mounttune pareto``) and
+* ``export [--out DIR]`` writes the front (``front.json``, ``front.csv``, as ``mounttune pareto``; the report's
+  limit front is computed first, so its failure writes nothing) and
   every trial (``trials.csv``, ``trials.json``).
 
 The default storage is the journal file ``results/<study>/optuna.journal``; ``--storage`` takes a
@@ -267,7 +268,7 @@ def _status(args: argparse.Namespace, study: Study, path: Path) -> int:
 
 def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     """The stored study's front and trials, and its HTML report, as one result set (like ``pareto``)."""
-    from ..report.html import write_report
+    from ..report.html import limit_fronts, write_report
 
     stored = _open(args, study, create=False)
     _check(stored, study, path)
@@ -286,8 +287,10 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     extra = input_writers(out, study_bytes, front)
     extra[out / "trials.json"] = lambda tmp: tmp.write_text(trials_json, encoding="utf-8")
     extra[out / "trials.csv"] = lambda tmp: tmp.write_text(trials_csv, encoding="utf-8")
-    written = write_results(out, report, front, None, "--out", extra=extra)
-    html = write_report(out)
+    limit, _ = limit_fronts(study, front)  # before anything is written: a failing limit solve leaves the folder as it was
+    # an older report.html goes with the new set, so a report that still fails leaves none of an older front
+    written = write_results(out, report, front, None, "--out", extra=extra, stale=("report.html",))
+    html = write_report(out, active_limit=limit)
     print(f"wrote {', '.join(str(p) for p in written)} ({len(records)} trials, front of {len(front)})")
     print(f"report: {html}")
     return 0

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..design.baselines import baseline_cars
-from ..design.limits import compare_with_limit, limit_front
+from ..design.limits import LimitFront, compare_with_limit, limit_front
 from ..design.problem import QuarterCarProblem
 from ..design.semiactive import (
     SemiActiveFront,
@@ -54,7 +54,7 @@ from .files import atomic_write_text
 from .results import Results, __version__, load_results
 from .robustness import MAX_SAMPLES, Robustness, robustness
 
-__all__ = ["ACTIVE_TOL", "build_context", "check_semi_active", "chosen_designs", "limit_unavailable", "METHODS", "quantity", "render", "vehicle_figure", "VEHICLE_ROADS", "vehicle_trace", "write_report"]
+__all__ = ["ACTIVE_TOL", "build_context", "check_semi_active", "limit_fronts", "chosen_designs", "limit_unavailable", "METHODS", "quantity", "render", "vehicle_figure", "VEHICLE_ROADS", "vehicle_trace", "write_report"]
 
 ACTIVE_TOL = 0.02  # a constraint is active when its value is within 2 % of its limit
 FRF_OUTPUTS = ("body_accel", "contact_force", "suspension_travel", "motor_rattle")
@@ -209,7 +209,8 @@ def _vehicle_road_holding(spec: VehicleSpec, motor: str, study: Study) -> dict[s
             "point": f"ISO {point.road_class} at {point.speed:g} m/s", "validity": vehicle_spectral_warnings(r)}
 
 
-def build_context(res: Results, semi_active: bool = False, semi: SemiActiveFront | None = None) -> dict[str, Any]:
+def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiveFront | None = None,
+                  active_limit: LimitFront | None = None) -> dict[str, Any]:
     """Everything the template shows, as plain values (see the module docstring).
 
     Parameters
@@ -220,11 +221,14 @@ def build_context(res: Results, semi_active: bool = False, semi: SemiActiveFront
         Also simulate the semi-active front (a few seconds) and show it beside the active limit;
         the caller checks the study first (:func:`check_semi_active`). Without it the context is
         the same as before the option existed.
-    semi : SemiActiveFront, optional
+    semi_front : SemiActiveFront, optional
         With ``semi_active``: the semi-active front already computed for this study and front
         (:func:`~mounttune.design.semiactive.semi_active_front`, default settings), so
         ``mounttune pareto`` can find a failure before it writes anything and not simulate twice;
         None simulates it here.
+    active_limit : LimitFront, optional
+        The active-mount limit front already computed for this study and front
+        (:func:`limit_fronts`); None computes it here when the report has a limit section.
 
     Returns
     -------
@@ -320,7 +324,7 @@ def build_context(res: Results, semi_active: bool = False, semi: SemiActiveFront
         })
 
     # ---- the limit front (exact, two objectives)
-    limit = _limit(study, front, data.get("reference_point"), chosen, semi_active, semi)
+    limit = _limit(study, front, data.get("reference_point"), chosen, semi_active, semi_front, active_limit)
     semi = limit.get("semi") if limit else None
 
     # ---- figures
@@ -470,20 +474,54 @@ def check_semi_active(study: Study) -> None:
         )
 
 
+def limit_fronts(study: Study, front: Any, semi_active: bool = False) -> tuple[LimitFront | None, SemiActiveFront | None]:
+    """The report's limit front and, with ``semi_active``, its semi-active front, computed from the
+    in-memory front so that ``mounttune pareto`` finds their failures before it writes anything.
+
+    Parameters
+    ----------
+    study : Study
+        The study (checked with :func:`check_semi_active` when ``semi_active``).
+    front : Front
+        The optimiser's front, the one the results folder will hold.
+    semi_active : bool
+        Also the semi-active front (a few seconds).
+
+    Returns
+    -------
+    tuple
+        ``(limit, semi)``: what :func:`build_context` takes as ``active_limit`` and ``semi_front``;
+        ``(None, None)`` when the report has no limit section (:func:`limit_unavailable`, or an
+        empty front).
+
+    Raises
+    ------
+    MounttuneError
+        As :func:`~mounttune.design.semiactive.semi_active_front` (no feasible semi-active design;
+        computed first, the failure ``--semi-active`` adds) and
+        :func:`~mounttune.design.limits.limit_front` (e.g. a dual solve that does not converge).
+    """
+    if limit_unavailable(study) is not None or not len(front):
+        return None, None
+    semi = semi_active_front(study, front, SemiActiveSettings()) if semi_active else None
+    return limit_front(study, ("mount",), passive=front, weights=41), semi
+
+
 def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], semi_active: bool = False,
-           semi: SemiActiveFront | None = None) -> dict[str, Any] | None:
+           semi: SemiActiveFront | None = None, lim: LimitFront | None = None) -> dict[str, Any] | None:
     """The active-mount limit front and the comparison with ``front`` for the report, or a reason
     why not (``{"reason": …}``): only for two objectives (the comparison's brackets are 2-D) and
     for the studies ``mounttune limits`` accepts. About 1 s (41 Riccati-based solves). With
     ``semi_active`` also the semi-active front (``"semi"``, :func:`_semi`; a few seconds, or ``semi``
-    when given)."""
+    when given); ``lim``: the limit front when already computed (:func:`limit_fronts`)."""
     why = limit_unavailable(study)
     if why is None and (not len(front) or reference is None):
         why = "needs a feasible front and a reference point"
     if why:
         return {"reason": why}
     ref = np.asarray(reference, dtype=float)
-    lim = limit_front(study, ("mount",), passive=front, weights=41)
+    if lim is None:
+        lim = limit_front(study, ("mount",), passive=front, weights=41)
     cmp = compare_with_limit(lim, front.F, ref)
     lo, hi = cmp.fraction_bracket
     dist = []
@@ -667,10 +705,10 @@ def render(context: dict[str, Any]) -> str:
 
 
 def write_report(folder: str | Path, out: str | Path | None = None, semi_active: bool = False,
-                 semi: SemiActiveFront | None = None) -> Path:
+                 semi_front: SemiActiveFront | None = None, active_limit: LimitFront | None = None) -> Path:
     """Build the report of a results folder and write it (default ``folder/report.html``);
-    ``semi_active``, ``semi``: see :func:`build_context`."""
+    ``semi_active``, ``semi_front``, ``active_limit``: see :func:`build_context`."""
     res = load_results(folder)
     target = Path(out) if out is not None else res.folder / "report.html"
-    html = render(build_context(res, semi_active, semi))
+    html = render(build_context(res, semi_active, semi_front, active_limit))
     return atomic_write_text(target, html)

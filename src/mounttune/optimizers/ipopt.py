@@ -55,9 +55,9 @@ __all__ = ["BACKOFF", "IpoptSettings", "MAX_PIECES", "MAX_POINTS", "OPTIMIZER", 
 BACKOFF = 1e-9  # normalised constraint back-off, (value − limit)/|limit|
 MAX_POINTS = 1000  # one IPOPT solve per front point (up to max_iter iterations each): bounds the sweep
 # Pieces of one objective (epigraph constraints). A worst-wheel objective over P operating points
-# has 4^P; building the vehicle's casadi graph and its solvers took 12 s for 4096 pieces
+# has 4^P; building the vehicle's casadi expressions and one solver took 12 s for 4096 pieces
 # (6 points: 8.2 s expressions, 3.8 s nlpsol) and 41 s for 16384 (7 points), ~2.5-3 ms a piece,
-# x4 per added point (2-core machine under load). 4096 keeps the setup within the cost of a few
+# x4 per added point (2-core machine shared with a test run; the sweep builds two solvers). 4096 keeps the setup within the cost of a few
 # IPOPT iterations (~1.5-2.5 s each on the vehicle) and stops the 4^P growth before it costs minutes.
 MAX_PIECES = 4096
 

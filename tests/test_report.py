@@ -628,8 +628,9 @@ SQUEEZED = (STUDY.replace("points = 40", "points = 4").replace("max = 0.010", "m
 
 
 def test_pareto_semi_active_failure_leaves_the_older_results_untouched(tmp_path: Path) -> None:
-    """No feasible semi-active design, or a limit front that fails: one line, exit 2, found before
-    anything is written, so the folder still holds the older run's results with the report of that front."""
+    """No feasible semi-active design with ``--semi-active``: one line, exit 2, found before anything
+    is written, so the folder still holds the older run's results with the report of that front.
+    Without the flag a limit solve that fails does not stop the run: the report says why."""
     ok, squeezed, out = tmp_path / "ok.toml", tmp_path / "squeezed.toml", tmp_path / "o"
     ok.write_text(STUDY.replace("points = 40", "points = 12"))
     squeezed.write_text(SQUEEZED)
@@ -642,15 +643,25 @@ def test_pareto_semi_active_failure_leaves_the_older_results_untouched(tmp_path:
     _one_line_exit_2(p, "feasible semi-active designs", "small")
     assert {x.name: x.read_bytes() for x in out.iterdir()} == before
     # without the flag the report's limit fails on this study (its dual solve does not converge
-    # against a mount-force bound equal to the force budget): also found before anything is written
+    # against a mount-force bound equal to the force budget): an addition to the report, so the
+    # results and the report are written, the report says why it has no limit front, stderr warns
     p = mounttune("pareto", str(squeezed), "--out", str(out), "--no-plot")
-    _one_line_exit_2(p, "limit front")
-    assert {x.name: x.read_bytes() for x in out.iterdir()} == before
+    assert p.returncode == 0, p.stderr
+    _no_limit_front_said(p, out)
 
 
-def test_study_export_limit_failure_leaves_the_older_results_untouched(tmp_path: Path) -> None:
-    """`mounttune study export` of the squeezed study (its report's limit solve fails): one line,
-    exit 2, before anything is written — the folder keeps the older results and their report."""
+def _no_limit_front_said(p: subprocess.CompletedProcess[str], out: Path) -> None:
+    """One warning line on stderr and the report's sentence, both naming the failed limit solve."""
+    warning = [line for line in p.stderr.splitlines() if "active limit front" in line]
+    assert len(warning) == 1 and warning[0].startswith("mounttune: warning: the report shows no active limit front: its computation failed ("), p.stderr
+    assert "limit front" in warning[0].split("failed (", 1)[1]
+    text = (out / "report.html").read_text()
+    assert "Active limit front: not shown — its computation failed (" in text and "Traceback" not in p.stderr
+
+
+def test_study_export_with_a_failing_limit_solve_writes_the_report_saying_so(tmp_path: Path) -> None:
+    """`mounttune study export` of the squeezed study (its report's limit solve fails): the trials,
+    the front and the report are written, the report says why it shows no limit front."""
     ok, squeezed, out = tmp_path / "ok.toml", tmp_path / "squeezed.toml", tmp_path / "o"
     ok.write_text(STUDY.replace("points = 40", "points = 12"))
     squeezed.write_text(SQUEEZED)
@@ -660,8 +671,9 @@ def test_study_export_limit_failure_leaves_the_older_results_untouched(tmp_path:
         p = mounttune("study", action, str(squeezed), *more, cwd=tmp_path)
         assert p.returncode == 0, p.stderr
     p = mounttune("study", "export", str(squeezed), "--out", str(out), cwd=tmp_path)
-    _one_line_exit_2(p, "limit front")
-    assert {x.name: x.read_bytes() for x in out.iterdir()} == before
+    assert p.returncode == 0, p.stderr
+    _no_limit_front_said(p, out)
+    assert (out / "trials.json").exists() and before["report.html"] != (out / "report.html").read_bytes()
 
 
 def test_pareto_report_failure_leaves_no_older_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:

@@ -133,6 +133,8 @@ def run(args: argparse.Namespace) -> int:
         # before anything is written: a study with no feasible semi-active design, or a limit solve
         # that fails, exits 2 with an older results folder untouched, its report still its own front's
         limit, semi = limit_fronts(study, front, semi_active)
+        if isinstance(limit, str):  # the report is still written, saying why it has no limit front
+            print(f"mounttune: warning: the report shows no active limit front: {limit}", file=sys.stderr)
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall

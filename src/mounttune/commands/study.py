@@ -287,7 +287,9 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     extra = input_writers(out, copy, front)
     extra[out / "trials.json"] = lambda tmp: tmp.write_text(trials_json, encoding="utf-8")
     extra[out / "trials.csv"] = lambda tmp: tmp.write_text(trials_csv, encoding="utf-8")
-    limit, _ = limit_fronts(study, front)  # before anything is written: a failing limit solve leaves the folder as it was
+    limit, _ = limit_fronts(study, front)  # before anything is written
+    if isinstance(limit, str):  # the report is still written, saying why it has no limit front
+        print(f"mounttune: warning: the report shows no active limit front: {limit}", file=sys.stderr)
     # an older report.html goes with the new set, so a report that still fails leaves none of an older front
     written = write_results(out, report, front, None, "--out", extra=extra, stale=("report.html",))
     html = write_report(out, active_limit=limit)

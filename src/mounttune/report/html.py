@@ -28,7 +28,7 @@ from ..design.semiactive import (
 )
 from ..design.study import Study
 from ..design.vehicle_problem import VehicleProblem, baseline_vehicles, problem_for
-from ..errors import InputError
+from ..errors import InputError, MounttuneError
 from ..metrics.comfort import WK_OUTPUT, comfort_reaction
 from ..metrics.derived import DERIVED
 from ..metrics.exact import EXACT
@@ -210,7 +210,7 @@ def _vehicle_road_holding(spec: VehicleSpec, motor: str, study: Study) -> dict[s
 
 
 def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiveFront | None = None,
-                  active_limit: LimitFront | None = None) -> dict[str, Any]:
+                  active_limit: LimitFront | str | None = None) -> dict[str, Any]:
     """Everything the template shows, as plain values (see the module docstring).
 
     Parameters
@@ -226,9 +226,10 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
         (:func:`~mounttune.design.semiactive.semi_active_front`, default settings), so
         ``mounttune pareto`` can find a failure before it writes anything and not simulate twice;
         None simulates it here.
-    active_limit : LimitFront, optional
+    active_limit : LimitFront or str, optional
         The active-mount limit front already computed for this study and front
-        (:func:`limit_fronts`); None computes it here when the report has a limit section.
+        (:func:`limit_fronts`), or why its computation failed (the report says so instead); None
+        computes it here when the report has a limit section.
 
     Returns
     -------
@@ -474,7 +475,7 @@ def check_semi_active(study: Study) -> None:
         )
 
 
-def limit_fronts(study: Study, front: Any, semi_active: bool = False) -> tuple[LimitFront | None, SemiActiveFront | None]:
+def limit_fronts(study: Study, front: Any, semi_active: bool = False) -> tuple[LimitFront | str | None, SemiActiveFront | None]:
     """The report's limit front and, with ``semi_active``, its semi-active front, computed from the
     in-memory front so that ``mounttune pareto`` finds their failures before it writes anything.
 
@@ -492,23 +493,36 @@ def limit_fronts(study: Study, front: Any, semi_active: bool = False) -> tuple[L
     tuple
         ``(limit, semi)``: what :func:`build_context` takes as ``active_limit`` and ``semi_front``;
         ``(None, None)`` when the report has no limit section (:func:`limit_unavailable`, or an
-        empty front).
+        empty front); ``limit`` is a string — why the report shows no limit front — when its
+        computation failed without ``semi_active`` (the limit is an addition to the report: the
+        results and the report are still written, the report says why the limit is missing).
 
     Raises
     ------
     MounttuneError
         As :func:`~mounttune.design.semiactive.semi_active_front` (no feasible semi-active design;
-        computed first, the failure ``--semi-active`` adds) and
-        :func:`~mounttune.design.limits.limit_front` (e.g. a dual solve that does not converge).
+        computed first, the failure ``--semi-active`` adds) and, with ``semi_active`` (whose summary
+        is measured against the limit), :func:`~mounttune.design.limits.limit_front` (e.g. a dual
+        solve that does not converge).
     """
     if limit_unavailable(study) is not None or not len(front):
         return None, None
     semi = semi_active_front(study, front, SemiActiveSettings()) if semi_active else None
-    return limit_front(study, ("mount",), passive=front, weights=41), semi
+    try:
+        return limit_front(study, ("mount",), passive=front, weights=41), semi
+    except MounttuneError as exc:
+        if semi_active:
+            raise
+        return limit_failure(exc), None
+
+
+def limit_failure(exc: BaseException) -> str:
+    """Why the report shows no active limit front, when its computation raised ``exc``."""
+    return f"its computation failed ({exc})"
 
 
 def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], semi_active: bool = False,
-           semi: SemiActiveFront | None = None, lim: LimitFront | None = None) -> dict[str, Any] | None:
+           semi: SemiActiveFront | None = None, lim: LimitFront | str | None = None) -> dict[str, Any] | None:
     """The active-mount limit front and the comparison with ``front`` for the report, or a reason
     why not (``{"reason": …}``): only for two objectives (the comparison's brackets are 2-D) and
     for the studies ``mounttune limits`` accepts. About 1 s (41 Riccati-based solves). With
@@ -519,9 +533,16 @@ def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], sem
         why = "needs a feasible front and a reference point"
     if why:
         return {"reason": why}
+    if isinstance(lim, str):  # computed before and failed (:func:`limit_fronts`)
+        return {"reason": lim}
     ref = np.asarray(reference, dtype=float)
     if lim is None:
-        lim = limit_front(study, ("mount",), passive=front, weights=41)
+        try:
+            lim = limit_front(study, ("mount",), passive=front, weights=41)
+        except MounttuneError as exc:
+            if semi_active:
+                raise
+            return {"reason": limit_failure(exc)}
     cmp = compare_with_limit(lim, front.F, ref)
     lo, hi = cmp.fraction_bracket
     dist = []
@@ -705,7 +726,7 @@ def render(context: dict[str, Any]) -> str:
 
 
 def write_report(folder: str | Path, out: str | Path | None = None, semi_active: bool = False,
-                 semi_front: SemiActiveFront | None = None, active_limit: LimitFront | None = None) -> Path:
+                 semi_front: SemiActiveFront | None = None, active_limit: LimitFront | str | None = None) -> Path:
     """Build the report of a results folder and write it (default ``folder/report.html``);
     ``semi_active``, ``semi_front``, ``active_limit``: see :func:`build_context`."""
     res = load_results(folder)

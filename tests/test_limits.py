@@ -349,3 +349,70 @@ def test_semi_active_front_on_a_rubber_mount_study_replaces_the_mount(capsys):
     assert rc == 0, captured.err
     semi = json.loads(captured.out)["semi_active"]
     assert semi is not None and len(semi["front"]) >= 1
+
+
+# ----- two bounds on one output: the study's mount_force constraint beside the force budget ---------
+def _squeezed():
+    """The report tests' squeezed study (k3 ∈ [32000, 32003.2] N/m, mount_force ≤ 185.69 N) with
+    its passive front: the budget, the front's largest RMS mount force (185.687 N at k3 = 32003.2),
+    lies 1.6e-5 below the constraint, and with k3 = c3 = 0 in the plant both bound the same output."""
+    import tomllib
+
+    from test_report import SQUEEZED
+
+    from mounttune.design.study import parse_study
+
+    study = parse_study(tomllib.loads(SQUEEZED))
+    problem = QuarterCarProblem(study)
+    return study, optimize(problem, "grid", study.optimizer_settings("grid"), study.seed, None)
+
+
+def test_squeezed_study_limit_converges_and_matches_the_lmi():
+    """Regression: the dual Newton on both bounds (a singular Hessian: their gradients are
+    proportional) did not converge (KKT residual 1.7e2 at t = 0.5). Reference: the SDP of the same
+    problem with both bounds (cvxpy, CLARABEL; it has no trouble with a redundant constraint);
+    the passive designs' exact RMS (Åström's recursion) must lie on or above the limit."""
+    study, front = _squeezed()
+    lim = limit_front(study, ("mount",), passive=front, weights=41)
+    assert max(pt.kkt_residual for pt in lim.points) <= 1e-8
+    assert lim.budgets["mount"] < 185.69 and lim.budgets["mount"] == pytest.approx(185.687, abs=1e-3)
+    k = len(lim.points) // 2
+    pt, t = lim.points[k], lim.weights[k]
+    w = {o: t[j] * lim.wmean / lim.scales[j] ** 2 for j, o in enumerate(lim.objectives)}
+    cost, var = lmi_limit(lim.plant, SPECTRUM, w, pt.bounds)
+    assert cost == pytest.approx(pt.cost, rel=1e-7)  # observed 2e-10
+    assert var["actuator_force_mount"] == pytest.approx(pt.bounds["actuator_force_mount"], rel=1e-6)  # the budget binds
+    assert pt.multipliers["mount_force"] == 0.0 and pt.multipliers["actuator_force_mount"] > 0
+    assert np.max(lim.lower_bound_violation(front.F)) <= 1e-9
+
+
+@pytest.mark.parametrize(
+    "force_bounds",
+    [
+        {"mount_force": 185.69**2, "actuator_force_mount": 185.687**2},  # the budget binds
+        {"mount_force": 185.69**2, "actuator_force_mount": 200.0**2},  # the constraint binds (it keeps the budget's floor)
+        {"twice_mount_force": 4 * 185.0**2, "actuator_force_mount": 185.687**2},  # y = 2f: 185 N binds
+    ],
+)
+def test_bounds_on_one_output_are_one_constraint(force_bounds):
+    """Bounds on outputs with proportional rows (one variance up to α²) are one constraint: the
+    tightest binds with λ > 0, the others have λ = 0, and the optimum is the SDP's with all of them."""
+    import dataclasses
+
+    study, _ = _squeezed()
+    car = study.car.kelvin_voigt().with_(k3=0.0, c3=0.0)
+    p = plant(car, ("mount",), ["body_accel", "contact_force", "motor_rattle", "mount_force"])
+    p = dataclasses.replace(p, C=p.C | {"twice_mount_force": 2 * p.C["mount_force"]}, Du=p.Du | {"twice_mount_force": 2 * p.Du["mount_force"]})
+    weights = {"body_accel": 0.43, "contact_force": 1.08e-6}
+    bounds = {"motor_rattle": 0.005**2} | force_bounds
+    cost, var = lmi_limit(p, SPECTRUM, weights, bounds)
+    # also from zero multipliers (a warm start where the force bounds were slack): the kept bound
+    # keeps the floor of the budget that keeps R regular, whichever of the two it is
+    for start in (None, {k: 0.0 for k in bounds}):
+        r = solve_constrained(p, SPECTRUM, weights, bounds, start=start)
+        assert r.kkt_residual <= 1e-10
+        assert cost == pytest.approx(r.cost, rel=1e-7)  # observed ≤ 4e-9
+    tight = min(force_bounds, key=lambda k: force_bounds[k] / (4.0 if k.startswith("twice") else 1.0))
+    for k in force_bounds:
+        assert (r.multipliers[k] > 0) == (k == tight), (k, r.multipliers)
+    assert r.variances[tight] == pytest.approx(bounds[tight], rel=1e-9)

@@ -468,7 +468,13 @@ def solve_constrained(
     """
     if not spectrum.is_white_velocity:
         raise InputError("spectrum", spectrum.describe(), "have w = 2 and no band limits for the exact LQ limit")
-    names = list(bounds)
+    every = list(bounds)
+    # bounds on the same output (rows C, Du proportional: one variance up to a factor) are one
+    # constraint: only the tightest enters the dual (two would make its Hessian singular — the
+    # study's mount_force bound next to the mount actuator's budget, both the actuator force once
+    # k3 = c3 = 0); the others keep λ = 0 and are checked at the end
+    same = _same_output_bounds(p, bounds)
+    names = [k for k in every if same[k][0] == k]
     level = 0.5 * spectrum.white_velocity_psd
     b = np.array([bounds[k] for k in names], dtype=float)
     pen = np.asarray(penalty, dtype=float) if penalty is not None else np.zeros(len(p.actuators))
@@ -490,7 +496,8 @@ def solve_constrained(
     regular = {FORCE_OUTPUT[a] for a, r0 in zip(p.actuators, pen) if r0 == 0.0}
     if "mount" in p.actuators:
         regular.add("motor_rattle")
-    if "mount" in p.actuators and "motor_rattle" not in names and weights.get("motor_rattle", 0.0) <= 0.0:
+    regular = {same[k][0] if k in same else k for k in regular}  # a floor passes to the kept bound of its output
+    if "mount" in p.actuators and "motor_rattle" not in every and weights.get("motor_rattle", 0.0) <= 0.0:
         raise InputError("bounds", sorted(bounds), "bound or weight 'motor_rattle' for the mount actuator (the free motor is otherwise unobservable)")
     floor = np.array([1e-8 if k in regular else 0.0 for k in names])
     lam = np.array([float((start or {}).get(k, 1.0)) for k in names])
@@ -544,9 +551,55 @@ def solve_constrained(
             raise InfeasibleLimit("bounds", dict(bounds), "be reachable by some state feedback (the multipliers diverge)")
     variances = closed_loop_variances(p, K, spectrum)
     cost = float(sum(weights.get(k, 0.0) * variances[k] for k in weights))
+    # every bound in the result: the merged ones with λ = 0, checked against their own bound
+    kept = dict(zip(names, map(float, lam)))
+    lam_all = np.array([kept.get(k, 0.0) for k in every])
+    floor_all = np.array([floor[names.index(k)] if k in kept else 0.0 for k in every])
+    r_all = np.array([variances[k] / bounds[k] - 1.0 for k in every])
     return ConstrainedLQ(
-        K, variances, dict(zip(names, map(float, lam))), dict(bounds), cost, _kkt(lam, r, floor), it, tuple(map(float, pen))
+        K, variances, dict(zip(every, map(float, lam_all))), dict(bounds), cost, _kkt(lam_all, r_all, floor_all), it, tuple(map(float, pen))
     )
+
+
+def _same_output_bounds(p: LQPlant, bounds: Mapping[str, float]) -> dict[str, tuple[str, float]]:
+    """Group the bounded outputs that are one output up to a factor, and name each group's tightest bound.
+
+    Outputs whose rows ``[C, Du]`` are proportional (``y_j = α_j y_i`` to 1e-12 relative) have
+    variances in the fixed ratio ``α_j²``, so their bounds ``var_j ≤ b_j`` are one constraint,
+    ``var_i ≤ min_j b_j/α_j²``.
+
+    Parameters
+    ----------
+    p : LQPlant
+        The plant whose rows ``C``, ``Du`` define the outputs.
+    bounds : mapping
+        Output name → variance bound (SI units²).
+
+    Returns
+    -------
+    dict
+        ``{name: (kept, α)}``: ``kept`` the group's tightest bound (the first listed on a tie),
+        ``α`` the output's factor relative to the group's first output.
+    """
+    rows = {k: np.concatenate([p.C[k], p.Du[k]]) for k in bounds}
+    groups: list[list[tuple[str, float]]] = []
+    for k, v in rows.items():
+        nv = float(np.linalg.norm(v))
+        for g in groups:
+            u = rows[g[0][0]]
+            uu = float(u @ u)
+            a = float(u @ v) / uu if uu > 0 else 0.0
+            if nv > 0 and a != 0.0 and float(np.linalg.norm(v - a * u)) <= 1e-12 * nv:
+                g.append((k, a))
+                break
+        else:
+            groups.append([(k, 1.0)])
+    out: dict[str, tuple[str, float]] = {}
+    for g in groups:
+        keep = min(g, key=lambda m: bounds[m[0]] / m[1] ** 2)[0]
+        for k, a in g:
+            out[k] = (keep, a)
+    return out
 
 
 def _kkt(lam: Array, r: Array, floor: Array | None = None) -> float:

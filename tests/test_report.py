@@ -630,7 +630,8 @@ SQUEEZED = (STUDY.replace("points = 40", "points = 4").replace("max = 0.010", "m
 def test_pareto_semi_active_failure_leaves_the_older_results_untouched(tmp_path: Path) -> None:
     """No feasible semi-active design with ``--semi-active``: one line, exit 2, found before anything
     is written, so the folder still holds the older run's results with the report of that front.
-    Without the flag a limit solve that fails does not stop the run: the report says why."""
+    Without the flag the report shows the active limit front of the squeezed study (its dual solve
+    once failed there: the mount_force bound and the force budget bound one output)."""
     ok, squeezed, out = tmp_path / "ok.toml", tmp_path / "squeezed.toml", tmp_path / "o"
     ok.write_text(STUDY.replace("points = 40", "points = 12"))
     squeezed.write_text(SQUEEZED)
@@ -642,26 +643,54 @@ def test_pareto_semi_active_failure_leaves_the_older_results_untouched(tmp_path:
     p = mounttune("pareto", str(squeezed), "--out", str(out), "--no-plot", "--semi-active")
     _one_line_exit_2(p, "feasible semi-active designs", "small")
     assert {x.name: x.read_bytes() for x in out.iterdir()} == before
-    # without the flag the report's limit fails on this study (its dual solve does not converge
-    # against a mount-force bound equal to the force budget): an addition to the report, so the
-    # results and the report are written, the report says why it has no limit front, stderr warns
     p = mounttune("pareto", str(squeezed), "--out", str(out), "--no-plot")
     assert p.returncode == 0, p.stderr
-    _no_limit_front_said(p, out)
+    assert "active limit front" not in p.stderr, p.stderr
+    text = (out / "report.html").read_text()
+    assert 'id="limit-fraction"' in text and "Active limit front: not shown" not in text
 
 
-def _no_limit_front_said(p: subprocess.CompletedProcess[str], out: Path) -> None:
+def _fail_the_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make the report's limit solve raise as a dual solve that does not converge would (no study
+    is known to fail it since bounds on one output are merged)."""
+    from mounttune.errors import MounttuneError
+    from mounttune.report import html
+
+    def fail(*args: object, **kwargs: object) -> None:
+        raise MounttuneError("limit front: the dual solve did not converge at weights [0.5, 0.5] (injected by the test)")
+
+    monkeypatch.setattr(html, "limit_front", fail)
+
+
+def test_pareto_with_a_failing_limit_solve_writes_the_report_saying_so(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A limit solve that fails does not stop `mounttune pareto` without ``--semi-active`` (the limit
+    is an addition to the report): the results and the report are written, the report says why it
+    has no limit front, stderr warns; with the flag one line, exit 2."""
+    from mounttune.cli import main
+
+    study, out = tmp_path / "s.toml", tmp_path / "o"
+    study.write_text(STUDY.replace("points = 40", "points = 6"))
+    _fail_the_limit(monkeypatch)
+    capsys.readouterr()
+    assert main(["pareto", str(study), "--out", str(out), "--no-plot"]) == 0
+    _no_limit_front_said(capsys.readouterr().err, out)
+    assert (out / "front.json").exists()
+
+
+def _no_limit_front_said(stderr: str, out: Path) -> None:
     """One warning line on stderr and the report's sentence, both naming the failed limit solve."""
-    warning = [line for line in p.stderr.splitlines() if "active limit front" in line]
-    assert len(warning) == 1 and warning[0].startswith("mounttune: warning: the report shows no active limit front: its computation failed ("), p.stderr
+    warning = [line for line in stderr.splitlines() if "active limit front" in line]
+    assert len(warning) == 1 and warning[0].startswith("mounttune: warning: the report shows no active limit front: its computation failed ("), stderr
     assert "limit front" in warning[0].split("failed (", 1)[1]
     text = (out / "report.html").read_text()
-    assert "Active limit front: not shown — its computation failed (" in text and "Traceback" not in p.stderr
+    assert "Active limit front: not shown — its computation failed (" in text and "Traceback" not in stderr
 
 
-def test_study_export_with_a_failing_limit_solve_writes_the_report_saying_so(tmp_path: Path) -> None:
-    """`mounttune study export` of the squeezed study (its report's limit solve fails): the trials,
-    the front and the report are written, the report says why it shows no limit front."""
+def test_study_export_with_a_failing_limit_solve_writes_the_report_saying_so(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """`mounttune study export` with a report whose limit solve fails: the trials, the front and the
+    report are written, the report says why it shows no limit front."""
+    from mounttune.cli import main
+
     ok, squeezed, out = tmp_path / "ok.toml", tmp_path / "squeezed.toml", tmp_path / "o"
     ok.write_text(STUDY.replace("points = 40", "points = 12"))
     squeezed.write_text(SQUEEZED)
@@ -670,9 +699,11 @@ def test_study_export_with_a_failing_limit_solve_writes_the_report_saying_so(tmp
     for action, *more in (("create",), ("work", "--total-trials", "20")):
         p = mounttune("study", action, str(squeezed), *more, cwd=tmp_path)
         assert p.returncode == 0, p.stderr
-    p = mounttune("study", "export", str(squeezed), "--out", str(out), cwd=tmp_path)
-    assert p.returncode == 0, p.stderr
-    _no_limit_front_said(p, out)
+    _fail_the_limit(monkeypatch)
+    monkeypatch.chdir(tmp_path)
+    capsys.readouterr()
+    assert main(["study", "export", str(squeezed), "--out", str(out)]) == 0
+    _no_limit_front_said(capsys.readouterr().err, out)
     assert (out / "trials.json").exists() and before["report.html"] != (out / "report.html").read_bytes()
 
 

@@ -323,7 +323,7 @@ def test_weighted_norm_bound_bounds_the_augmented_state_matrix_over_the_box():
     vehicle_rms augmented system) at every design in the box; sampled designs and the box corners."""
     import itertools
 
-    from mounttune.metrics.vehicle_rms import WEIGHTED_OUTPUTS, _weighted_system
+    from mounttune.metrics.vehicle_rms import WEIGHTED_OUTPUTS, weighted_system
     from mounttune.metrics.vehicle_symbolic import affine_vehicle, weighted_norm_bound
 
     problem = VehicleProblem(load_study(VEHICLE))
@@ -336,7 +336,7 @@ def test_weighted_norm_bound_bounds_the_augmented_state_matrix_over_the_box():
     for w, (src, weighting) in WEIGHTED_OUTPUTS.items():
         c, d, _ = net.output_matrices([o for o in spec.outputs(problem.motor, net) if o.name == src], ss.A, ss.B)
         assert np.all(d == 0.0)  # no direct road term: B_aug = [B; 0]
-        big_a = _weighted_system(ss.A, ss.B, c[..., 0, :], d[..., 0, :], weighting)[0]
+        big_a = weighted_system(ss.A, ss.B, c[..., 0, :], d[..., 0, :], weighting)[0]
         norms = np.linalg.norm(big_a, 1, axis=(-2, -1))
         bound = weighted_norm_bound(aff, src, weighting, high)
         assert np.all(norms <= bound) and bound < 3.0 * norms.max(), w  # valid, and not uselessly loose

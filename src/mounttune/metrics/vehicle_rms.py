@@ -61,7 +61,7 @@ from .derived import dynamic_load_ratio, lift_off_probability
 from .vehicle_coherent import COHERENT_QUADRATURE, coherent_variance
 from .vehicle_exact import EXACT_DELAY, TRACKS, delayed_white_variance, track_weights
 
-__all__ = ["COMFORT_OUTPUT", "SEAT_AXES", "VEHICLE_TRACKS", "vehicle_rms", "VehicleRmsResult", "WEIGHTED_OUTPUTS"]
+__all__ = ["COMFORT_OUTPUT", "SEAT_AXES", "VEHICLE_TRACKS", "vehicle_rms", "VehicleRmsResult", "WEIGHTED_OUTPUTS", "weighted_system"]
 
 # exact (vehicle_exact) and by quadrature (vehicle_coherent)
 VEHICLE_TRACKS: tuple[str, ...] = (*TRACKS, "coherent")
@@ -223,7 +223,7 @@ def vehicle_rms(
     parts = {k: {n: v[..., i] for i, n in enumerate(names)} for k, v in res.items()}
     for w in weighted:
         src = names.index(WEIGHTED_OUTPUTS[w][0])
-        aw, bw, cw, dw = _weighted_system(ss.A, ss.B, c[..., src, :], d[..., src, :], WEIGHTED_OUTPUTS[w][1])
+        aw, bw, cw, dw = weighted_system(ss.A, ss.B, c[..., src, :], d[..., src, :], WEIGHTED_OUTPUTS[w][1])
         one = variances(aw, bw, cw, dw, np.zeros(dw.shape), None)
         for k in parts:
             parts[k][w] = one[k][..., 0]
@@ -259,14 +259,29 @@ def vehicle_rms(
     )
 
 
-def _weighted_system(
+def weighted_system(
     a: NDArray[np.float64], b: NDArray[np.float64], c_row: NDArray[np.float64], d_row: NDArray[np.float64], weighting: Weighting
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """The car with ``weighting`` appended to one output ``y = c_row·x + d_row·u``.
+    """The car with ``weighting`` appended to one output ``y = c_row·x + d_row·u`` (used by the
+    exact RMS here and by the time simulation, ``simulate.vehicle_run``, so both weight alike).
 
     ``[ẋ; ż] = [[A, 0], [B_w c_row, A_w]] [x; z] + [B; B_w d_row] u`` and the weighted output
-    ``C_w z + D_w y``. Shapes: a (..., N, N), b (..., N, r), c_row (..., N), d_row (..., r); returns
-    A (..., N+m, N+m), B (..., N+m, r), C (..., 1, N+m), D (..., 1, r).
+    ``C_w z + D_w y``, with (A_w, B_w, C_w, D_w) the weighting's state-space form
+    (:func:`~mounttune.metrics.comfort.weighting_state_space`, m states).
+
+    Parameters
+    ----------
+    a, b : ndarray
+        The car's state matrix (..., N, N) and input matrix (..., N, r).
+    c_row, d_row : ndarray
+        The output's state row (..., N) and feedthrough row (..., r).
+    weighting : Weighting
+        The ISO 2631-1 weighting (Wk, We).
+
+    Returns
+    -------
+    tuple of ndarray
+        A (..., N+m, N+m), B (..., N+m, r), C (..., 1, N+m), D (..., 1, r) of the weighted output.
     """
     af, bf, cf, df = weighting_state_space(weighting)
     shape = np.broadcast_shapes(a.shape[:-2], b.shape[:-2], c_row.shape[:-1], d_row.shape[:-1])

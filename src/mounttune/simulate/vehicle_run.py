@@ -14,7 +14,7 @@ from ..metrics.vehicle_rms import (
     COMFORT_OUTPUT,
     SEAT_AXES,
     WEIGHTED_OUTPUTS,
-    _weighted_system,
+    weighted_system,
 )
 from ..road.profiles import check_step
 from .engine import OutputMap, SimulationResult, output_map, simulate
@@ -214,7 +214,7 @@ def _with_weightings(ss: "StateSpace", omap: OutputMap) -> tuple["StateSpace", O
             raise ValueError(f"{src} has a static part; it cannot drive a weighting filter")
         c_src = omap.C[..., i, :]
         pad = np.zeros(c_src.shape[:-1] + (a.shape[-1] - n0,))
-        a, b, cw, dw = _weighted_system(a, b, np.concatenate([c_src, pad], axis=-1), omap.D[..., i, :], weighting)
+        a, b, cw, dw = weighted_system(a, b, np.concatenate([c_src, pad], axis=-1), omap.D[..., i, :], weighting)
         states += [f"{w}-filter{j}" for j in range(a.shape[-1] - len(states))]
         rows.append((cw[..., 0, :], dw[..., 0, :]))
     n, batch = a.shape[-1], a.shape[:-2]

@@ -657,3 +657,31 @@ def test_heartbeats_keep_a_live_trial_fresh_with_fewer_beats_than_every_interval
     assert beats[7][0] <= beats[8][0] + 0.05 and len(beats[8]) == 1  # at once; none after discard
     assert gaps.max() < 0.5 + 0.15, gaps
     assert 5 <= len(beats[7]) <= 9, len(beats[7])  # ≈ 3 s / 0.4 s (every interval: ≈ 15)
+
+
+def test_enqueued_trials_are_evaluated_first_with_their_fixed_parameters(tmp_path: Path) -> None:
+    """Trials enqueued with optuna's public ``enqueue_trial`` (a user's designs, with all, some or
+    none of the parameters fixed) are taken by the next batch like optuna's own ask takes them:
+    the fixed values kept, the others drawn within the bounds, all stored, every trial completed."""
+    import optuna
+
+    p = QuarterCarProblem(load_study(DEFAULT))
+    optimize(p, "optuna", {"trials": 10, "batch": 10}, seed=1, results_dir=tmp_path, study_name="default")
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal")))
+    (name,) = optuna.get_all_study_names(storage)
+    study = optuna.load_study(study_name=name, storage=storage)
+    study.enqueue_trial({"k3": 12345.0, "c3": 678.0})
+    study.enqueue_trial({"k3": 23456.0})
+    study.enqueue_trial({})
+    front = optimize(p, "optuna", {"trials": 20, "batch": 10}, seed=1, results_dir=tmp_path, study_name="default")
+    assert len(front.candidates) == 20
+    trials = optuna.load_study(study_name=name, storage=storage).get_trials()
+    assert [t.state for t in trials] == [optuna.trial.TrialState.COMPLETE] * 20
+    queued = trials[10:13]  # enqueued after trial 9: numbers 10-12, the next batch's first three
+    assert queued[0].params == {"k3": 12345.0, "c3": 678.0}
+    assert queued[1].params["k3"] == 23456.0 and set(queued[1].params) == {"k3", "c3"}
+    bounds = {v.name: (v.low, v.high) for v in p.variables}
+    for t in queued:
+        assert set(t.params) == {"k3", "c3"} and all(bounds[n][0] <= x <= bounds[n][1] for n, x in t.params.items())
+    i = [tuple(x) for x in front.candidates.X].index((12345.0, 678.0))  # evaluated at the fixed design
+    assert np.allclose(front.candidates.F[i], p.evaluate(np.array([[12345.0, 678.0]])).F[0], rtol=1e-12)

@@ -659,21 +659,24 @@ def test_heartbeats_keep_a_live_trial_fresh_with_fewer_beats_than_every_interval
     assert 5 <= len(beats[7]) <= 9, len(beats[7])  # ≈ 3 s / 0.4 s (every interval: ≈ 15)
 
 
-def test_enqueued_trials_are_evaluated_first_with_their_fixed_parameters(tmp_path: Path) -> None:
+@pytest.mark.parametrize("store", ["journal", "postgresql"])
+def test_enqueued_trials_are_evaluated_first_with_their_fixed_parameters(tmp_path: Path, store: str, request: pytest.FixtureRequest) -> None:
     """Trials enqueued with optuna's public ``enqueue_trial`` (a user's designs, with all, some or
     none of the parameters fixed) are taken by the next batch like optuna's own ask takes them:
     the fixed values kept, the others drawn within the bounds, all stored, every trial completed."""
     import optuna
 
     p = QuarterCarProblem(load_study(DEFAULT))
-    optimize(p, "optuna", {"trials": 10, "batch": 10}, seed=1, results_dir=tmp_path, study_name="default")
-    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal")))
+    where: dict[str, Any] = {"results_dir": tmp_path} if store == "journal" else {}
+    extra = {} if store == "journal" else {"storage": request.getfixturevalue("postgres_url")}
+    optimize(p, "optuna", {"trials": 10, "batch": 10, **extra}, seed=1, study_name="default", **where)
+    storage: Any = extra.get("storage") or optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal")))
     (name,) = optuna.get_all_study_names(storage)
     study = optuna.load_study(study_name=name, storage=storage)
     study.enqueue_trial({"k3": 12345.0, "c3": 678.0})
     study.enqueue_trial({"k3": 23456.0})
     study.enqueue_trial({})
-    front = optimize(p, "optuna", {"trials": 20, "batch": 10}, seed=1, results_dir=tmp_path, study_name="default")
+    front = optimize(p, "optuna", {"trials": 20, "batch": 10, **extra}, seed=1, study_name="default", **where)
     assert len(front.candidates) == 20
     trials = optuna.load_study(study_name=name, storage=storage).get_trials()
     assert [t.state for t in trials] == [optuna.trial.TrialState.COMPLETE] * 20

@@ -250,15 +250,17 @@ def _fixed_space(sampler: Any, space: dict[str, Any]) -> Any:
 
 
 class _Mirror:
-    """The sampler of a database study, run on an in-memory copy of the study's trials.
+    """A study's sampler, run on an in-memory copy of the study's trials (every store).
 
-    Drawing a trial's parameters on the database itself makes the sampler read every unfinished
+    Drawing a trial's parameters on a database itself makes the sampler read every unfinished
     trial of the study back (NSGA-II once or twice per trial: its parent population, its generation;
     TPE and GP on every draw: they take in-flight trials as pending points), and all workers'
     in-flight batches are unfinished: the cost per trial grows with the number of workers. Here the
     trials the worker counts before each batch anyway are copied into an in-memory study where the
-    sampler draws; each draw becomes a RUNNING database trial holding its parameters and the
-    sampler's system attributes (written through the storage: no ask, no suggest, no read-back).
+    sampler draws; each draw becomes a RUNNING trial of the stored study holding its parameters and
+    the sampler's system attributes (written through the storage: no ask, no suggest, no read-back).
+    The journal and the in-memory store take the same path (one worker loop; on the journal one
+    record per new trial instead of four).
 
     The copy holds what the sampler would read on the database while it draws the batch:
 

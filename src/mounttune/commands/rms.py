@@ -176,7 +176,6 @@ def _run_vehicle(args: argparse.Namespace) -> int:
         VehicleRmsResult,
         vehicle_rms,
     )
-    from ..models.vehicle import SEAT_PRESETS
     from ..road.coherence import DEFAULT_RHO, TrackCoherence
     from .simulate import vehicle_from_args
 
@@ -188,9 +187,6 @@ def _run_vehicle(args: argparse.Namespace) -> int:
         raise InputError("--coherence-rho", rho, "be used with --tracks coherent")
     if rho is not None and not rho > 0:
         raise InputError("--coherence-rho", rho, "be > 0")
-    seat_choice = getattr(args, "seat", None)
-    if seat_choice is not None and seat_choice not in ("none", *SEAT_PRESETS):
-        raise InputError("--seat", seat_choice, "be one of none, " + ", ".join(SEAT_PRESETS))
     spectrum = spectrum_from_args(args)
     if not spectrum.is_white_velocity:
         raise InputError(
@@ -201,9 +197,7 @@ def _run_vehicle(args: argparse.Namespace) -> int:
     results: dict[str, VehicleRmsResult] = {}
     specs = {}
     for m in motors:
-        specs[m] = vehicle_from_args(args, m)
-        if seat_choice is not None:
-            specs[m] = specs[m].with_(seat=None if seat_choice == "none" else SEAT_PRESETS[seat_choice])
+        specs[m] = vehicle_from_args(args, m)  # with --seat
         coherence = TrackCoherence.exponential(specs[m].track, DEFAULT_RHO if rho is None else rho) if coherent else None
         results[m] = vehicle_rms(specs[m], m, spectrum, tracks=args.tracks, coherence=coherence)
     if args.json:

@@ -77,7 +77,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
-    """The validated vehicle for ``motor`` with the corner overrides of the command line."""
+    """The validated vehicle for ``motor`` with the corner overrides and the ``--seat`` of the command
+    line (``simulate`` and ``rms --vehicle``: a preset replaces a vehicle file's ``[seat]``, ``none``
+    removes it; without the flag the vehicle's own seat, if any, stays)."""
+    seat_choice = getattr(args, "seat", None)
+    if seat_choice is not None and seat_choice not in ("none", *SEAT_PRESETS):
+        raise InputError("--seat", seat_choice, "be one of none, " + ", ".join(SEAT_PRESETS))
     for name in ("m1", "m2", "m3"):
         if getattr(args, name, None) is not None:
             raise InputError(f"--{name}", getattr(args, name), "not be given to simulate; set masses in a --vehicle file")
@@ -100,9 +105,12 @@ def vehicle_from_args(args: argparse.Namespace, motor: str) -> VehicleSpec:
     except InputError as exc:
         raise as_flag_error(exc, args, source=args.vehicle if from_file else None) from None
     try:  # the corner flags on top
-        return spec.with_(**overrides) if overrides else spec
+        spec = spec.with_(**overrides) if overrides else spec
     except InputError as exc:
         raise as_flag_error(exc, args) from None
+    if seat_choice is not None:
+        spec = spec.with_(seat=None if seat_choice == "none" else SEAT_PRESETS[seat_choice])
+    return spec
 
 
 def _modes(spec: VehicleSpec, motor: str) -> list[dict[str, Any]]:
@@ -144,12 +152,7 @@ def run(args: argparse.Namespace) -> int:
     road = parse_road(args.road)
     out_dir = check_out_dir(args)
     ns = nonsmooth_from_args(args)
-    seat_choice = getattr(args, "seat", None)
-    if seat_choice is not None and seat_choice not in ("none", *SEAT_PRESETS):
-        raise InputError("--seat", seat_choice, "be one of none, " + ", ".join(SEAT_PRESETS))
     specs = {motor: vehicle_from_args(args, motor) for motor in motors}
-    if seat_choice is not None:  # as rms --vehicle --seat: replaces a vehicle file's [seat]
-        specs = {m: s.with_(seat=None if seat_choice == "none" else SEAT_PRESETS[seat_choice]) for m, s in specs.items()}
     for spec in specs.values():
         _check_window(args, road, spec, speed)
     runs: list[VehicleRun] = []

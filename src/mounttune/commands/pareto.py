@@ -7,9 +7,11 @@ evaluated candidate (``candidates.npz``) and the HTML report ``report.html`` to 
 ``--json`` the report described in ``docs/optimisation.md``; the HTML report's path is printed last
 (not with ``--json``, whose stdout stays one JSON document). A study whose constraints nothing satisfies exits 2 after
 printing its least-infeasible candidates. The report's limit front (and with ``--semi-active`` its
-semi-active front) is computed before anything is written (a study without a feasible semi-active
-design, or whose limit solve fails, exits 2 and leaves the folder as it was); whenever results are written an older ``report.html`` goes with them, so a
-report that then fails leaves none of an older front.
+semi-active front) is computed before anything is written: with ``--semi-active`` a study without a
+feasible semi-active design, or whose limit solve fails, exits 2 and leaves the folder as it was;
+without it a limit solve that fails is said in the report and in one warning line. Whenever results
+are written an older ``report.html`` goes with them, so a report that then fails leaves none of an
+older front.
 """
 
 from __future__ import annotations
@@ -133,8 +135,6 @@ def run(args: argparse.Namespace) -> int:
         # before anything is written: a study with no feasible semi-active design, or a limit solve
         # that fails, exits 2 with an older results folder untouched, its report still its own front's
         limit, semi = limit_fronts(study, front, semi_active)
-        if isinstance(limit, str):  # the report is still written, saying why it has no limit front
-            print(f"mounttune: warning: the report shows no active limit front: {limit}", file=sys.stderr)
     base = problem.evaluate_baselines()
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
     report["wall_time_s"] = wall

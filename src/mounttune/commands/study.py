@@ -10,7 +10,7 @@
   a progress bar on a terminal.
 * ``status [--json]`` prints ``{"complete", "running", "failed", "pruned", "waiting", "workers_seen", "best"}``.
 * ``export [--out DIR]`` writes the front (``front.json``, ``front.csv``, as ``mounttune pareto``; the report's
-  limit front is computed first, so its failure writes nothing) and
+  limit front is computed first; if it fails the report says so and one warning line is printed) and
   every trial (``trials.csv``, ``trials.json``).
 
 The default storage is the journal file ``results/<study>/optuna.journal``; ``--storage`` takes a
@@ -288,8 +288,6 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     extra[out / "trials.json"] = lambda tmp: tmp.write_text(trials_json, encoding="utf-8")
     extra[out / "trials.csv"] = lambda tmp: tmp.write_text(trials_csv, encoding="utf-8")
     limit, _ = limit_fronts(study, front)  # before anything is written
-    if isinstance(limit, str):  # the report is still written, saying why it has no limit front
-        print(f"mounttune: warning: the report shows no active limit front: {limit}", file=sys.stderr)
     # an older report.html goes with the new set, so a report that still fails leaves none of an older front
     written = write_results(out, report, front, None, "--out", extra=extra, stale=("report.html",))
     html = write_report(out, active_limit=limit)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -495,7 +496,8 @@ def limit_fronts(study: Study, front: Any, semi_active: bool = False) -> tuple[L
         ``(None, None)`` when the report has no limit section (:func:`limit_unavailable`, or an
         empty front); ``limit`` is a string — why the report shows no limit front — when its
         computation failed without ``semi_active`` (the limit is an addition to the report: the
-        results and the report are still written, the report says why the limit is missing).
+        results and the report are still written, the report says why the limit is missing, and
+        one warning line goes to stderr).
 
     Raises
     ------
@@ -508,17 +510,21 @@ def limit_fronts(study: Study, front: Any, semi_active: bool = False) -> tuple[L
     if limit_unavailable(study) is not None or not len(front):
         return None, None
     semi = semi_active_front(study, front, SemiActiveSettings()) if semi_active else None
+    limit = _report_limit(study, front, semi_active)
+    if isinstance(limit, str):
+        print(f"mounttune: warning: the report shows no active limit front: {limit}", file=sys.stderr)
+    return limit, semi
+
+
+def _report_limit(study: Study, front: Any, semi_active: bool) -> LimitFront | str:
+    """The report's active limit front of ``front``, or why it is not shown when its computation
+    fails (without ``semi_active``: the limit is an addition to the report; with it, the error)."""
     try:
-        return limit_front(study, ("mount",), passive=front, weights=41), semi
+        return limit_front(study, ("mount",), passive=front, weights=41)
     except MounttuneError as exc:
         if semi_active:
             raise
-        return limit_failure(exc), None
-
-
-def limit_failure(exc: BaseException) -> str:
-    """Why the report shows no active limit front, when its computation raised ``exc``."""
-    return f"its computation failed ({exc})"
+        return f"its computation failed ({exc})"
 
 
 def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], semi_active: bool = False,
@@ -533,16 +539,11 @@ def _limit(study: Study, front: Any, reference: Any, chosen: dict[str, int], sem
         why = "needs a feasible front and a reference point"
     if why:
         return {"reason": why}
-    if isinstance(lim, str):  # computed before and failed (:func:`limit_fronts`)
+    if lim is None:
+        lim = _report_limit(study, front, semi_active)
+    if isinstance(lim, str):  # its computation failed
         return {"reason": lim}
     ref = np.asarray(reference, dtype=float)
-    if lim is None:
-        try:
-            lim = limit_front(study, ("mount",), passive=front, weights=41)
-        except MounttuneError as exc:
-            if semi_active:
-                raise
-            return {"reason": limit_failure(exc)}
     cmp = compare_with_limit(lim, front.F, ref)
     lo, hi = cmp.fraction_bracket
     dist = []

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from mounttune.optimizers.ipopt import CONVERGED
 from mounttune.design.problem import QuarterCarProblem
 from mounttune.design.study import load_study
 from mounttune.errors import InputError
@@ -97,7 +98,7 @@ def test_tmd_grid_recovers_warburton() -> None:
 def test_tmd_ipopt_recovers_warburton() -> None:
     front = optimize(TMDProblem(), "ipopt", {"points": 2, "coarse": 10})
     f, z = front.X[0]
-    assert front.status == ("Solve_Succeeded",)
+    assert len(front.status) == 1 and set(front.status) <= CONVERGED
     # exact derivatives, tol 1e-10: the optimum to ~1e-6 (square root of the objective's flatness);
     # the ζ0 = 1e-7 drive damping shifts it by O(1e-7)
     assert f == pytest.approx(F_OPT, rel=2e-6)
@@ -126,7 +127,7 @@ def default_fronts() -> dict[str, Any]:
 
 def test_ipopt_points_lie_on_the_grid_front(default_fronts: dict[str, Any]) -> None:
     grid, ip = default_fronts["grid"], default_fronts["ipopt"]
-    assert len(ip) == 30 and set(ip.status) == {"Solve_Succeeded"}
+    assert len(ip) == 30 and set(ip.status) <= CONVERGED
     G = grid.F
     for f1, f2 in ip.F:
         # no grid design beats an IPOPT point by more than rounding (1e-9 relative) in both objectives
@@ -443,6 +444,6 @@ def test_ipopt_epigraph_of_pieces_reaches_the_kinked_optimum(limit: float, x_opt
     # limit 2.0: constraint inactive (x ≤ 4), the optimum is the objective's kink x = 2, value 2
     problem = KinkProblem(limits=np.array([limit]))
     front = optimize(problem, "ipopt", {"points": 2, "coarse": 5})
-    assert front.status == ("Solve_Succeeded",)
+    assert len(front.status) == 1 and set(front.status) <= CONVERGED
     assert front.X[0, 0] == pytest.approx(x_opt, rel=1e-7)
     assert front.F[0, 0] == pytest.approx(f_opt, rel=1e-7)

@@ -48,15 +48,21 @@ from .study import Study
 __all__ = ["LimitFront", "limit_front", "simplex_weights", "compare_with_limit", "LimitComparison"]
 
 Array = NDArray[np.float64]
-KKT_TOL = 1e-8  # every front point must meet its bounds (or have λ = 0) to this relative residual
+# the smallest weight on any objective for three or more (see simplex_weights)
+MIN_WEIGHT = 1e-3
 
 
 def simplex_weights(m: int, points: int) -> Array:
-    """Weight vectors on the simplex (k, m), extremes included.
+    """Weight vectors on the simplex (k, m).
 
     Two objectives: ``points`` values of t, logistically spaced in (0, 1) plus 0 and 1 (dense where
     the front bends, for fronts scaled to comparable magnitudes). More objectives: the simplex
-    lattice with ``points − 1`` divisions.
+    lattice with ``points − 1`` divisions, pulled into the interior so that every weight is at
+    least :data:`MIN_WEIGHT` (``t = (1 − m ε) t_lattice + ε``). A zero weight leaves an objective
+    free, and where the weighted ones can be driven to an infimum that no finite gain attains
+    (motor rattle alone → 0 with a rigidly held motor, both actuators within their budgets), the LQ
+    problem is cheap control: its Riccati solution, and the dual ascent on it, then depend on the
+    last bits of the arithmetic. Each interior weight gives a properly Pareto-optimal point.
     """
     if points < 2:
         raise InputError("weights", points, "be at least 2")
@@ -77,7 +83,8 @@ def simplex_weights(m: int, points: int) -> Array:
             rec(prefix + [i], left - i, k - 1)
 
     rec([], h, m)
-    return np.asarray(rows, dtype=float) / h
+    lattice = np.asarray(rows, dtype=float) / h
+    return (1.0 - m * MIN_WEIGHT) * lattice + MIN_WEIGHT
 
 
 @dataclass(frozen=True)
@@ -131,6 +138,8 @@ class LimitFront:
                     "weights": [float(x) for x in t],
                     "multipliers": pt.multipliers,
                     "kkt_residual": pt.kkt_residual,
+                    "duality_gap": pt.duality_gap,
+                    "method": pt.method,
                     "actuator_force_rms": {a: float(np.sqrt(self.worst * pt.variances[FORCE_OUTPUT[a]])) for a in self.actuators},
                     "constraint_rms_worst_point": {k: float(np.sqrt(self.worst * pt.variances[k])) for k in self.bounds if not k.startswith("actuator")},
                 }
@@ -226,22 +235,25 @@ def limit_front(
         best: ConstrainedLQ | None = None
         for start in starts:
             r = solve_constrained(p, spectrum, ow, bounds, start=start)
-            if best is None or r.kkt_residual < best.kkt_residual:
+            if best is None or (r.converged, -r.kkt_residual) > (best.converged, -best.kkt_residual):
                 best = r
-            if r.kkt_residual <= KKT_TOL:
+            if r.converged:
                 break
         assert best is not None
-        if not best.kkt_residual <= KKT_TOL:
+        if not best.converged:
             raise MounttuneError(
                 f"limit front: the dual solve did not converge at weights {[float(x) for x in t]} "
-                f"(KKT residual {best.kkt_residual:.2e} after {best.iterations} iterations, from {len(starts)} starts)"
+                f"(KKT residual {best.kkt_residual:.2e}, duality gap {best.duality_gap:.2e}, largest bound violation "
+                f"{best.max_violation:.2e} after {best.iterations} iterations, from {len(starts)} starts)"
             )
         solved[k] = best
     pts = [solved[k] for k in range(len(W))]
     F = np.array([[np.sqrt(wmean * r.variances[o]) for o in study.objectives] for r in pts])
     method = (
         "exact: LQ state feedback (Riccati) with the variance bounds by Lagrange multipliers "
-        f"(dual Newton to |var/b − 1| ≤ 1e-10); actuator RMS force bounded (budget, N): {budgets}; "
+        "(monotone dual Newton to |var/b − 1| ≤ 1e-10, or certified: every bound met to 1e-9 and duality gap ≤ 1e-6 "
+        "of the cost; where it stalls, restarted from the multipliers of the same program solved as an SDP — "
+        f"each point's method in its details); actuator RMS force bounded (budget, N): {budgets}; "
         "no force penalty"
     )
     return LimitFront(tuple(study.objectives), tuple(p.actuators), W, F, tuple(pts), bounds, budgets, not_applied, scales, wmean, worst, method, p)

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 import scipy.linalg as sla
@@ -410,7 +410,17 @@ class ConstrainedLQ:
     kkt_residual : float
         max over bounds of |var/b − 1| where λ > 0 and of max(var/b − 1, 0) where λ = 0.
     iterations : int
-        Dual Newton iterations.
+        Dual Newton iterations (both ascents, when the SDP restarted it).
+    penalty : tuple of float
+        The fixed force penalties per actuator (per N²).
+    method : str
+        ``"dual Newton"``, or ``"dual Newton from the SDP's multipliers"`` where the first ascent
+        stalled above the tolerance and the SDP of the same program (:func:`lmi_limit`) restarted it.
+    duality_gap : float
+        ``−Σ λ (var/b − 1)`` over the cost: with every bound met, the relative distance to the
+        optimum is at most this (weak duality).
+    max_violation : float
+        Largest ``var/b − 1`` over the bounds (≤ 0 where every bound holds).
     """
 
     K: Array
@@ -421,6 +431,15 @@ class ConstrainedLQ:
     kkt_residual: float
     iterations: int
     penalty: tuple[float, ...] = field(default=())
+    method: str = "dual Newton"
+    duality_gap: float = float("nan")
+    max_violation: float = float("nan")
+
+    @property
+    def converged(self) -> bool:
+        """KKT residual ≤ 1e-8, or certified: every bound within :data:`FEASIBILITY_TOL` and the
+        duality gap within :data:`GAP_TOL` of the cost (weak duality bounds the distance to the optimum)."""
+        return self.kkt_residual <= 1e-8 or (self.max_violation <= FEASIBILITY_TOL and self.duality_gap <= GAP_TOL)
 
 
 class InfeasibleLimit(InputError):
@@ -464,7 +483,11 @@ def solve_constrained(
     Raises
     ------
     InfeasibleLimit
-        When the multipliers grow without bound (no feedback meets the bounds).
+        When no feedback meets the bounds. The test: where the monotone dual ascent stalls above
+        ``tol`` or its multipliers diverge, the SDP of the same program (:func:`lmi_limit`, Clarabel)
+        is solved; its status ``infeasible`` (or, without a status, the diverging multipliers)
+        decides. Otherwise the SDP's multipliers restart the ascent, and the result's ``method``
+        says so; a point still above ``tol`` is returned with its residual (the caller decides).
     """
     if not spectrum.is_white_velocity:
         raise InputError("spectrum", spectrum.describe(), "have w = 2 and no band limits for the exact LQ limit")
@@ -500,55 +523,29 @@ def solve_constrained(
     if "mount" in p.actuators and "motor_rattle" not in every and weights.get("motor_rattle", 0.0) <= 0.0:
         raise InputError("bounds", sorted(bounds), "bound or weight 'motor_rattle' for the mount actuator (the free motor is otherwise unobservable)")
     floor = np.array([1e-8 if k in regular else 0.0 for k in names])
-    lam = np.array([float((start or {}).get(k, 1.0)) for k in names])
-    lam = np.maximum(lam, np.maximum(floor, 0.0))
-    K, g, r, J = solve(lam)
-    it = 0
-    for it in range(1, max_iter + 1):
-        resid = _kkt(lam, r, floor)
-        if resid <= tol:
-            break
-        free = (lam > floor) | (r > 0)
-        fi = np.flatnonzero(free)
-        # Hessian of the concave dual on the free set by forward differences of its gradient r
-        H = np.zeros((fi.size, fi.size))
-        for col, i in enumerate(fi):
-            h = 1e-6 * max(lam[i], 1e-3)
-            for hh in (h, -h if lam[i] - h >= floor[i] else 0.1 * h):
-                lp = lam.copy()
-                lp[i] += hh
-                try:
-                    H[:, col] = (solve(lp)[2][fi] - r[fi]) / hh
-                    break
-                except (np.linalg.LinAlgError, ValueError):
-                    H[:, col] = np.nan
-        if not np.all(np.isfinite(H)):
-            H = -np.eye(fi.size)
+    lam0 = np.array([float((start or {}).get(k, 1.0)) for k in names])
+    method = "dual Newton"
+    lam, K, r, J, it, diverged = _dual_ascent(solve, np.maximum(lam0, floor), floor, tol, max_iter)
+    if _kkt(lam, r, floor) > tol and not _certified(lam, r, J):
+        # the stated feasibility test and the fallback: the same convex program as an SDP. Its
+        # status decides feasibility; its bound multipliers restart the dual ascent next to λ*,
+        # where Newton converges in a few steps whatever path the first ascent took
         try:
-            step = -np.linalg.solve(H, r[fi])
-        except np.linalg.LinAlgError:
-            step = r[fi] * max(1.0, float(np.abs(lam).max()))
-        if not np.all(np.isfinite(step)) or np.dot(step, r[fi]) <= 0:
-            step = r[fi] * max(1.0, float(np.abs(lam).max()))
-        t = 1.0
-        accepted = False
-        while t > 1e-8:
-            trial = lam.copy()
-            trial[fi] = np.maximum(lam[fi] + t * step, floor[fi])
-            try:
-                K2, g2, r2, J2 = solve(trial)
-            except (np.linalg.LinAlgError, ValueError):
-                t *= 0.5
-                continue
-            if g2 >= g - 1e-14 * max(1.0, abs(g)) or _kkt(trial, r2, floor) < resid:
-                lam, K, g, r = trial, K2, g2, r2
-                accepted = True
-                break
-            t *= 0.5
-        if not accepted:
-            break
-        if float(lam.max(initial=0.0)) > 1e12:
-            raise InfeasibleLimit("bounds", dict(bounds), "be reachable by some state feedback (the multipliers diverge)")
+            sdp = _sdp_multipliers(p, spectrum, weights, bounds, names)
+        except np.linalg.LinAlgError as e:
+            sdp = None
+            why = str(e)
+        if sdp is None or sdp[0] != "optimal":
+            if sdp is not None and sdp[0].startswith("infeasible"):
+                raise InfeasibleLimit("bounds", dict(bounds), "be reachable by some state feedback (the SDP of the same program is infeasible)")
+            if diverged:
+                raise InfeasibleLimit("bounds", dict(bounds), "be reachable by some state feedback (the multipliers diverge)")
+        else:
+            lam1, K1, r1, J1, it1, _ = _dual_ascent(solve, np.maximum(sdp[1], floor), floor, tol, max_iter)
+            it += it1
+            if _certified(lam1, r1, J1) or _kkt(lam1, r1, floor) < _kkt(lam, r, floor):
+                lam, K, r, J = lam1, K1, r1, J1
+                method = "dual Newton from the SDP's multipliers"
     variances = closed_loop_variances(p, K, spectrum)
     cost = float(sum(weights.get(k, 0.0) * variances[k] for k in weights))
     # every bound in the result: the merged ones with λ = 0, checked against their own bound
@@ -556,9 +553,140 @@ def solve_constrained(
     lam_all = np.array([kept.get(k, 0.0) for k in every])
     floor_all = np.array([floor[names.index(k)] if k in kept else 0.0 for k in every])
     r_all = np.array([variances[k] / bounds[k] - 1.0 for k in every])
+    gap = float(-np.sum(lam_all * r_all)) / abs(cost) if cost != 0.0 else float("inf")
     return ConstrainedLQ(
-        K, variances, dict(zip(every, map(float, lam_all))), dict(bounds), cost, _kkt(lam_all, r_all, floor_all), it, tuple(map(float, pen))
+        K, variances, dict(zip(every, map(float, lam_all))), dict(bounds), cost, _kkt(lam_all, r_all, floor_all), it,
+        tuple(map(float, pen)), method, gap, float(r_all.max(initial=-np.inf)),
     )
+
+
+# a point is certified optimal when every bound holds to FEASIBILITY_TOL (relative, on variances)
+# and its duality gap −Σ λ r (weak duality: g(λ) ≤ optimum ≤ cost at a feasible K) is at most
+# GAP_TOL of the cost — a test that holds wherever the dual is too flat or too steep for the KKT
+# residual to reach the solver's tolerance (a budget whose multiplier is 1e-6 of the cost)
+FEASIBILITY_TOL = 1e-9
+GAP_TOL = 1e-6  # of the cost (mean squares): the RMS objectives within 5e-7 relative
+
+
+def duality_gap(lam: Array, r: Array, J: float) -> tuple[float, float]:
+    """``(relative gap, largest violation)`` of a dual point: ``−Σλr / cost`` and ``max r``.
+
+    ``J`` is the Riccati cost including the multiplier terms, so the primal cost is
+    ``J − Σ λ (1 + r)``; the gap bounds the point's distance from the optimum when ``max r ≤ 0``.
+    """
+    cost = J - float(np.sum(lam * (1.0 + r)))
+    viol = float(r.max(initial=-np.inf))
+    gap = float(-np.sum(lam * r)) / abs(cost) if cost != 0.0 else float("inf")
+    return gap, viol
+
+
+def _certified(lam: Array, r: Array, J: float) -> bool:
+    gap, viol = duality_gap(lam, r, J)
+    return viol <= FEASIBILITY_TOL and gap <= GAP_TOL
+
+
+def _dual_ascent(
+    solve: Callable[[Array], tuple[Array, float, Array, float]], lam: Array, floor: Array, tol: float, max_iter: int
+) -> tuple[Array, Array, Array, float, int, bool]:
+    """Projected Newton ascent of the concave dual ``g(λ)`` over ``λ ≥ floor``, monotone in g.
+
+    ``solve(λ)`` returns ``(K, g, r, J)`` with ``r = var/b − 1``, the gradient of g. Each step is
+    the Newton step on the free set (λ above its floor, or its bound broken) with the
+    forward-difference Hessian made negative definite (g is concave; rounding can make the
+    difference quotient indefinite), then the scaled gradient, each with backtracking. A step is
+    taken when g rises, or when the KKT residual falls while g stays within 1e-9 of its scale (near
+    λ*, g is flat to its rounding): g never drops by more, so the path cannot wander off to another
+    region on a rounding difference — the BLAS-dependent divergence this replaces. The ascent
+    stops at KKT residual ``tol``; where it stalls above it (or reaches ``max_iter``), it returns
+    the certified point (:data:`GAP_TOL`) of smallest gap among every λ it evaluated, if any.
+
+    Returns
+    -------
+    lam, K, r : arrays
+        The multipliers, their gain and their residuals (the certified point where there is one).
+    J : float
+        Their Riccati cost (with the multiplier terms).
+    iterations : int
+    diverged : bool
+        True when the multipliers grew past 1e12 (the dual rising without bound: infeasible).
+    """
+    best: list[tuple[float, Array, Array, float]] = []  # the certified point of smallest gap seen
+
+    def evaluate(lam_: Array) -> tuple[Array, float, Array, float]:
+        K_, g_, r_, J_ = solve(lam_)
+        if _certified(lam_, r_, J_):
+            gap = duality_gap(lam_, r_, J_)[0]
+            if not best or gap < best[0][0]:
+                best[:] = [(gap, lam_.copy(), r_, J_)]
+        return K_, g_, r_, J_
+
+    def finish(lam_: Array, K_: Array, r_: Array, J_: float, it_: int, diverged: bool) -> tuple[Array, Array, Array, float, int, bool]:
+        if _kkt(lam_, r_, floor) > tol and best:  # stalled above the tolerance: the best certified point
+            _, lam_, r_, J_ = best[0]
+            K_ = solve(lam_)[0]
+        return lam_, K_, r_, J_, it_, diverged
+
+    K, g, r, J = evaluate(lam)
+    it = 0
+    for it in range(1, max_iter + 1):
+        resid = _kkt(lam, r, floor)
+        if resid <= tol:
+            break
+        fi = np.flatnonzero((lam > floor) | (r > 0))
+        H = np.zeros((fi.size, fi.size))
+        for col, i in enumerate(fi):
+            h = 1e-6 * max(lam[i], 1e-3 * float(lam[fi].max()), 1e-300)  # relative to the multipliers' scale
+            for hh in (h, -h if lam[i] - h >= floor[i] else 0.1 * h):
+                lp = lam.copy()
+                lp[i] += hh
+                try:
+                    rp = evaluate(lp)[2]
+                except (np.linalg.LinAlgError, ValueError):
+                    H[:, col] = np.nan
+                    continue
+                H[:, col] = (rp[fi] - r[fi]) / hh
+                break
+        grad_step = r[fi] * float(np.abs(lam).max())
+        directions = [grad_step]
+        if np.all(np.isfinite(H)):
+            ev, V = np.linalg.eigh(0.5 * (H + H.T))
+            ev = np.minimum(ev, -1e-10 * max(float(np.abs(ev).max()), 1e-300))
+            newton = -(V @ ((V.T @ r[fi]) / ev))
+            if np.all(np.isfinite(newton)):
+                directions.insert(0, newton)
+        # g = J − Σλ is flat near λ* to below its rounding: there a fall of the KKT residual decides,
+        # while g stays within 1e-9 of its scale (far larger falls are what let the old path wander)
+        slack = 1e-9 * (abs(J) + float(lam.sum()))
+        accepted = False
+        for d in directions:
+            t = 1.0
+            while t > 1e-10 and not accepted:
+                trial = lam.copy()
+                trial[fi] = np.maximum(lam[fi] + t * d, floor[fi])
+                try:
+                    K2, g2, r2, J2 = evaluate(trial)
+                except (np.linalg.LinAlgError, ValueError):
+                    t *= 0.5
+                    continue
+                if g2 > g or (g2 >= g - slack and _kkt(trial, r2, floor) < resid):
+                    lam, K, g, r, J = trial, K2, g2, r2, J2
+                    accepted = True
+                t *= 0.5
+            if accepted:
+                break
+        if not accepted:
+            break
+        if float(lam.max(initial=0.0)) > 1e12:
+            return finish(lam, K, r, J, it, True)
+    return finish(lam, K, r, J, it, False)
+
+
+def _sdp_multipliers(
+    p: LQPlant, spectrum: RoadSpectrum, weights: Mapping[str, float], bounds: Mapping[str, float], names: Sequence[str]
+) -> tuple[str, Array]:
+    """The SDP's status and its multipliers of the bounds ``names``, in the dual ascent's convention."""
+    status, _cost, _K, lam = _lmi(p, spectrum, weights, bounds)
+    return status, np.array([max(lam.get(k, 0.0), 0.0) for k in names])
 
 
 def _same_output_bounds(p: LQPlant, bounds: Mapping[str, float]) -> dict[str, tuple[str, float]]:
@@ -623,7 +751,27 @@ def lmi_limit(
     ``A X + X Aᵀ − Bu Y − Yᵀ Buᵀ + B_w B_wᵀ ⪯ 0``; each output's variance is bounded by ``Z_y`` in
     ``[[Z_y, c X − d Y], [·, X]] ⪰ 0``. Minimises ``Σ w Z_y`` with ``Z_c ≤ b_c``. Interior-point
     accuracy (the solver's tolerances; 1e-9 relative observed on the default study), not
-    the Riccati path's; returns (cost, variances at K = Y X⁻¹).
+    the Riccati path's; returns (cost, variances at K = Y X⁻¹). Raises
+    ``numpy.linalg.LinAlgError`` when the solver returns no solution.
+    """
+    status, cost, K, _lam = _lmi(p, spectrum, weights, bounds, solver)
+    if K is None:
+        raise np.linalg.LinAlgError(f"the SDP did not solve ({status})")
+    return cost, closed_loop_variances(p, K, spectrum)
+
+
+def _lmi(
+    p: LQPlant,
+    spectrum: RoadSpectrum,
+    weights: Mapping[str, float],
+    bounds: Mapping[str, float],
+    solver: str = "CLARABEL",
+) -> tuple[str, float, Array | None, dict[str, float]]:
+    """Solve the SDP of :func:`lmi_limit`: ``(status, cost, K or None, λ per bound)``.
+
+    λ is in :func:`solve_constrained`'s convention (the weight on ``var/b − 1`` in
+    ``Σ w var + Σ λ (var/b − 1)``): each bound is written ``z v0/b ≤ 1`` in the objective
+    normalised by ``total``, so its dual value μ gives ``λ = μ·total``.
     """
     import cvxpy as cp
 
@@ -643,6 +791,7 @@ def lmi_limit(
     Y = cp.Variable((na, nx))
     cons = [A @ X + X @ A.T - Bu @ Y - Y.T @ Bu.T + Bw @ Bw.T << 0, X >> 0]
     zs = {}
+    bound_rows: dict[str, int] = {}
     for k in names:
         z = cp.Variable()  # var_k / v0_k
         sc = 1.0 / math.sqrt(v0[k] / level)
@@ -650,13 +799,19 @@ def lmi_limit(
         cons.append(cp.bmat([[cp.reshape(z, (1, 1), order="C"), row], [row.T, X]]) >> 0)
         zs[k] = z
         if k in bounds:
-            cons.append(z * v0[k] <= bounds[k])
+            bound_rows[k] = len(cons)
+            cons.append(z * (v0[k] / bounds[k]) <= 1.0)
     total = sum(w * v0[k] for k, w in weights.items())
     obj = cp.Minimize(sum((w * v0[k] / total) * zs[k] for k, w in weights.items()))
     prob = cp.Problem(obj, cons)
-    prob.solve(solver=solver)
+    try:
+        prob.solve(solver=solver)
+    except cp.error.SolverError as e:
+        return f"solver error: {e}", float("nan"), None, {}
+    status = str(prob.status)
     if X.value is None or Y.value is None:
-        raise np.linalg.LinAlgError(f"the SDP did not solve ({prob.status})")
+        return status, float("nan"), None, {}
     Kt = np.asarray(Y.value) @ np.linalg.inv(np.asarray(X.value))
     K = Kt / t[None, :]
-    return float(prob.value) * total, closed_loop_variances(p, K, spectrum)
+    lam = {k: float(np.asarray(cons[i].dual_value, dtype=float).ravel()[0]) * total for k, i in bound_rows.items()}
+    return status, float(prob.value) * total, K, lam

@@ -50,9 +50,13 @@ from .contract import (
 from .front import Candidates, Front, Provenance, violation
 from .grid import check_grid_size, grid_designs, require_finite
 
-__all__ = ["BACKOFF", "IpoptSettings", "MAX_PIECES", "MAX_POINTS", "OPTIMIZER", "run"]
+__all__ = ["BACKOFF", "CONVERGED", "IpoptSettings", "MAX_PIECES", "MAX_POINTS", "OPTIMIZER", "run"]
 
 BACKOFF = 1e-9  # normalised constraint back-off, (value − limit)/|limit|
+# IPOPT's statuses of a converged solve: the full tolerance, or its acceptable level (tolerances met
+# to acceptable_tol over several iterations); which of the two a near-degenerate point ends with can
+# depend on the BLAS's last bits, so callers and tests judge a point by its values and feasibility
+CONVERGED = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
 MAX_POINTS = 1000  # one IPOPT solve per front point (up to max_iter iterations each): bounds the sweep
 # Pieces of one objective (epigraph constraints). A worst-wheel objective over P operating points
 # has 4^P; building the vehicle's casadi expressions and one solver took 12 s for 4096 pieces
@@ -166,7 +170,16 @@ def run(problem: Problem, settings: IpoptSettings, seed: int | None = None, prog
         sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=-np.inf, ubg=ubg)
         st = solver.stats()
         evaluations += int(st.get("iter_count", 0)) + 1
-        return np.clip(np.asarray(sol["x"]).ravel()[:v], 0.0, 1.0), str(st.get("return_status", "unknown"))
+        status = str(st.get("return_status", "unknown"))
+        if status == "Solved_To_Acceptable_Level":
+            # near-degenerate points stop at the acceptable level or not depending on the last bits
+            # of the arithmetic (the BLAS): one warm restart from there usually meets the full tolerance
+            sol2 = solver(x0=np.asarray(sol["x"]).ravel(), lbx=lbx, ubx=ubx, lbg=-np.inf, ubg=ubg)
+            st2 = solver.stats()
+            evaluations += int(st2.get("iter_count", 0)) + 1
+            if str(st2.get("return_status")) == "Solve_Succeeded":
+                sol, status = sol2, "Solve_Succeeded"
+        return np.clip(np.asarray(sol["x"]).ravel()[:v], 0.0, 1.0), status
 
     Zs: list[np.ndarray] = []
     status: list[str] = []

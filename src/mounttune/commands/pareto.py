@@ -24,6 +24,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..design.robust import review_robust_study
 from ..design.study import check_seed, load_study
 from ..design.vehicle_problem import problem_for
 from ..errors import InputError, MounttuneError
@@ -128,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         close()
     wall = time.perf_counter() - t0
+    robust = review_robust_study(study, problem, front, method, settings, seed) if study.robust is not None else None
     limit, semi = None, None
     if not args.no_report:
         from ..report.html import limit_fronts
@@ -136,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
         # that fails, exits 2 with an older results folder untouched, its report still its own front's
         limit, semi = limit_fronts(study, front, semi_active)
     base = problem.evaluate_baselines()
-    report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
+    report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()}, robust)
     report["wall_time_s"] = wall
     report.update(provenance_fields(copy))
     figure: Callable[[Path], object] | None = None

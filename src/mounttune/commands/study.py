@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..design.study import Study, load_study
+from ..design.robust import review_robust_study
 from ..design.vehicle_problem import problem_for
 from ..errors import InputError
 from ..optimizers import optimize
@@ -278,7 +279,8 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     problem = problem_for(study)
     front = stored_front(problem, stored.study, {"study_name": study.name, "storage": stored.where})
     base = problem.evaluate_baselines()
-    report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()})
+    robust = review_robust_study(study, problem, front, "optuna", None, study.seed) if study.robust is not None else None
+    report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()}, robust)
     report["trials"] = _counts(stored)
     report.update(provenance_fields(copy))
     records = _trial_records(stored, study)

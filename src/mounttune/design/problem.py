@@ -13,6 +13,11 @@ velocity (ISO 8608, w = 2, no band, every operating point of a study) every vari
 ``(S_u/2)·‖H‖₂²`` with the same ‖H‖₂ for every point, so the variance at point i is the variance
 at the first point times ``S_u,i / S_u,0`` — exact, and one H2 evaluation per output whatever the
 number of operating points.
+
+A robust study (``[robust]``, :mod:`mounttune.design.robust`) adds the scenarios as one more batch
+axis: ``evaluate`` runs every design in every scenario in one flattened batch and reduces (worst
+or weighted mean square); ``evaluate_nominal`` gives the values at the nominal car and design;
+``symbolic`` gives one smooth piece per scenario (the epigraph IPOPT uses for worst-case metrics).
 """
 
 from __future__ import annotations
@@ -22,12 +27,14 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import InputError
 from ..metrics.comfort import WK_OUTPUT
 from ..metrics.derived import DERIVED
 from ..metrics.exact import exact_variance
 from ..models.quarter import QuarterCar
 from ..optimizers.contract import Evaluation
 from .baselines import baseline_cars
+from .robust import RobustCheck, Scenarios, apply_scenarios, check_size, dense_check, reduce_scenarios
 from .study import Study
 
 __all__ = ["evaluate_in_chunks", "QuarterCarProblem"]
@@ -92,11 +99,15 @@ class QuarterCarProblem:
             needed |= set(DERIVED[name].sources)
         self._outputs = sorted(needed - set(DERIVED))
         self.evaluations = 0
+        self.robust = study.robust
+        self.scenarios: Scenarios | None = self.robust.scenarios(study.seed) if self.robust is not None else None
 
     def fingerprint(self) -> str:
         """Text that identifies the problem's definition (car, road, objectives, constraints, variables)."""
         s = self.study
-        return repr((s.car, s.road, s.objectives, s.constraints, s.variables))
+        if s.robust is None:  # unchanged for non-robust studies (stored studies compare this text)
+            return repr((s.car, s.road, s.objectives, s.constraints, s.variables))
+        return repr((s.car, s.road, s.objectives, s.constraints, s.variables, s.robust, s.seed))
 
     # ----- numeric -------------------------------------------------------------------------------
     def car_for(self, X: NDArray[np.float64]) -> QuarterCar:
@@ -105,25 +116,65 @@ class QuarterCarProblem:
         return self.study.car.with_(**{v.name: X[:, j] for j, v in enumerate(self.variables)})
 
     def evaluate(self, X: NDArray[np.float64], chunk: int = 16384) -> Evaluation:
-        """Objectives and constraint values of the designs X (n, v); inf where unstable."""
+        """Objectives and constraint values of the designs X (n, v); inf where unstable.
+
+        In a robust study, the values reduced over the scenarios (worst, or the weighted mean
+        square for the objectives in ``mean`` mode); :meth:`evaluate_nominal` for the nominal ones.
+        """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         self.evaluations += X.shape[0]
+        sc = self.scenarios
+        if sc is None:
+            return evaluate_in_chunks(X, chunk, self._shape, self._values)
+        check_size(X.shape[0], len(sc), "robust evaluation")
 
         def one_chunk(Xc: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-            n = Xc.shape[0]
-            car = self.car_for(Xc)
-            with np.errstate(all="ignore"):
-                var = exact_variance(car, self._spectrum, self._outputs) if self._outputs else {}
-                values = self._combine(car, {k: np.broadcast_to(v, (n,)) for k, v in var.items()}, np)
-            F = np.empty((n, len(self.objectives)))
-            C = np.empty((n, len(self.constraint_names)))
-            for j, o in enumerate(self.objectives):
-                F[:, j] = values["objective", o]
-            for j, c in enumerate(self.study.constraints):
-                C[:, j] = values["constraint", c.name]
-            return F, C
+            F, C = self.evaluate_scenarios(Xc, sc)
+            return reduce_scenarios(F, C, sc)
 
-        return evaluate_in_chunks(X, chunk, (len(self.objectives), len(self.constraint_names)), one_chunk)
+        return evaluate_in_chunks(X, max(1, chunk // len(sc)), self._shape, one_chunk)
+
+    def evaluate_nominal(self, X: NDArray[np.float64], chunk: int = 16384) -> Evaluation:
+        """Objectives and constraint values of the designs X (n, v) at the nominal car (no tolerance,
+        no load case): the values ``evaluate`` gives for a study without ``[robust]``."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return evaluate_in_chunks(X, chunk, self._shape, self._values)
+
+    def evaluate_scenarios(self, X: NDArray[np.float64], sc: Scenarios) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Objectives F (S, n, m) and constraint values C (S, n, c) of designs X (n, v) in every
+        scenario of ``sc``, one batch of S·n cars (scenario-major); NaN objectives stay NaN."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        n = X.shape[0]
+        params = apply_scenarios(self.study.car, tuple(v.name for v in self.variables), X, sc)
+        F, C = self._values_of(self.study.car.with_(**params), n * len(sc))
+        return F.reshape(len(sc), n, -1), C.reshape(len(sc), n, -1)
+
+    def robust_check(self, X: NDArray[np.float64], points: int | None = None) -> list[RobustCheck]:
+        """The dense check of designs X (n, v) over the study's tolerance box in every case
+        (:func:`~mounttune.design.robust.dense_check`); requires a ``[robust]`` table."""
+        if self.robust is None:
+            raise InputError("study", self.study.name, "have a [robust] table for a robust check")
+        return dense_check(self.evaluate_scenarios, X, self.robust, self.objectives, self.constraint_names, self.limits, points)
+
+    @property
+    def _shape(self) -> tuple[int, int]:
+        return len(self.objectives), len(self.constraint_names)
+
+    def _values(self, Xc: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return self._values_of(self.car_for(Xc), Xc.shape[0])
+
+    def _values_of(self, car: QuarterCar, n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """F (n, m) and C (n, c) of a batched car of n designs (NaN objectives kept)."""
+        with np.errstate(all="ignore"):
+            var = exact_variance(car, self._spectrum, self._outputs) if self._outputs else {}
+            values = self._combine(car, {k: np.broadcast_to(v, (n,)) for k, v in var.items()}, np)
+        F = np.empty((n, len(self.objectives)))
+        C = np.empty((n, len(self.constraint_names)))
+        for j, o in enumerate(self.objectives):
+            F[:, j] = values["objective", o]
+        for j, c in enumerate(self.study.constraints):
+            C[:, j] = values["constraint", c.name]
+        return F, C
 
     def _combine(self, car: QuarterCar, var0: dict[str, Any], ops: Any) -> dict[tuple[str, str], Any]:
         """Objectives (weighted RMS) and constraints (worst operating point) from the first point's
@@ -155,12 +206,27 @@ class QuarterCarProblem:
 
         from ..metrics.exact import symbolic_variances
 
-        car = self.study.car.with_(**{v.name: x[j] for j, v in enumerate(self.variables)})
-        nominal = self.study.car
-        var0 = symbolic_variances(car, nominal, self._spectrum, self._outputs)
-        values = self._combine(car, var0, ca)
-        F = [values["objective", o] for o in self.objectives]
-        C = [values["constraint", c.name] for c in self.study.constraints]
+        sc = self.scenarios
+        if sc is None:
+            car = self.study.car.with_(**{v.name: x[j] for j, v in enumerate(self.variables)})
+            var0 = symbolic_variances(car, self.study.car, self._spectrum, self._outputs)
+            values = self._combine(car, var0, ca)
+            return [values["objective", o] for o in self.objectives], [values["constraint", c.name] for c in self.study.constraints]
+        # one smooth piece per scenario: the car of scenario s has x·factors and its case's values
+        names = tuple(v.name for v in self.variables)
+        ones = np.ones((1, len(names)))
+        per: list[dict[tuple[str, str], Any]] = []
+        for s in range(len(sc)):
+            one = Scenarios(sc.spec, sc.units[s : s + 1], sc.case[s : s + 1], sc.weights[s : s + 1])
+            fixed = {k: float(v[0]) for k, v in apply_scenarios(self.study.car, names, ones, one).items() if k not in names}
+            numeric = self.study.car.with_(**fixed)
+            car = numeric.with_(**{v.name: x[j] * float(one.factors(v.name)[0]) for j, v in enumerate(self.variables)})
+            per.append(self._combine(car, symbolic_variances(car, numeric, self._spectrum, self._outputs), ca))
+        if sc.spec.mode == "worst":
+            F = [[p["objective", o] for p in per] for o in self.objectives]
+        else:
+            F = [ca.sqrt(sum(float(w) * p["objective", o] ** 2 for w, p in zip(sc.weights, per))) for o in self.objectives]
+        C = [[p["constraint", c.name] for p in per] for c in self.study.constraints]
         return F, C
 
     # ----- baselines ---------------------------------------------------------------------------
@@ -172,7 +238,22 @@ class QuarterCarProblem:
         return out
 
     def evaluate_car(self, car: QuarterCar) -> Evaluation:
-        """Objectives and constraints of one (scalar) car of any structure; NaN where not applicable."""
+        """Objectives and constraints of one (scalar) car of any structure; NaN where not applicable.
+
+        In a robust study the car is evaluated in every scenario like a front design (its own
+        parameters toleranced and set by the cases, where it has them) and reduced the same way."""
+        sc = self.scenarios
+        if sc is None:
+            return self._evaluate_one(car)
+        params = apply_scenarios(car, (), np.zeros((1, 0)), sc)
+        cars = [car.with_(**{k: float(v[s]) for k, v in params.items()}) for s in range(len(sc))]
+        evs = [self._evaluate_one(c) for c in cars]
+        F = np.stack([e.F for e in evs])
+        C = np.stack([e.C for e in evs])
+        Fr, Cr = reduce_scenarios(F, C, sc)
+        return Evaluation(Fr, Cr)
+
+    def _evaluate_one(self, car: QuarterCar) -> Evaluation:
         names = set(car.output_names()) | {WK_OUTPUT}
         outs = [o for o in self._outputs if o in names]
         with np.errstate(all="ignore"):

@@ -14,6 +14,8 @@ A study is a TOML file (see ``studies/default.toml`` and ``docs/optimisation.md`
     [baselines]  include = ["integral", "detached"]; [[baselines.designs]] name = "...", k3 = ...,
                  and optionally mount = { layout = "kelvin-voigt" } (the design with another mount)
     [report.tolerance]  k3 = 0.15, c3 = 0.20   # relative tolerance box of the report's robustness check
+    [robust]     mode = "worst" | "mean", tolerance = {k3 = 0.15, ...}, samples, check_points, and
+                 [[robust.cases]] name = "laden", m2 = 400.0, weight = 1.0 (design/tables/robust.py)
 
 Everything is validated when loaded; the first problem raises :class:`~mounttune.errors.InputError`
 naming the key, echoing the value and stating the rule (the CLI prints it as one line, exit 2).
@@ -72,6 +74,8 @@ from .tables.metrics import (
 )
 from .tables.optimizer import parse_optimizer
 from .tables.report import DEFAULT_TOLERANCE, parse_report_tolerance  # noqa: F401 (DEFAULT_TOLERANCE: report/compare.py)
+from .robust import RobustSpec
+from .tables.robust import parse_robust
 from .tables.road import OperatingPoint, parse_road
 from .tables.variables import DESIGN_VARIABLES, parse_variables, parse_vehicle_variables
 
@@ -172,6 +176,8 @@ class Study:
     # ``car`` is then the quarter-car preset of its corners (for display)
     vehicle: VehicleSpec | None = None
     tracks: str = "independent"
+    # the [robust] table: tolerances and load cases every design is evaluated over (None: nominal only)
+    robust: RobustSpec | None = None
 
     @property
     def model(self) -> str:
@@ -214,7 +220,7 @@ class Study:
 # ----- parsing ------------------------------------------------------------------------------------
 TOP_KEYS = (
     "name", "description", "seed", "car", "road", "objectives", "constraints", "variables", "optimizer",
-    "baselines", "reference_point", "report",
+    "baselines", "reference_point", "report", "robust",
 )
 
 
@@ -307,10 +313,14 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     optimizer, settings = parse_optimizer(table("optimizer", data.get("optimizer", {})), objectives)
     baselines = parse_baselines(table("baselines", data.get("baselines", {})), variables, car)
     reference = _reference_point(data.get("reference_point"), objectives, baselines)
-    tolerance = parse_report_tolerance(table("report", data.get("report", {})), variables)
+    robust = parse_robust(data["robust"], variables, car, model) if "robust" in data else None
+    report = table("report", data.get("report", {}))
+    if robust is not None and "tolerance" not in report:  # the report's box is the robust one's, on the variables
+        report = {**report, "tolerance": {k: v for k, v in robust.tolerance.items() if k in {x.name for x in variables}}}
+    tolerance = parse_report_tolerance(report, variables)
     return Study(
         name, description, car, label, road, objectives, constraints, variables, optimizer, settings, seed,
-        baselines, reference, path, tolerance, vehicle, tracks,
+        baselines, reference, path, tolerance, vehicle, tracks, robust,
     )
 
 

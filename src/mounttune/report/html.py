@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -240,7 +241,9 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
     if semi_active:
         check_semi_active(res.study)
     study, data, front = res.study, res.data, res.front
-    problem = problem_for(study)
+    # the report's own box evaluations are of the nominal car: a robust study's problem would return
+    # each box sample's worst over the scenarios (the robust section shows the dense check instead)
+    problem = problem_for(replace(study, robust=None)) if study.robust is not None else problem_for(study)
     vehicle = isinstance(problem, VehicleProblem)
     objectives, cons = study.objectives, study.constraints
     vnames = study.variable_names
@@ -418,6 +421,42 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
         "rough_point": designs[0]["point"] if designs else "",
         "least_infeasible": data.get("least_infeasible", []),
         "limit": limit,
+        "robust_design": _robust_section(data, objectives, vnames),
+    }
+
+
+def _robust_section(data: dict[str, Any], objectives: tuple[str, ...], vnames: tuple[str, ...]) -> dict[str, Any] | None:
+    """The robust pick beside the nominal knee, from front.json's ``robust`` block (None without one)."""
+    rb = data.get("robust")
+    if not rb:
+        return None
+    cons = data.get("constraints", {})
+
+    def row(label: str, design: dict[str, float], worst_F: dict[str, float] | None, nominal_F: dict[str, float],
+            check: dict[str, Any]) -> dict[str, Any]:
+        return {
+            "label": label, "vars": [_num(design[v]) for v in vnames],
+            "worst": [_num(worst_F[o]) if worst_F else _num(None) for o in objectives],
+            "nominal": [_num(nominal_F[o]) for o in objectives],
+            "holds": bool(check["holds"]),
+            "broken": [f"{c} ({check['worst'][c]:.4g} > {cons[c]['max']:.4g})" for c, v in check["worst"].items()
+                       if c in cons and not v <= cons[c]["max"]],
+            "samples": check["checked_samples"],
+        }
+
+    rows = []
+    pick, nk = rb.get("pick"), rb.get("nominal_knee")
+    if pick is not None:
+        rows.append(row("robust pick", pick["design"], pick["objectives"], pick["nominal_objectives"], pick["check"]))
+    if nk is not None:
+        rows.append(row("nominal knee", nk["design"], nk["worst_objectives"], nk["objectives"], nk["check"]))
+    return {
+        "mode": rb["mode"], "scenarios": rb["scenarios_description"], "method": rb["method"], "rows": rows,
+        "holding": rb.get("holding_designs", 0), "front_size": len(data.get("front", [])),
+        "binding": pick["binding"] if pick else None,
+        "margin": _num(100 * pick["margins_relative"][pick["binding"]]) if pick and pick.get("binding") else None,
+        "price": [{"objective": o, "pct": _num(v)} for o, v in (rb.get("price_pct") or {}).items()],
+        "front_binding": rb.get("front_binding", {}),
     }
 
 

@@ -32,7 +32,7 @@ from .files import atomic_write_text, write_set
 from .results import VEHICLE_FILE
 from .tables import format_table, jsonable
 
-__all__ = ["build_report", "csv_text", "design_validity", "RESULT_FILES", "summary", "write_csv", "write_results"]
+__all__ = ["build_report", "csv_text", "design_validity", "RESULT_FILES", "robust_lines", "summary", "write_csv", "write_results"]
 
 RESULT_FILES: tuple[str, ...] = ("front.json", "front.csv", "pareto.png")  # one run's result set
 
@@ -76,8 +76,13 @@ def _vehicle_validity(study: Study, front: Front, knee: int, spectrum: Any) -> d
     return out
 
 
-def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, Any]:
-    """The JSON report of a run (see ``docs/optimisation.md`` for the fields)."""
+def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarray, np.ndarray]],
+                 robust: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The JSON report of a run (see ``docs/optimisation.md`` for the fields).
+
+    ``robust`` (a robust study: :func:`~mounttune.design.robust.robust_review`) adds each front
+    design's dense check and nominal values to its record and the block ``robust`` (the pick, the
+    nominal knee, the price of robustness) to the report."""
     objectives = list(front.objectives)
     report: dict[str, Any] = {
         "study": study.name,
@@ -144,6 +149,13 @@ def build_report(study: Study, front: Front, baselines: dict[str, tuple[np.ndarr
             }
             for i, vi in zip(idx, v)
         ]
+    if robust is not None:
+        per = robust.get("per_design", [])
+        for rec, extra in zip(report["front"], per):
+            rec.update(extra)
+        if report["knee"] is not None and per:
+            report["knee"].update(per[report["knee"]["index"]])
+        report["robust"] = {k: v for k, v in robust.items() if k != "per_design"}
     report["provenance"] = front.provenance.as_dict()
     return report
 
@@ -204,6 +216,46 @@ def validity_lines(report: dict[str, Any]) -> list[str]:
     return [f"WARNING ({name}): {w['message']}" for name, w in warned]
 
 
+def robust_lines(report: dict[str, Any], objectives: list[str]) -> list[str]:
+    """The summary's lines of a robust study: the scenarios, the dense check, the robust pick beside
+    the nominal knee, the price of robustness; a front design that fails the check is flagged."""
+    rb = report.get("robust")
+    if not rb:
+        return []
+    lines = ["", f"robust ({rb['mode']} over {rb['scenarios_description']}); dense check {rb['check_points']} points per toleranced axis in every case: "
+             f"{rb.get('holding_designs', 0)} of {len(report['front'])} front designs hold every constraint"]
+    failing = len(report["front"]) - int(rb.get("holding_designs", 0))
+    if failing:
+        lines.append(f"WARNING: {failing} front design(s) break a constraint on the dense grid of their box (front.json: robust.holds = false); "
+                     "they are not robust and are not picked")
+    pick, nk = rb.get("pick"), rb.get("nominal_knee")
+
+    def design(d: dict[str, float]) -> str:
+        return ", ".join(f"{k} = {v:.4g}" for k, v in d.items())
+
+    if pick is None:
+        lines.append("robust pick: none (no front design holds its dense check)")
+    else:
+        worst = ", ".join(f"{o} {pick['objectives'][o]:.5g} (worst) / {pick['nominal_objectives'][o]:.5g} (nominal)" for o in objectives)
+        b = pick["binding"]
+        lines.append(f"robust pick (knee of the designs that hold): {design(pick['design'])}: {worst}; binding: {b} "
+                     f"(margin {100 * pick['margins_relative'][b]:.2g} % of its limit over the dense check)")
+    if nk is not None:
+        broken = [c for c, v in nk["check"]["worst"].items() if not v <= report["constraints"][c]["max"]]
+        lines.append(f"nominal knee (the study without [robust], {nk['method']}): {design(nk['design'])}: "
+                     + ", ".join(f"{o} {nk['objectives'][o]:.5g}" for o in objectives)
+                     + ("; over the box and cases it holds every constraint" if nk["check"]["holds"]
+                        else "; over the box and cases it breaks " + ", ".join(
+                            f"{c} ({nk['check']['worst'][c]:.4g} > {report['constraints'][c]['max']:.4g})" for c in broken)))
+    if rb.get("front_binding"):
+        lines.append("constraints that bound the robust front (front designs within 0.1 % of the limit in the worst scenario): "
+                     + ", ".join(f"{c} ({n})" for c, n in rb["front_binding"].items()))
+    if rb.get("price_pct") is not None:
+        lines.append("price of robustness (robust pick against nominal knee, nominal values): "
+                     + ", ".join(f"{o} {v:+.2f} %" for o, v in rb["price_pct"].items()))
+    return lines
+
+
 def summary(study: Study, front: Front, report: dict[str, Any], out: Path, written: list[Path] | None = None) -> str:
     """The human-readable summary: front extremes and knee, baselines, improvement, the files ``written``
     (default: the whole result set in ``out``)."""
@@ -236,6 +288,7 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path, writt
     lines.append(
         f"front: {len(front)} designs, hypervolume {report['hypervolume']:.5g} (exact, product of the objectives' "
         f"units) against reference point ({ref}){where}; all objectives exact H2 RMS values"
+        + (f", each the {'worst' if study.robust.mode == 'worst' else 'weighted mean square'} over the robust scenarios" if study.robust else "")
     )
     lines.append(format_table(["design"] + list(front.variables) + objectives, rows))
     lines.append("")
@@ -245,6 +298,7 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path, writt
         brow.append([name, *(b[o] for o in objectives), b.get("dominated_by", 0), *(imp.get(o, float("nan")) for o in objectives)])
     lines.append(format_table(["baseline"] + objectives + ["dominated by"] + [f"best gain {o} %" for o in objectives], brow))
     lines += validity_lines(report)
+    lines += robust_lines(report, objectives)
     lines.append("")
     files = written if written is not None else [out / name for name in ("front.csv", "front.json", "pareto.png")]
     lines.append("wrote " + ", ".join(str(f) for f in files))

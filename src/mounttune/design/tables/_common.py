@@ -12,7 +12,7 @@ from typing import Any
 
 from ...errors import InputError
 
-__all__ = ["integer", "keys", "number", "string", "table"]
+__all__ = ["integer", "keys", "number", "string", "table", "tolerances"]
 
 
 def keys(where: str, mapping: Mapping[str, Any], allowed: tuple[str, ...] | list[str]) -> None:
@@ -57,3 +57,20 @@ def number(where: str, value: Any, positive: bool = False, nonnegative: bool = F
     if nonnegative and not v >= 0:
         raise InputError(where, value, "be a number >= 0")
     return v
+
+
+def tolerances(where: str, value: Any, allowed: tuple[str, ...] | list[str], allowed_what: str) -> dict[str, float]:
+    """A table of relative tolerances: each key one of ``allowed``, each value in [0, 1).
+
+    ``where`` names the table (``report.tolerance``, ``robust.tolerance``); ``allowed_what`` says
+    what ``allowed`` are in the message (``the study's variables``).
+    """
+    out: dict[str, float] = {}
+    for key, v in table(where, value).items():
+        if key not in allowed:
+            raise InputError(f"{where} key", key, f"be one of {allowed_what} (" + ", ".join(allowed) + ")")
+        x = number(f"{where}.{key}", v, nonnegative=True)
+        if not x < 1.0:
+            raise InputError(f"{where}.{key}", v, "be a relative tolerance >= 0 and < 1 (0.15 is ±15 %)")
+        out[key] = x
+    return out

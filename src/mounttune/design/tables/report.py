@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from ...errors import InputError
 from ...optimizers.contract import Variable
 from ...units import axle_parameter
-from ._common import keys, number, table
+from ._common import keys, tolerances
 
 __all__ = ["DEFAULT_TOLERANCE", "parse_report_tolerance"]
 
@@ -28,13 +27,4 @@ def parse_report_tolerance(t: dict[str, Any], variables: tuple[Variable, ...]) -
     if "tolerance" not in t:  # k3_front, k3_rear take k3's default
         shared = {k: v for k, v in DEFAULT_TOLERANCE.items() if k in names}
         return shared | {n: DEFAULT_TOLERANCE[n.rpartition("_")[0]] for n in names if axle_parameter(n) and n.rpartition("_")[0] in DEFAULT_TOLERANCE}
-    tol = table("report.tolerance", t["tolerance"])
-    out: dict[str, float] = {}
-    for key, value in tol.items():
-        if key not in names:
-            raise InputError("report.tolerance key", key, "be one of the study's variables (" + ", ".join(names) + ")")
-        v = number(f"report.tolerance.{key}", value, nonnegative=True)
-        if not v < 1.0:
-            raise InputError(f"report.tolerance.{key}", value, "be a relative tolerance >= 0 and < 1 (0.15 is ±15 %)")
-        out[key] = v
-    return out
+    return tolerances("report.tolerance", t["tolerance"], names, "the study's variables")

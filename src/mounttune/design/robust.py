@@ -377,6 +377,10 @@ def robust_review(problem: Any, front: Any, nominal_front: Any | None, nominal_m
             "method": nominal_method,
         }
     out["nominal_knee"] = nk
+    if nominal_front is not None and not nominal_front.empty:
+        # each objective's best end: the robust front's best worst-case value against the nominal front's best
+        out["best_end_pct"] = {o: 100.0 * (float(np.min(front.F[:, j])) / float(np.min(nominal_front.F[:, j])) - 1.0)
+                               for j, o in enumerate(objectives)}
     if pick is not None and nk is not None:
         out["price_pct"] = {o: 100.0 * (pick["nominal_objectives"][o] / nk["objectives"][o] - 1.0) for o in objectives}
         out["price_note"] = ("the robust pick's nominal objectives against the nominal knee's (percent; > 0 is what robustness "

@@ -250,6 +250,9 @@ def robust_lines(report: dict[str, Any], objectives: list[str]) -> list[str]:
     if rb.get("front_binding"):
         lines.append("constraints that bound the robust front (front designs within 0.1 % of the limit in the worst scenario): "
                      + ", ".join(f"{c} ({n})" for c, n in rb["front_binding"].items()))
+    if rb.get("best_end_pct"):
+        lines.append("price of robustness at each objective's best end (the robust front's best worst-case value against the nominal "
+                     "front's best): " + ", ".join(f"{o} {v:+.2f} %" for o, v in rb["best_end_pct"].items()))
     if rb.get("price_pct") is not None:
         lines.append("price of robustness (robust pick against nominal knee, nominal values): "
                      + ", ".join(f"{o} {v:+.2f} %" for o, v in rb["price_pct"].items()))

@@ -192,6 +192,21 @@ def test_limits_json_semi_active_front_lies_on_or_above_the_active_limit(cli) ->
     # the semi-active front reaches beyond the passive one in at least one objective
     P = np.array([[r[o] for o in objs] for r in data["passive"]["front"]])
     assert (F.min(axis=0) < P.min(axis=0)).any()
+    # the law contains every passive mount (c_sky = c_gnd), so its front weakly dominates the passive
+    # one: no reported point is beaten by a passive design (found at review: 4 of 8 were), and the
+    # passive points it keeps are exact (error 0, c_sky = c_gnd)
+    beaten = np.array([np.any(np.all(P <= f, axis=1) & np.any(P < f, axis=1)) for f in F])
+    assert not beaten.any(), F[beaten]
+    exact = E[:, 0] == 0
+    assert exact.any() and (~exact).any()
+    assert all(r["c_sky"] == r["c_gnd"] for r, e in zip(semi["front"], exact) if e)
+    # hypervolume and fraction recomputed by hand: the 2-D staircase against the reference point
+    ref = np.array([data["reference_point"][o] for o in objs])
+    S = F[np.argsort(F[:, 0])]
+    hv = sum((ref[0] - S[i, 0]) * ((ref[1] if i == 0 else S[i - 1, 1]) - S[i, 1]) for i in range(len(S)))
+    assert semi["hypervolume"] == pytest.approx(hv, rel=1e-12)
+    assert semi["hypervolume_fraction_of_active"] == pytest.approx(hv / data["active"]["hypervolume"], rel=1e-12)
+    assert semi["hypervolume"] >= data["passive"]["hypervolume"]
 
 
 @pytest.mark.parametrize(

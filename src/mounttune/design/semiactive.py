@@ -267,17 +267,52 @@ def semi_active_front(study: Study, passive: Front, settings: SemiActiveSettings
     jf = outs.index("mount_force")
     force = np.sqrt(worst[:, jf])
     dt_change = np.max(np.abs(np.sqrt(half[:, jo]) / Fr - 1.0), axis=0)
+    # the law holds every passive mount (c_sky = c_gnd = c3 in the clip range): the front is the
+    # non-dominated set of the simulated designs and the exact passive front together, so no
+    # reported point is beaten by a passive design (passive points: error 0, marked exact)
+    P = _passive_points(study, passive, names, c_min, c_max)
+    if P is not None:
+        Fp, Xp, Cp, fp = P
+        Fu = np.vstack([Fr, Fp])
+        nd = np.flatnonzero(non_dominated(Fu))
+        semi_idx, pas_idx = nd[nd < len(Fr)], nd[nd >= len(Fr)] - len(Fr)
+        Xf = np.vstack([Xf[semi_idx], Xp[pas_idx]])
+        Fr = np.vstack([Fr[semi_idx], Fp[pas_idx]])
+        Fe = np.vstack([Fe[semi_idx], np.zeros((pas_idx.size, Fr.shape[1]))])
+        c_eq = np.concatenate([c_eq[semi_idx], Xp[pas_idx, 1]])
+        vals = {k: np.concatenate([v[semi_idx], Cp[k][pas_idx]]) for k, v in vals.items()}
+        errs = {k: np.concatenate([v[semi_idx], np.zeros(pas_idx.size)]) for k, v in errs.items()}
+        force = np.concatenate([force[semi_idx], fp[pas_idx]])
     order = np.argsort(Fr[:, 0])
     method = (
         f"{s.describe()}; approximate: control-variate batch-means estimate (1σ errors), "
         f"damper force held over each step (Δt halved changes an objective by ≤ {100 * dt_change.max():.2f} %); "
-        f"clipped hybrid skyhook/groundhook law, c in [{c_min:g}, {c_max:g}] N·s/m"
+        f"clipped hybrid skyhook/groundhook law, c in [{c_min:g}, {c_max:g}] N·s/m; the front is the non-dominated set of "
+        "the simulated designs and the exact passive front (passive points exact, error 0)"
     )
     return SemiActiveFront(
         tuple(objs), Xf[order], Fr[order], Fe[order], c_eq[order],
         {k: v[order] for k, v in vals.items()}, {k: v[order] for k, v in errs.items()},
         force[order], dt_change, (c_min, c_max), len(X), method, s,
     )
+
+
+def _passive_points(study: Study, passive: Front, names: list[str], c_min: float, c_max: float) -> tuple[Array, Array, dict[str, Array], Array] | None:
+    """The passive front designs the semi-active law contains (c3 within the clip range), as
+    semi-active points: objectives F (p, m), X (p, 3) = (k3, c3, c3), constraint values per name,
+    RMS mount force at the worst operating point (N); None when there are none."""
+    if not {"k3", "c3"} <= set(names) or passive.empty:
+        return None
+    k3, c3 = passive.X[:, names.index("k3")], passive.X[:, names.index("c3")]
+    inside = (c3 >= c_min) & (c3 <= c_max)
+    if not inside.any():
+        return None
+    spectra = [p.spectrum() for p in study.road]
+    worst = max(sp.white_velocity_psd for sp in spectra) / spectra[0].white_velocity_psd
+    var = exact_variance(study.car.with_(k3=k3[inside], c3=c3[inside]), spectra[0], ["mount_force"])["mount_force"]
+    C = {c.name: passive.C[inside, j] for j, c in enumerate(study.constraints)}
+    X = np.column_stack([k3[inside], c3[inside], c3[inside]])
+    return passive.F[inside], X, C, np.sqrt(worst * np.asarray(var, dtype=float))
 
 
 def semi_active_summary(semi: SemiActiveFront, active: LimitFront, ref: Array, active_hv: float) -> dict[str, Any]:

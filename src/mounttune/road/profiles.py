@@ -1,4 +1,4 @@
-"""Time-domain road inputs for the whole vehicle: the seed's jump, sine roads, ISO 8608, measured.
+"""Time-domain road inputs for the whole vehicle: the seed's jump, a pothole, sine roads, ISO 8608, measured.
 
 Every profile gives the road height (m) under the four wheels at sample times t (s), in the corner
 order fl, fr, rl, rr of :data:`mounttune.models.vehicle.CORNERS`, for a car driving at constant ``speed``
@@ -11,6 +11,8 @@ Choices the seed leaves open (stated again in ``docs/vehicle.md``):
 * jump (seed §V.C, Fig. 18: "changes to 0.1 m steeply at 6 s … decreases to 0 m from 6.5 s
   quickly"): linear ramps of :data:`JUMP_RAMP` = 0.05 s up (6.00–6.05 s) and down (6.50–6.55 s)
   at the front wheels, on both tracks;
+* pothole (not in the seed): a (1 − cos) dip of given depth and length along the road, see
+  :class:`Pothole` for the shape and why;
 * sine roads (§V.D–E, Figs. 21, 24): 10 Hz or 15 Hz at the front wheels, amplitude
   :data:`SINE_AMPLITUDE` = 5 mm (the seed's §III quarter-car amplitude; §V states none), both
   tracks in phase, starting from a flat road at t = 0.
@@ -31,12 +33,30 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError, check_choice, check_nonnegative, check_positive
 from .spectrum import ISO_BAND, ISO_CLASSES, RoadSpectrum
 
-__all__ = ["check_step", "Jump", "JUMP_HEIGHT", "JUMP_RAMP", "MeasuredRoad", "parse_road", "RandomRoad", "ROAD_CHOICES", "RoadProfile", "SAMPLES_PER_PERIOD", "Sine", "SINE_AMPLITUDE"]
+__all__ = [
+    "JUMP_HEIGHT",
+    "JUMP_RAMP",
+    "POTHOLE_RUN_OUT",
+    "POTHOLE_START",
+    "ROAD_CHOICES",
+    "SAMPLES_PER_PERIOD",
+    "SINE_AMPLITUDE",
+    "Jump",
+    "MeasuredRoad",
+    "Pothole",
+    "RandomRoad",
+    "RoadProfile",
+    "Sine",
+    "check_step",
+    "parse_road",
+]
 
 JUMP_HEIGHT = 0.1  # m, seed §V.C
 JUMP_UP, JUMP_DOWN = 6.0, 6.5  # s, seed §V.C
 JUMP_RAMP = 0.05  # s, our choice for "steeply" / "quickly"
 SINE_AMPLITUDE = 0.005  # m, seed §III
+POTHOLE_START = 1.0  # m, our choice: a short flat run-in before the pothole's leading edge
+POTHOLE_RUN_OUT = 3.0  # s simulated after the rear wheels leave a pothole (the jump's 10 s leave 3.45 s)
 
 
 SAMPLES_PER_PERIOD = 10
@@ -143,6 +163,111 @@ class Jump:
     def max_step(self, speed: float) -> tuple[float, str]:
         ramp = min(self.rise, self.fall)
         return ramp / SAMPLES_PER_PERIOD, f"{SAMPLES_PER_PERIOD} samples over its shortest ramp of {ramp:g} s"
+
+
+@dataclass(frozen=True)
+class Pothole:
+    """A pothole: a dip of ``depth`` (m) over ``length`` (m) of road, its leading edge ``start`` (m)
+    ahead of the front wheels at t = 0.
+
+    **Shape.** The (1 − cos) dip (a haversine, the inverted form of the standard discrete bump of
+    ride and road-holding studies)::
+
+        z(s) = −(depth/2)·(1 − cos(2π (s − start)/length))   for start <= s <= start + length,
+        z(s) = 0                                              elsewhere,
+
+    with s the distance along the road (m); at speed v a wheel at s = v·t sees z(v·t). The depth is
+    reached at mid-length, and height and slope are continuous at both edges.
+
+    **Why not a sharp edge.** The car models have a *point-contact* tyre with a damper c1 on the
+    road velocity. A sharp-edged (rectangular) pothole is a step in height under that point, i.e.
+    an impulse of road velocity and an unbounded c1·ẋ0 force, which no real tyre transmits: the
+    tyre's footprint envelopes the edge and feels a smooth dip of about the footprint's length
+    (≈ 0.1–0.2 m for a car tyre). The (1 − cos) dip is that enveloped profile in its usual
+    idealised form, with bounded road velocity ``π·depth·v/length`` (m/s). To model a sharp pothole,
+    take ``length`` = its length plus one footprint.
+
+    **Sampling.** As for every profile, the simulation holds the sampled heights linearly between
+    samples; :meth:`max_step` asks for :data:`SAMPLES_PER_PERIOD` samples over the dip.
+
+    Attributes
+    ----------
+    depth : float
+        Depth at mid-length (m, > 0).
+    length : float
+        Length along the road (m, > 0).
+    start : float
+        Distance from the front wheels' position at t = 0 to the leading edge (m, >= 0); default
+        :data:`POTHOLE_START` = 1 m (our choice). The rear wheels reach it one wheelbase later.
+    tracks : str
+        ``"left"`` (default: a pothole is a local defect met by the wheels of one side; the right
+        track stays flat) or ``"both"``. A quarter car sees the left track.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mounttune.road.profiles import Pothole
+    >>> hole = Pothole(depth=0.05, length=0.5)
+    >>> hole.description
+    'pothole 50 mm deep, 0.5 m long (1 − cos dip) from 1 m, left track'
+    >>> hole.profile(np.array([0.9, 1.125, 1.25, 1.5])).round(6)  # height (m) at distance (m)
+    array([ 0.   , -0.025, -0.05 ,  0.   ])
+    >>> hole.track(np.array([0.0, 0.0625]), 20.0).round(6)  # front wheels at t (s), 20 m/s
+    array([ 0.  , -0.05])
+    >>> hole.max_step(20.0)
+    (0.0025, '10 samples over its 0.5 m at 20 m/s (0.025 s)')
+    >>> Pothole(depth=-1.0, length=0.5)
+    Traceback (most recent call last):
+    ...
+    mounttune.errors.InputError: pothole depth must be a finite number > 0 m, got -1.0
+    """
+
+    depth: float
+    length: float
+    start: float = POTHOLE_START
+    tracks: str = "left"
+
+    def __post_init__(self) -> None:
+        check_positive("pothole depth", self.depth, "m")
+        check_positive("pothole length", self.length, "m")
+        check_nonnegative("pothole start", self.start, "m")
+        if self.tracks not in ("both", "left"):
+            raise InputError("pothole tracks", self.tracks, "be both or left")
+
+    @property
+    def description(self) -> str:
+        track = "left track" if self.tracks == "left" else "both tracks"
+        return (
+            f"pothole {self.depth * 1e3:g} mm deep, {self.length:g} m long (1 − cos dip) from {self.start:g} m, {track}"
+        )
+
+    def profile(self, s: ArrayLike) -> NDArray[np.float64]:
+        """Height (m) at distance ``s`` (m) along the road: the (1 − cos) dip, 0 outside it."""
+        x = (np.asarray(s, dtype=float) - self.start) / self.length
+        inside = (x >= 0.0) & (x <= 1.0)
+        dip = 0.5 * self.depth * (1.0 - np.cos(2.0 * math.pi * np.clip(x, 0.0, 1.0)))
+        return np.where(inside, 0.0 - dip, 0.0)  # 0.0 − dip: no −0.0 at the edges
+
+    def track(self, tau: ArrayLike, speed: float) -> NDArray[np.float64]:
+        """Height (m) under the front wheels at time ``tau`` (s) driving at ``speed`` (m/s)."""
+        return self.profile(check_positive("speed", speed, "m/s") * np.asarray(tau, dtype=float))
+
+    def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        delay = wheelbase / check_positive("speed", speed, "m/s")
+        front, rear = self.track(t, speed), self.track(np.asarray(t, dtype=float) - delay, speed)
+        if self.tracks == "left":
+            return _axles(front, 0 * front, rear, 0 * rear)
+        return _axles(front, front, rear, rear)
+
+    def default_duration(self, speed: float, wheelbase: float) -> float:
+        """Until :data:`POTHOLE_RUN_OUT` = 3 s after the rear wheels have left the pothole (s)."""
+        return (self.start + self.length + wheelbase) / check_positive("speed", speed, "m/s") + POTHOLE_RUN_OUT
+
+    def max_step(self, speed: float) -> tuple[float, str]:
+        span = self.length / check_positive("speed", speed, "m/s")
+        return span / SAMPLES_PER_PERIOD, (
+            f"{SAMPLES_PER_PERIOD} samples over its {self.length:g} m at {speed:g} m/s ({span:g} s)"
+        )
 
 
 @dataclass(frozen=True)
@@ -263,7 +388,7 @@ class RandomRoad:
             check_positive("coherence cutoff", self.coherence_cutoff, "cycles/m")
 
     @classmethod
-    def iso(cls, road_class: str, **kwargs: object) -> "RandomRoad":
+    def iso(cls, road_class: str, **kwargs: object) -> RandomRoad:
         """Class A…H at its geometric-mean Gd(n0)."""
         check_choice("road class", road_class, tuple(ISO_CLASSES))
         return cls(ISO_CLASSES[road_class], label=f"ISO {road_class}", **kwargs)  # type: ignore[arg-type]
@@ -385,7 +510,7 @@ class MeasuredRoad:
         object.__setattr__(self, "description", f"measured profile {self.source or ''} ({d[0]:g}–{d[-1]:g} m, {d.size} points)".replace("  ", " "))
 
     @classmethod
-    def from_csv(cls, path: str | Path) -> "MeasuredRoad":
+    def from_csv(cls, path: str | Path) -> MeasuredRoad:
         """Read ``distance,height`` or ``distance,left,right`` rows (m); one header line allowed."""
         p = Path(path)
         try:
@@ -476,7 +601,10 @@ def check_step(road: RoadProfile, speed: float, dt: float) -> None:
         )
 
 
-ROAD_CHOICES = "jump, jump-left, sine10, sine15, sine:<Hz>, iso:<A..H>[:seed], or a .csv file"
+ROAD_CHOICES = (
+    "jump, jump-left, sine10, sine15, sine:<Hz>, iso:<A..H>[:seed], pothole:<depth m>:<length m>[:<start m>], "
+    "or a .csv file"
+)
 
 
 def parse_road(text: str) -> RoadProfile:
@@ -487,8 +615,10 @@ def parse_road(text: str) -> RoadProfile:
     text : str
         ``jump`` (the seed's jump, :class:`Jump`), ``jump-left`` (left wheels only), ``sine10``,
         ``sine15`` or ``sine:<Hz>`` (a 5 mm :class:`Sine`), ``iso:<A..H>[:seed]`` (a
-        :class:`RandomRoad` of that ISO 8608 class, seed default 0) or a path ending in ``.csv``
-        (a :class:`MeasuredRoad`, :meth:`MeasuredRoad.from_csv`).
+        :class:`RandomRoad` of that ISO 8608 class, seed default 0),
+        ``pothole:<depth>:<length>[:<start>]`` (a :class:`Pothole` on the left track, metres; start
+        default :data:`POTHOLE_START`) or a path ending in ``.csv`` (a :class:`MeasuredRoad`,
+        :meth:`MeasuredRoad.from_csv`).
 
     Returns
     -------
@@ -509,6 +639,8 @@ def parse_road(text: str) -> RoadProfile:
     >>> road = parse_road("iso:c:3")
     >>> type(road).__name__, road.label, road.seed
     ('RandomRoad', 'ISO C', 3)
+    >>> parse_road("pothole:0.05:0.6").description
+    'pothole 50 mm deep, 0.6 m long (1 − cos dip) from 1 m, left track'
     """
     if text == "jump":
         return Jump()
@@ -526,6 +658,15 @@ def parse_road(text: str) -> RoadProfile:
     m = re.fullmatch(r"iso:([A-Ha-h])(?::(\d+))?", text)
     if m:
         return RandomRoad.iso(m.group(1).upper(), seed=int(m.group(2) or 0))
+    if text == "pothole" or text.startswith("pothole:"):
+        parts = text.split(":")
+        if len(parts) not in (3, 4):
+            raise InputError("--road", text, "give a pothole as pothole:<depth m>:<length m>[:<start m>], e.g. pothole:0.05:0.6")
+        try:
+            values = [float(p) for p in parts[1:]]
+        except ValueError:
+            raise InputError("--road", text, "give the pothole's depth, length and start as numbers of m, e.g. pothole:0.05:0.6") from None
+        return Pothole(values[0], values[1], values[2] if len(values) == 3 else POTHOLE_START)
     if text.lower().endswith(".csv"):
         return MeasuredRoad.from_csv(text)
     raise InputError("--road", text, "be " + ROAD_CHOICES)

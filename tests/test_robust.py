@@ -67,6 +67,14 @@ def reference_constraints(p: dict[str, float], road_speed: float = 20.0) -> dict
     }
 
 
+def robust_without_events() -> Any:
+    """studies/robust.toml without its jump and the jump's constraint (the H2 part: fast)."""
+    import dataclasses
+
+    study = load_study(ROBUST)
+    return dataclasses.replace(study, events=(), constraints=tuple(c for c in study.constraints if "." not in c.metric))
+
+
 def test_gravity_constant_is_the_packages() -> None:
     from mounttune.models.quarter import G as package_g
 
@@ -239,7 +247,7 @@ def test_robust_front_json_has_checks_nominal_values_and_the_pick(robust_run: tu
     data, text, _ = robust_run
     study = load_study(ROBUST)
     front = data["front"]
-    assert len(front) > 50
+    assert len(front) >= 3  # a 40² grid: each design simulates the jump in every scenario
     for rec in front:
         rb = rec["robust"]
         assert rb["mode"] == "worst" and rb["scenarios"] == 10 and rb["checked_samples"] == 2 * 81
@@ -261,7 +269,7 @@ def test_every_robust_front_design_holds_on_a_21_point_grid_in_every_case(robust
     """Independent of the scenario machinery: each grid point and case is a plain nominal study car
     (car values set directly), evaluated by the exact kernel checked against Lyapunov above."""
     data, _, _ = robust_run
-    study = load_study(ROBUST)
+    study = robust_without_events()  # the event constraint is checked on the 9-point grid (simulation)
     import dataclasses
 
     u = np.linspace(-1.0, 1.0, 21)
@@ -281,7 +289,7 @@ def test_robustness_costs_something_and_the_nominal_front_breaks_the_box() -> No
     """Without [robust] the best-contact-force design sits on the sag limit and breaks it within the box
     (the issue's finding: 0.0168 m rattle / sag beyond 10 mm at −15 % k3); the robust front's does not."""
     nominal = QuarterCarProblem(load_study(DEFAULT))
-    robust = QuarterCarProblem(load_study(ROBUST))
+    robust = QuarterCarProblem(robust_without_events())
     nf = optimize(nominal, "grid", {"points": 200})
     rf = optimize(robust, "grid", {"points": 200})
     best_nominal = nf.X[np.argmin(nf.F[:, 0])]
@@ -317,7 +325,7 @@ def test_a_design_that_fails_the_dense_check_is_flagged_and_not_picked() -> None
 def test_every_optimiser_runs_a_robust_study(method: str, settings: dict[str, Any], tmp_path: Path) -> None:
     from mounttune.optimizers.ipopt import CONVERGED
 
-    problem = QuarterCarProblem(load_study(ROBUST))
+    problem = QuarterCarProblem(robust_without_events())
     grid = optimize(problem, "grid", {"points": 200})
     kwargs = {"results_dir": tmp_path, "study_name": "robust", "storage_field": "--storage"} if method == "optuna" else {}
     front = optimize(problem, method, settings, 1, None, **kwargs)
@@ -330,3 +338,72 @@ def test_every_optimiser_runs_a_robust_study(method: str, settings: dict[str, An
         # not dominated by the robust grid front beyond 1e-6 (grid steps 2.3 % in k3, 3.5 % in c3)
         for f in front.F:
             assert not np.any(np.all(grid.F < f * (1 - 1e-6), axis=1)), f
+
+
+def test_the_jump_bound_binds_and_the_nominal_knee_breaks_it(robust_run: tuple[dict[str, Any], str, Path]) -> None:
+    """studies/robust.toml's end-stop bound in the seed's jump shapes its front: the robust pick's
+    tightest constraint is the jump's, the nominal knee (the study without [robust]) breaks it in
+    some scenario, and without the bound the robust front reaches lower contact force."""
+    data, _, _ = robust_run
+    block = data["robust"]
+    assert block["pick"]["binding"] == "jump_end_stop"
+    assert not block["nominal_knee"]["check"]["holds"] and block["nominal_knee"]["check"]["worst"]["jump_end_stop"] > 4000.0
+    free = optimize(QuarterCarProblem(robust_without_events()), "grid", {"points": 40})
+    assert free.F[:, 0].min() < min(r["contact_force"] for r in data["front"]) * (1 - 5e-3)
+    for rec in data["front"]:
+        assert rec["robust"]["worst"]["jump_end_stop"] <= 4000.0
+
+
+def test_ipopt_refuses_a_study_with_event_metrics_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from mounttune.cli import main
+
+    out = tmp_path / "out"
+    assert main(["pareto", str(ROBUST), "--optimizer", "ipopt", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--optimizer must not be used with event metrics (jump.end_stop_force)" in err[0]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "events, message",
+    [
+        ([{"name": "jump", "road": "bump", "speed": 20.0}], r"events\[0\].road must be jump, pothole or a CSV profile"),
+        ([{"name": "jump", "road": "jump"}], r"events\[0\].speed must be given"),
+        ([{"name": "jump", "road": "jump", "speed": -1.0}], r"events\[0\].speed must be a number > 0, got -1.0"),
+        ([{"name": "a.b", "road": "jump", "speed": 20.0}], r"events\[0\].name must be a name of letters"),
+        ([{"name": "j", "road": "pothole", "speed": 20.0, "depth": 0.05}], r"events\[0\] must give depth and length"),
+        ([{"name": "j", "road": "jump", "speed": 20.0, "height": 0.1}, {"name": "j", "road": "jump", "speed": 10.0}], r"events\[1\].name must be unlike"),
+        ({"name": "j"}, r"events must be an array of tables"),
+    ],
+)
+def test_bad_event_tables_are_refused_in_one_line(events: Any, message: str) -> None:
+    data = _default_table()
+    del data["robust"]
+    data["events"] = events
+    with pytest.raises(InputError, match=message):
+        parse_study(data)
+
+
+def test_an_event_metric_unknown_to_the_study_is_refused() -> None:
+    data = _default_table()
+    del data["robust"]
+    data["constraints"]["x"] = {"metric": "jump.end_stop_force", "max": 1.0}
+    with pytest.raises(InputError, match="constraints.x.metric must be one of"):
+        parse_study(data)
+
+
+def test_event_metrics_in_a_study_equal_the_engine_in_every_scenario() -> None:
+    """The study's event constraint is sigma × the worst over the scenarios of the engine's value
+    (simulate.events, checked against solve_ivp in tests/test_events.py), for designs it simulates."""
+    from mounttune.simulate.events import event_metrics
+
+    study = load_study(ROBUST)
+    problem = QuarterCarProblem(study)
+    X = np.array([[29390.0, 837.7], [41884.0, 1000.0]])
+    F, C = problem.evaluate_scenarios(X, problem.scenarios)
+    j = problem.constraint_names.index("jump_end_stop")
+    for s in range(len(problem.scenarios)):
+        case = problem.scenarios.spec.cases[problem.scenarios.case[s]].values
+        car = study.car.with_(**case, k3=X[:, 0] * problem.scenarios.factors("k3")[s], c3=X[:, 1] * problem.scenarios.factors("c3")[s])
+        ref = event_metrics(car, study.events[0], ["end_stop_force"])["end_stop_force"]
+        np.testing.assert_allclose(C[s, :, j], ref, rtol=1e-12)

@@ -117,6 +117,10 @@ def run(args: argparse.Namespace) -> int:
     out = check_output_dir(args.out if args.out else Path("results") / study.name, out_field, RESULT_FILES + INPUT_FILES + ("report.html",))
 
     problem = problem_for(study)
+    events_used = getattr(problem, "event_metrics_used", ())
+    if method == "ipopt" and events_used:  # before any work: IPOPT needs derivatives, an event has none
+        raise InputError("--optimizer" if args.optimizer else "optimizer.method", "ipopt",
+                         "not be used with event metrics (" + ", ".join(events_used) + "): a transient event has no derivative; use grid, optuna or scipy")
     hint = getattr(settings, "points", 0) ** len(study.variables) if method == "grid" else getattr(settings, "trials", 0)
     progress, close = _progress(hint, f"pareto {method}")
     kwargs: dict[str, Any] = {}

@@ -34,8 +34,10 @@ from ..metrics.exact import exact_variance
 from ..models.quarter import QuarterCar
 from ..optimizers.contract import Evaluation
 from .baselines import baseline_cars
+from ..simulate.events import event_metrics
 from .robust import RobustCheck, Scenarios, apply_scenarios, check_size, dense_check, reduce_scenarios
 from .study import Study
+from .tables.events import split_event_metric
 
 __all__ = ["evaluate_in_chunks", "QuarterCarProblem"]
 
@@ -95,6 +97,13 @@ class QuarterCarProblem:
         self._weights = w / w.sum()
         self._spectrum = spectra[0]
         needed = set(self.objectives) | {c.metric for c in study.constraints}
+        # event metrics <event>.<quantity>: simulated (simulate.events), per event the quantities used
+        self._events: dict[str, list[str]] = {}
+        for name in sorted(needed):
+            split = split_event_metric(name)
+            if split is not None:
+                self._events.setdefault(split[0], []).append(split[1])
+        needed -= {f"{e}.{q}" for e, qs in self._events.items() for q in qs}
         for name in needed & set(DERIVED):
             needed |= set(DERIVED[name].sources)
         self._outputs = sorted(needed - set(DERIVED))
@@ -164,7 +173,12 @@ class QuarterCarProblem:
         return self._values_of(self.car_for(Xc), Xc.shape[0])
 
     def _values_of(self, car: QuarterCar, n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """F (n, m) and C (n, c) of a batched car of n designs (NaN objectives kept)."""
+        """F (n, m) and C (n, c) of a batched car of n designs (NaN objectives kept).
+
+        Event metrics are simulated only for the designs that hold every other constraint and
+        have finite objectives (one batched run per event); the others are infeasible whatever
+        the event gives, and their event metrics are +inf.
+        """
         with np.errstate(all="ignore"):
             var = exact_variance(car, self._spectrum, self._outputs) if self._outputs else {}
             values = self._combine(car, {k: np.broadcast_to(v, (n,)) for k, v in var.items()}, np)
@@ -174,7 +188,43 @@ class QuarterCarProblem:
             F[:, j] = values["objective", o]
         for j, c in enumerate(self.study.constraints):
             C[:, j] = values["constraint", c.name]
+        if self._events:
+            self._event_values(car, F, C)
         return F, C
+
+    @property
+    def event_metrics_used(self) -> tuple[str, ...]:
+        """The event metrics (``<event>.<quantity>``) among the objectives and constraints."""
+        return tuple(f"{e}.{q}" for e, qs in self._events.items() for q in qs)
+
+    def _event_values(self, car: QuarterCar, F: NDArray[np.float64], C: NDArray[np.float64], screen: bool = True) -> None:
+        """Fill the event metrics' columns of F and C in place (see :meth:`_values_of`); without
+        ``screen`` every row is simulated (a baseline, shown whether or not it is feasible)."""
+        cons = self.study.constraints
+        ev_obj = [j for j, o in enumerate(self.objectives) if split_event_metric(o)]
+        ev_con = [j for j, c in enumerate(cons) if split_event_metric(c.metric)]
+        h2_obj = [j for j in range(F.shape[1]) if j not in ev_obj]
+        h2_con = [j for j in range(C.shape[1]) if j not in ev_con]
+        with np.errstate(invalid="ignore"):
+            run = np.all(np.isfinite(F[:, h2_obj]), axis=1) & np.all(C[:, h2_con] <= self.limits[h2_con][None, :], axis=1)
+        if not screen:
+            run = np.ones(F.shape[0], dtype=bool)
+        idx = np.flatnonzero(run)
+        F[:, ev_obj] = np.inf
+        C[:, ev_con] = np.inf
+        if idx.size == 0:
+            return
+        sub = car.with_(**{k: np.asarray(v)[idx] if np.ndim(v) else v for k, v in car.params().items()})
+        events = {e.name: e for e in self.study.events}
+        got: dict[str, NDArray[np.float64]] = {}
+        for name, quantities in self._events.items():
+            with np.errstate(all="ignore"):
+                res = event_metrics(sub, events[name], quantities)
+            got |= {f"{name}.{q}": np.asarray(v, dtype=float).ravel() for q, v in res.items()}
+        for j in ev_obj:
+            F[idx, j] = got[self.objectives[j]]
+        for j in ev_con:
+            C[idx, j] = cons[j].sigma * got[cons[j].metric]
 
     def _combine(self, car: QuarterCar, var0: dict[str, Any], ops: Any) -> dict[tuple[str, str], Any]:
         """Objectives (weighted RMS) and constraints (worst operating point) from the first point's
@@ -206,6 +256,9 @@ class QuarterCarProblem:
 
         from ..metrics.exact import symbolic_variances
 
+        if self._events:
+            raise InputError("optimizer", "ipopt", "not be used with event metrics (" + ", ".join(self.event_metrics_used)
+                             + "): a transient event has no derivative; use grid, optuna or scipy")
         sc = self.scenarios
         if sc is None:
             car = self.study.car.with_(**{v.name: x[j] for j, v in enumerate(self.variables)})
@@ -263,4 +316,6 @@ class QuarterCarProblem:
         values = self._combine(car, var, np)
         F = np.array([[float(values["objective", o]) for o in self.objectives]])
         C = np.array([[float(values["constraint", c.name]) for c in self.study.constraints]])
+        if self._events:
+            self._event_values(car, F, C, screen=False)
         return Evaluation(F, C)

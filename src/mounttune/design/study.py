@@ -16,6 +16,8 @@ A study is a TOML file (see ``studies/default.toml`` and ``docs/optimisation.md`
     [report.tolerance]  k3 = 0.15, c3 = 0.20   # relative tolerance box of the report's robustness check
     [robust]     mode = "worst" | "mean", tolerance = {k3 = 0.15, ...}, samples, check_points, and
                  [[robust.cases]] name = "laden", m2 = 400.0, weight = 1.0 (design/tables/robust.py)
+    [[events]]   name = "jump", road = "jump" | "pothole" | "file.csv", speed = 20.0: metrics
+                 <name>.peak_motor_rattle, .end_stop_force, ... (design/tables/events.py)
 
 Everything is validated when loaded; the first problem raises :class:`~mounttune.errors.InputError`
 naming the key, echoing the value and stating the rule (the CLI prints it as one line, exit 2).
@@ -59,6 +61,7 @@ from ..metrics.vehicle_metrics import metric_names as vehicle_metric_names
 from ..models.quarter import QuarterCar
 from ..models.vehicle import AXLE_FIELDS, AXLES, VehicleSpec
 from ..optimizers.contract import Settings, Variable
+from ..simulate.events import Event
 from ..units import axle_parameter
 from .tables._common import keys, number, string, table
 from .tables.baselines import BASELINE_KINDS, Baseline, parse_baselines
@@ -75,6 +78,7 @@ from .tables.metrics import (
 from .tables.optimizer import parse_optimizer
 from .tables.report import DEFAULT_TOLERANCE, parse_report_tolerance  # noqa: F401 (DEFAULT_TOLERANCE: report/compare.py)
 from .robust import RobustSpec
+from .tables.events import event_metric_names, parse_events
 from .tables.robust import parse_robust
 from .tables.road import OperatingPoint, parse_road
 from .tables.variables import DESIGN_VARIABLES, parse_variables, parse_vehicle_variables
@@ -178,6 +182,8 @@ class Study:
     tracks: str = "independent"
     # the [robust] table: tolerances and load cases every design is evaluated over (None: nominal only)
     robust: RobustSpec | None = None
+    # the [[events]] tables: transient events whose peaks are metrics <event>.<quantity>
+    events: tuple[Event, ...] = ()
 
     @property
     def model(self) -> str:
@@ -220,7 +226,7 @@ class Study:
 # ----- parsing ------------------------------------------------------------------------------------
 TOP_KEYS = (
     "name", "description", "seed", "car", "road", "objectives", "constraints", "variables", "optimizer",
-    "baselines", "reference_point", "report", "robust",
+    "baselines", "reference_point", "report", "robust", "events",
 )
 
 
@@ -301,6 +307,13 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
         default_objectives = ["contact_force", "body_accel"]
     if vehicle is not None:  # a seat metric without a seat: say how to add the seat
         metrics += [m for m in SEAT_METRICS if m not in metrics]
+    events: tuple[Event, ...] = ()
+    if "events" in data:
+        if vehicle is not None:
+            raise InputError("events", "a vehicle study", "be in a quarter-car study (events in vehicle studies are not supported yet: "
+                             "a whole-vehicle run per design and scenario is too slow for a study; `mounttune simulate` runs one)")
+        events = parse_events(data["events"], path, _rattle_space(data.get("constraints", {})), car.motor)
+        metrics = metrics + event_metric_names(events)
     objectives = parse_objectives(data.get("objectives", default_objectives), metrics)
     constraints = parse_constraints(table("constraints", data.get("constraints", {})), metrics)
     if vehicle is not None:
@@ -320,8 +333,20 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     tolerance = parse_report_tolerance(report, variables)
     return Study(
         name, description, car, label, road, objectives, constraints, variables, optimizer, settings, seed,
-        baselines, reference, path, tolerance, vehicle, tracks, robust,
+        baselines, reference, path, tolerance, vehicle, tracks, robust, events,
     )
+
+
+def _rattle_space(constraints: Any) -> float | None:
+    """The rattle space (m) a study's constraints state: the limit of a constraint on motor_rattle
+    (a 3σ bound is the space the motor has), None without one; read before the constraints are
+    validated (the events' metrics must be known first), so anything odd is left to that check."""
+    if not isinstance(constraints, dict):
+        return None
+    for c in constraints.values():
+        if isinstance(c, dict) and c.get("metric") == "motor_rattle" and isinstance(c.get("max"), (int, float)) and not isinstance(c.get("max"), bool):
+            return float(c["max"]) if c["max"] > 0 else None
+    return None
 
 
 def _reference_point(ref: Any, objectives: tuple[str, ...], baselines: tuple[Baseline, ...]) -> tuple[float, ...] | str | None:

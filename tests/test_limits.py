@@ -300,6 +300,7 @@ def test_limits_command_refuses_a_study_beyond_the_mount(tmp_path, capsys):
 STUDIES = sorted((DEFAULT.parent).glob("*.toml"))
 REFUSED = {  # shipped studies the limit does not bound, and the rule each one meets
     "co-design": "k3 and/or c3", "inerter-b3": "with b3 varied", "vehicle": "quarter-car study", "compare": None,
+    "robust": "without [robust] or [[events]]", "vehicle-robust": "quarter-car study",
 }
 
 

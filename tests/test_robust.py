@@ -407,3 +407,57 @@ def test_event_metrics_in_a_study_equal_the_engine_in_every_scenario() -> None:
         car = study.car.with_(**case, k3=X[:, 0] * problem.scenarios.factors("k3")[s], c3=X[:, 1] * problem.scenarios.factors("c3")[s])
         ref = event_metrics(car, study.events[0], ["end_stop_force"])["end_stop_force"]
         np.testing.assert_allclose(C[s, :, j], ref, rtol=1e-12)
+
+
+# ----- the robust vehicle study -------------------------------------------------------------------
+VEHICLE_ROBUST = ROOT / "studies" / "vehicle-robust.toml"
+
+
+def test_robust_vehicle_values_are_the_worst_of_plain_vehicles_built_per_scenario() -> None:
+    """Each scenario rebuilt as a plain (non-robust) vehicle study: the case's body mass set on the
+    vehicle, the mount values scaled by hand; the robust values are their worst."""
+    import dataclasses
+
+    from mounttune.design.vehicle_problem import VehicleProblem
+
+    study = load_study(VEHICLE_ROBUST)
+    problem = VehicleProblem(study)
+    X = np.array([[30000.0, 570.0], [21170.0, 417.6]])
+    ev = problem.evaluate(X)
+    worst_C = np.full((2, len(problem.constraint_names)), -np.inf)
+    worst_F = np.full((2, len(problem.objectives)), -np.inf)
+    for case in ({}, {"sprung_mass": 1600.0}):
+        plain = VehicleProblem(dataclasses.replace(study, robust=None, vehicle=study.vehicle.with_(**case)))
+        for u in [(0.0, 0.0), *itertools.product((-1.0, 1.0), repeat=2)]:
+            Xs = X * np.array([1 + 0.15 * u[0], 1 + 0.20 * u[1]])
+            e = plain.evaluate(Xs)
+            worst_C, worst_F = np.maximum(worst_C, e.C), np.maximum(worst_F, e.F)
+    np.testing.assert_allclose(ev.C, worst_C, rtol=1e-12)
+    np.testing.assert_allclose(ev.F, worst_F, rtol=1e-12)
+    # the vehicle study's nominal knee (k3 21.2 kN/m, c3 418 N·s/m) breaks the rattle space and the sag in the box
+    check = problem.robust_check(X[1:], points=3)[0]
+    assert not check.holds and check.worst["rattle_space"] > 0.015 and check.worst["mount_sag"] > 0.010
+
+
+@pytest.mark.parametrize(
+    "robust, message",
+    [
+        ({"tolerance": {"m_motor": 0.1}}, "robust.tolerance key must be one of the study's design variables"),
+        ({"cases": [{"name": "x", "k1": 2e5}]}, r"robust.cases\[0\] key must be one of name, weight, k3, c3, sprung_mass"),
+    ],
+)
+def test_bad_robust_vehicle_tables_are_refused(robust: dict[str, Any], message: str) -> None:
+    import tomllib
+
+    data = tomllib.loads(VEHICLE_ROBUST.read_text(encoding="utf-8"))
+    data["robust"] = robust
+    with pytest.raises(InputError, match=message):
+        parse_study(data)
+
+
+def test_ipopt_refuses_a_robust_vehicle_study_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from mounttune.cli import main
+
+    assert main(["pareto", str(VEHICLE_ROBUST), "--optimizer", "ipopt", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not be used with a robust vehicle study" in err[0]

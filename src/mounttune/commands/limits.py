@@ -123,6 +123,12 @@ def run(args: argparse.Namespace) -> int:
             "be a quarter-car study for the limit front (the LQ/LMI limits are of the quarter car; a vehicle study's "
             "wheelbase delay has no finite-dimensional LQ limit here)",
         )
+    if study.robust is not None or study.events:
+        raise InputError(
+            "study", str(path),
+            "be a study without [robust] or [[events]] for the limit front (the LQ limit is of the nominal car under the white "
+            "road; a robust front is the worst over scenarios and an event bound is outside the linear problem)",
+        )
     names = {v.name for v in study.variables}
     if not names <= MOUNT_VARIABLES:
         raise InputError(

@@ -393,21 +393,21 @@ def robust_review(problem: Any, front: Any, nominal_front: Any | None, nominal_m
 def review_robust_study(study: Any, problem: Any, front: Any, method: str, settings: Any, seed: int) -> dict[str, Any]:
     """:func:`robust_review` of a robust study's front, with the nominal front computed here.
 
-    The nominal front is the same study without ``[robust]``, by the same optimiser and settings;
-    for optuna (whose trials live in the study's storage) by the grid at the study's grid settings.
+    The nominal front is the same study without ``[robust]``, by the same optimiser and settings
+    (optuna: in memory, so the study's storage holds only the robust study's trials).
 
     Parameters
     ----------
     study : Study
         A study with a ``[robust]`` table.
-    problem : QuarterCarProblem
+    problem : QuarterCarProblem or VehicleProblem
         Its (robust) problem.
     front : Front
         The robust front.
     method : str
         The optimiser that produced ``front``.
     settings : Settings or None
-        Its settings (None: the study's own for the nominal optimiser).
+        Its settings (None: the study's own).
     seed : int
 
     Returns
@@ -419,7 +419,8 @@ def review_robust_study(study: Any, problem: Any, front: Any, method: str, setti
 
     from ..optimizers import optimize
 
-    nominal_method = method if method != "optuna" else "grid"
-    nominal_settings = settings if nominal_method == method and settings is not None else study.optimizer_settings(nominal_method)
-    nominal_front = optimize(type(problem)(dataclasses.replace(study, robust=None)), nominal_method, nominal_settings, seed, None)
-    return robust_review(problem, front, nominal_front, nominal_method)
+    nominal_settings = settings if settings is not None else study.optimizer_settings(method)
+    if method == "optuna":
+        nominal_settings = dataclasses.replace(nominal_settings, storage=None)
+    nominal_front = optimize(type(problem)(dataclasses.replace(study, robust=None)), method, nominal_settings, seed, None)
+    return robust_review(problem, front, nominal_front, method + (" (in memory)" if method == "optuna" else ""))

@@ -43,6 +43,7 @@ from ..metrics.vehicle_symbolic import (
 from ..models.vehicle import VehicleSpec
 from ..optimizers.contract import Evaluation
 from .problem import QuarterCarProblem, evaluate_in_chunks
+from .robust import RobustCheck, Scenarios, check_size, dense_check, reduce_scenarios
 from .study import Baseline, Study
 
 __all__ = ["baseline_vehicles", "problem_for", "VehicleProblem"]
@@ -87,11 +88,15 @@ class VehicleProblem:
         metrics = set(self.objectives) | {c.metric for c in study.constraints}
         self._outputs = sorted({s for m in metrics for s in metric_sources(m)})
         self.evaluations = 0
+        self.robust = study.robust
+        self.scenarios: Scenarios | None = study.robust.scenarios(study.seed) if study.robust is not None else None
 
     def fingerprint(self) -> str:
         """Text that identifies the problem's definition (vehicle, tracks, road, objectives, constraints, variables)."""
         s = self.study
-        return repr((s.vehicle, s.car.motor, s.tracks, s.road, s.objectives, s.constraints, s.variables))
+        if s.robust is None:  # unchanged for non-robust studies (stored studies compare this text)
+            return repr((s.vehicle, s.car.motor, s.tracks, s.road, s.objectives, s.constraints, s.variables))
+        return repr((s.vehicle, s.car.motor, s.tracks, s.road, s.objectives, s.constraints, s.variables, s.robust, s.seed))
 
     # ----- numeric -------------------------------------------------------------------------------
     def vehicle_for(self, X: NDArray[np.float64]) -> VehicleSpec:
@@ -102,11 +107,46 @@ class VehicleProblem:
     car_for = vehicle_for  # the name the report uses for the model of a batch of designs
 
     def evaluate(self, X: NDArray[np.float64], chunk: int = 4096) -> Evaluation:
-        """Objectives and constraint values of the designs X (n, v); inf where unstable or NaN."""
+        """Objectives and constraint values of the designs X (n, v); inf where unstable or NaN.
+
+        In a robust study, reduced over the scenarios as :meth:`QuarterCarProblem.evaluate`."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         self.evaluations += X.shape[0]
         shape = (len(self.objectives), len(self.constraint_names))
+        sc = self.scenarios
+        if sc is None:
+            return evaluate_in_chunks(X, chunk, shape, lambda Xc: self._evaluate_spec(self.vehicle_for(Xc), self.motor, Xc.shape[0]))
+        check_size(X.shape[0], len(sc), "robust evaluation")
+        return evaluate_in_chunks(X, max(1, chunk // len(sc)), shape, lambda Xc: reduce_scenarios(*self.evaluate_scenarios(Xc, sc), sc))
+
+    def evaluate_nominal(self, X: NDArray[np.float64], chunk: int = 4096) -> Evaluation:
+        """Objectives and constraints of the designs X (n, v) on the nominal vehicle (no tolerance, no case)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        shape = (len(self.objectives), len(self.constraint_names))
         return evaluate_in_chunks(X, chunk, shape, lambda Xc: self._evaluate_spec(self.vehicle_for(Xc), self.motor, Xc.shape[0]))
+
+    def evaluate_scenarios(self, X: NDArray[np.float64], sc: Scenarios) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """F (S, n, m) and C (S, n, c) of designs X (n, v) in every scenario of ``sc``.
+
+        The body is not batched (:class:`~mounttune.models.vehicle.VehicleSpec`), so each load case
+        is one vehicle; within a case every design in every tolerance sample is one batch."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        n, S = X.shape[0], len(sc)
+        F = np.empty((S, n, len(self.objectives)))
+        C = np.empty((S, n, len(self.constraint_names)))
+        for case in np.unique(sc.case):
+            rows = np.flatnonzero(sc.case == case)
+            base = self.vehicle.with_(**sc.spec.cases[int(case)].values)
+            values = {v.name: (sc.factors(v.name)[rows, None] * X[None, :, j]).ravel() for j, v in enumerate(self.variables)}
+            Fb, Cb = self._evaluate_spec(base.with_(**values), self.motor, rows.size * n)
+            F[rows], C[rows] = Fb.reshape(rows.size, n, -1), Cb.reshape(rows.size, n, -1)
+        return F, C
+
+    def robust_check(self, X: NDArray[np.float64], points: int | None = None) -> list[RobustCheck]:
+        """The dense check of designs X (n, v) over the tolerance box in every case (``[robust]`` needed)."""
+        if self.robust is None:
+            raise InputError("study", self.study.name, "have a [robust] table for a robust check")
+        return dense_check(self.evaluate_scenarios, X, self.robust, self.objectives, self.constraint_names, self.limits, points)
 
     def _evaluate_spec(self, spec: VehicleSpec, motor: str, n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """F (n, m), C (n, c) of a batch of n designs (or one scalar design, n = 1); NaN where a metric
@@ -154,6 +194,8 @@ class VehicleProblem:
         """
         import casadi as ca
 
+        if self.robust is not None:
+            raise InputError("optimizer", "ipopt", "not be used with a robust vehicle study (its scenarios are not yet symbolic pieces); use optuna, grid or scipy")
         names = tuple(v.name for v in self.variables)
         # the ISO 2631-1-weighted outputs come from their unweighted sources through the filters
         weighted = [o for o in self._outputs if o in WEIGHTED_OUTPUTS or o == COMFORT_OUTPUT]
@@ -231,8 +273,23 @@ class VehicleProblem:
         return {name: self.evaluate_vehicle(spec, motor) for name, (spec, motor) in baseline_vehicles(self.study).items()}
 
     def evaluate_vehicle(self, spec: VehicleSpec, motor: str) -> Evaluation:
-        """Objectives and constraints of one (scalar) vehicle with the motor at ``motor``."""
-        F, C = self._evaluate_spec(spec, motor, 1)
+        """Objectives and constraints of one (scalar) vehicle with the motor at ``motor``.
+
+        In a robust study over the same scenarios as a design: each case's values, and the
+        tolerance factors on the vehicle's own values of the design variables (a suspended motor's
+        k3, c3; the others have no mount), reduced the same way."""
+        sc = self.scenarios
+        if sc is None:
+            F, C = self._evaluate_spec(spec, motor, 1)
+            return Evaluation(F, C)
+        Fs = np.empty((len(sc), 1, len(self.objectives)))
+        Cs = np.empty((len(sc), 1, len(self.constraint_names)))
+        for s in range(len(sc)):
+            one = spec.with_(**sc.spec.cases[int(sc.case[s])].values)
+            if motor == "suspended":
+                one = one.with_(**{v.name: _variable_value(spec, v.name) * float(sc.factors(v.name)[s]) for v in self.variables})
+            Fs[s], Cs[s] = self._evaluate_spec(one, motor, 1)
+        F, C = reduce_scenarios(Fs, Cs, sc)
         return Evaluation(F, C)
 
 
@@ -250,6 +307,14 @@ class _SymbolicCorners:
         if name in self.values:
             return self.values[name]
         return self.spec.corner_value(name, corner)
+
+
+def _variable_value(spec: VehicleSpec, name: str) -> float:
+    """A design variable's value in a vehicle: ``k3`` the front corners' (shared), ``k3_rear`` the rear's."""
+    base, _, axle = name.rpartition("_")
+    if axle in ("front", "rear") and base:
+        return float(np.ravel(spec.corner_value(base, axle[0] + "l"))[0])
+    return float(np.ravel(spec.corner_value(name, "fl"))[0])
 
 
 def baseline_vehicles(study: Study) -> dict[str, tuple[VehicleSpec, str]]:

@@ -26,13 +26,18 @@ from ...units import check_parameter
 from ..robust import DENSE_POINTS, MODES, LoadCase, RobustSpec
 from ._common import integer, keys, number, string, table, tolerances
 
-__all__ = ["MAX_CASES", "MAX_SAMPLES", "parse_robust"]
+__all__ = ["MAX_CASES", "MAX_SAMPLES", "parse_robust", "VEHICLE_CASE_KEYS"]
 
 MAX_SAMPLES = 4096  # quasi-random interior points of the box
 MAX_CASES = 64
 MAX_TOLERANCED = 8  # 2^8 = 256 corners; the dense check at 9 points per axis would be 9^8 = 4.3e7 per design
 ROBUST_KEYS = ("mode", "tolerance", "samples", "check_points", "cases")
 CASE_KEYS = ("name", "weight")
+
+
+# a vehicle study's load cases set body and corner masses (SI units; the body is not batched, so
+# each case is one vehicle); its tolerances are on its design variables
+VEHICLE_CASE_KEYS = ("sprung_mass", "pitch_inertia", "roll_inertia", "m_wheel", "m_motor")
 
 
 def parse_robust(value: Any, variables: tuple[Variable, ...], car: QuarterCar, model: str = "quarter") -> RobustSpec:
@@ -47,7 +52,8 @@ def parse_robust(value: Any, variables: tuple[Variable, ...], car: QuarterCar, m
     car : QuarterCar
         The study car (the parameters it has: a tolerance or case value must name one of them).
     model : str
-        ``"quarter"``; vehicle studies are refused (not yet supported).
+        ``"quarter"`` or ``"vehicle"`` (tolerances on the design variables only; cases set
+        :data:`VEHICLE_CASE_KEYS`).
 
     Returns
     -------
@@ -68,14 +74,16 @@ def parse_robust(value: Any, variables: tuple[Variable, ...], car: QuarterCar, m
     """
     t = table("robust", value)
     keys("robust", t, ROBUST_KEYS)
-    if model != "quarter":
-        raise InputError("robust", "a vehicle study", "be in a quarter-car study (robust vehicle studies are not supported yet)")
     mode = string("robust.mode", t.get("mode", "worst"))
     if mode not in MODES:
         raise InputError("robust.mode", mode, "be one of " + ", ".join(MODES))
     names = tuple(v.name for v in variables)
-    params = tuple(car.parameter_names())
-    tolerance = tolerances("robust.tolerance", t.get("tolerance", {}), params, "the study car's parameters")
+    if model == "vehicle":
+        params = names + VEHICLE_CASE_KEYS
+        tolerance = tolerances("robust.tolerance", t.get("tolerance", {}), names, "the study's design variables (a vehicle study)")
+    else:
+        params = tuple(car.parameter_names())
+        tolerance = tolerances("robust.tolerance", t.get("tolerance", {}), params, "the study car's parameters")
     if sum(1 for v in tolerance.values() if v > 0) > MAX_TOLERANCED:
         raise InputError("robust.tolerance", sorted(tolerance), f"tolerance at most {MAX_TOLERANCED} names (the box has 2^d corners)")
     samples = integer("robust.samples", t.get("samples", 0), minimum=0)

@@ -362,11 +362,11 @@ def test_pareto_replaces_the_whole_set(work: Path, monkeypatch: pytest.MonkeyPat
     out = work / "results" / "default"
     inputs = ["candidates.npz", "study.toml"]  # what the report reads beside front.json, same set
     assert main(["pareto", "--points", "8"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(["front.csv", "front.json", "pareto.png", "report.html", *inputs])
+    assert sorted(p.name for p in out.iterdir()) == sorted(["decision.json", "front.csv", "front.json", "pareto.png", "report.html", *inputs])
     assert all((out / n).read_bytes() != data for n, data in PRIOR.items())
     assert main(["pareto", "--points", "8", "--no-plot", "--no-report"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(["front.csv", "front.json", *inputs])  # no stale report
-    written = "results/default/front.json, results/default/front.csv, results/default/study.toml, results/default/candidates.npz"
+    assert sorted(p.name for p in out.iterdir()) == sorted(["decision.json", "front.csv", "front.json", *inputs])  # no stale report
+    written = "results/default/front.json, results/default/decision.json, results/default/front.csv, results/default/study.toml, results/default/candidates.npz"
     assert f"wrote {written}\n" in capsys.readouterr().out
 
 

@@ -1,9 +1,10 @@
 """``mounttune pareto [STUDY.toml] [--optimizer ...] [--out DIR] [--json]``: tune the mount, show the trade-off.
 
-Writes ``front.csv``, ``front.json``, ``pareto.png``, a copy of the study (``study.toml``; with the
+Writes ``front.csv``, ``front.json``, the decision (``decision.json``: the recommended design, rounded,
+re-evaluated and checked over its tolerance box, its gains and the warnings; :mod:`mounttune.review.decision`), ``pareto.png``, a copy of the study (``study.toml``; with the
 vehicle file it names as ``vehicle.toml``, see :mod:`mounttune.report.results`), every
 evaluated candidate (``candidates.npz``) and the HTML report ``report.html`` to ``results/<study>/``
-(or ``--out``; with ``--semi-active`` the report also shows the simulated semi-active front), prints a summary table with the baselines and the improvement over each, or with
+(or ``--out``; with ``--semi-active`` the report also shows the simulated semi-active front), prints the recommendation in one sentence and the warnings one line each, then a summary table with the baselines and the improvement over each, or with
 ``--json`` the report described in ``docs/optimisation.md``; the HTML report's path is printed last
 (not with ``--json``, whose stdout stays one JSON document). A study whose constraints nothing satisfies exits 2 after
 printing its least-infeasible candidates. The report's limit front (and with ``--semi-active`` its
@@ -34,6 +35,7 @@ from ..report.files import check_output_dir
 from ..report.pareto import RESULT_FILES, build_report, summary, write_results
 from ..report.results import INPUT_FILES, input_writers, provenance_fields, study_copy
 from ..report.tables import print_json
+from ..review.decision import decide
 
 __all__ = ["add_arguments", "default_study_path", "HELP", "InfeasibleStudy", "run"]
 
@@ -148,6 +150,7 @@ def run(args: argparse.Namespace) -> int:
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()}, robust)
     report["wall_time_s"] = wall
     report.update(provenance_fields(copy))
+    decision = decide(study, problem, front, report).as_dict()
     figure: Callable[[Path], object] | None = None
     if not args.no_plot and not front.empty:
         from ..report.plots_pareto import save_front_figure
@@ -162,14 +165,14 @@ def run(args: argparse.Namespace) -> int:
         figure = draw
     written = write_results(
         out, report, front, figure, out_field,
-        extra=input_writers(out, copy, front),
+        extra=input_writers(out, copy, front), decision=decision,
         # never a report of an older front: removed with the new set, so a report that then fails leaves none
         stale=("report.html",),
     )
     if args.json:
         print_json(report)
     else:
-        print(summary(study, front, report, out, written))
+        print(summary(study, front, report, out, written, decision))
     if not args.no_report:
         from ..report.html import write_report
 

@@ -9,7 +9,7 @@
   processes on any number of machines (see :mod:`mounttune.optimizers.optuna` for how they share it);
   a progress bar on a terminal.
 * ``status [--json]`` prints ``{"complete", "running", "failed", "pruned", "waiting", "workers_seen", "best"}``.
-* ``export [--out DIR]`` writes the front (``front.json``, ``front.csv``, as ``mounttune pareto``; the report's
+* ``export [--out DIR]`` writes the front (``front.json``, ``decision.json``, ``front.csv``, as ``mounttune pareto``; the report's
   limit front is computed first; if it fails the report says so and one warning line is printed) and
   every trial (``trials.csv``, ``trials.json``).
 
@@ -269,7 +269,9 @@ def _status(args: argparse.Namespace, study: Study, path: Path) -> int:
 
 def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     """The stored study's front and trials, and its HTML report, as one result set (like ``pareto``)."""
+    from ..report.decision_text import decision_lines, limits_of
     from ..report.html import limit_fronts, write_report
+    from ..review.decision import decide
 
     stored = _open(args, study, create=False)
     _check(stored, study, path)
@@ -283,6 +285,7 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()}, robust)
     report["trials"] = _counts(stored)
     report.update(provenance_fields(copy))
+    decision = decide(study, problem, front, report).as_dict()
     records = _trial_records(stored, study)
     trials_json = json.dumps(jsonable(records), indent=2)
     trials_csv = _trials_csv(records, study)
@@ -291,8 +294,9 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     extra[out / "trials.csv"] = lambda tmp: tmp.write_text(trials_csv, encoding="utf-8")
     limit, _ = limit_fronts(study, front)  # before anything is written
     # an older report.html goes with the new set, so a report that still fails leaves none of an older front
-    written = write_results(out, report, front, None, "--out", extra=extra, stale=("report.html",))
+    written = write_results(out, report, front, None, "--out", extra=extra, stale=("report.html",), decision=decision)
     html = write_report(out, active_limit=limit)
+    print("\n".join(decision_lines(decision, limits_of(report))))
     print(f"wrote {', '.join(str(p) for p in written)} ({len(records)} trials, front of {len(front)})")
     print(f"report: {html}")
     return 0

@@ -1,6 +1,8 @@
 """The design-comparison report: one self-contained HTML file built from a results folder.
 
-:func:`build_context` recomputes what front.json does not hold (robustness over the tolerance box,
+The first section is the decision (``decision.json``, :mod:`mounttune.review.decision`, read back
+from the folder): the recommendation in one sentence, a one-row table and the warnings, then the
+contents. :func:`build_context` recomputes what front.json does not hold (robustness over the tolerance box,
 frequency responses, whole-vehicle runs, comfort and lift-off) from the study copied into the
 folder; :func:`render` fills the jinja2 template (autoescaped) with it; :func:`write_report` does
 both and writes the file atomically. Figures are inline SVG and the page loads nothing else.
@@ -43,6 +45,8 @@ from ..models.quarter import CarSpec, QuarterCar
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, small_ev_body
 from ..road.profiles import SINE_AMPLITUDE, Jump, Sine
 from ..simulate.vehicle_run import simulate_vehicle
+from ..review.decision import chosen_designs, decide
+from ..review.robustness import Robustness, box_budget, robustness
 from ..units import (
     BODY_PARAMETERS,
     PARAMETERS,
@@ -51,10 +55,10 @@ from ..units import (
     describe,
 )
 from ..units import quantity as _quantity
+from .decision_text import limits_of, summary_block
 from .figures_svg import pairs_figure, pareto_figure, response_figure, trace_figure
 from .files import atomic_write_text
 from .results import Results, __version__, load_results
-from .robustness import MAX_SAMPLES, Robustness, robustness
 
 __all__ = ["ACTIVE_TOL", "build_context", "check_semi_active", "limit_fronts", "chosen_designs", "limit_unavailable", "METHODS", "quantity", "render", "vehicle_figure", "VEHICLE_ROADS", "vehicle_trace", "write_report"]
 
@@ -91,9 +95,6 @@ METHODS = {
     "vehicle_h2": f"{EXACT_DELAY}: the whole vehicle's exact variance under white road velocity with the front–rear "
     "delay τ = wheelbase/speed (Gramian, cross-Gramian and e^(Aτ) in the eigenbasis; rounding error estimated per design)",
 }
-# the vehicle study's robustness box: 5 values per toleranced variable for four variables (each
-# sample is a whole-vehicle evaluation, ~0.3 ms)
-VEHICLE_ROBUST_SAMPLES = 625
 VEHICLE_ABSENT = ("Frequency-response overlays and whole-vehicle jump and sine runs are not shown for a vehicle study: the "
                   "frequency responses of this report are the quarter car's, and the time-domain vehicle runs of this "
                   "report place one corner design at all four wheels; the objectives, constraints and robustness above "
@@ -148,19 +149,6 @@ def _pct(v: float | None, ref: float | None) -> dict[str, Any]:
 
 
 # ----- the designs ------------------------------------------------------------------------------
-def chosen_designs(data: dict[str, Any], front_F: np.ndarray, objectives: tuple[str, ...]) -> dict[str, int]:
-    """Label → front row of the knee and the best design per objective (one label per row)."""
-    if front_F.shape[0] == 0:
-        return {}
-    rows: dict[int, list[str]] = {}
-    knee = data.get("knee") or {}
-    if "index" in knee:
-        rows.setdefault(int(knee["index"]), []).append("knee")
-    for j, o in enumerate(objectives):
-        rows.setdefault(int(np.argmin(front_F[:, j])), []).append(f"best {o}")
-    return {" = ".join(names): r for r, names in rows.items()}
-
-
 def _vehicle(study: Study, motor: str, values: dict[str, Any]) -> VehicleSpec:
     """The small-EV vehicle whose four corners are the study car, with ``values`` (arrays) set."""
     car = study.car
@@ -250,8 +238,7 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
     chosen = chosen_designs(data, front.F, objectives)
     baseline_data: dict[str, dict[str, Any]] = data.get("baselines", {})
     tol = dict(study.tolerance)
-    samples = VEHICLE_ROBUST_SAMPLES if vehicle else MAX_SAMPLES
-    robust: dict[str, Robustness] = {lab: robustness(problem, front.X[r], tol, samples) for lab, r in chosen.items()}
+    robust: dict[str, Robustness] = {lab: robustness(problem, front.X[r], tol, box_budget(vehicle)) for lab, r in chosen.items()}
 
     # ---- designs table: chosen designs from front.json's rows, baselines from its baseline entries
     designs: list[dict[str, Any]] = []
@@ -375,7 +362,10 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
     else:
         car_rows = [{"name": k, "value": _num(float(car.value_of(k))), "unit": quantity(k)[0], "description": quantity(k)[1],
                      "variable": k in vnames} for k in car.parameter_names()]
+    # ---- the decision (decision.json; computed here only for a folder written without one)
+    decision = res.decision if res.decision is not None else decide(study, problem_for(study), front, data).as_dict()
     return {
+        "summary": summary_block(decision, limits_of(data)),
         "version": __version__,
         "format": data.get("format"),
         "study": study,

@@ -28,13 +28,14 @@ from ..optimizers.pareto import (
     hypervolume,
     knee_point,
 )
+from .decision_text import decision_lines, limits_of
 from .files import atomic_write_text, write_set
-from .results import VEHICLE_FILE
+from .results import DECISION_FILE, VEHICLE_FILE
 from .tables import format_table, jsonable
 
-__all__ = ["build_report", "csv_text", "design_validity", "RESULT_FILES", "robust_lines", "summary", "write_csv", "write_results"]
+__all__ = ["build_report", "csv_text", "DECISION_FILE", "design_validity", "RESULT_FILES", "robust_lines", "summary", "write_csv", "write_results"]
 
-RESULT_FILES: tuple[str, ...] = ("front.json", "front.csv", "pareto.png")  # one run's result set
+RESULT_FILES: tuple[str, ...] = ("front.json", DECISION_FILE, "front.csv", "pareto.png")  # one run's result set
 
 
 def design_validity(study: Study, front: Front, knee: int) -> dict[str, list[dict[str, Any]]]:
@@ -183,27 +184,30 @@ def write_results(
     field: str = "--out",
     extra: dict[Path, Callable[[Path], object]] | None = None,
     stale: tuple[str, ...] = (),
+    decision: dict[str, Any] | None = None,
 ) -> list[Path]:
-    """Write the result set of a run to folder ``out`` all-or-nothing: ``front.json``, ``front.csv``
+    """Write the result set of a run to folder ``out`` all-or-nothing: ``front.json``, with
+    ``decision`` (:meth:`~mounttune.review.decision.Decision.as_dict`) ``decision.json``, ``front.csv``
     and, when ``figure`` is given, ``pareto.png`` (``figure(path)`` writes it), plus the ``extra``
     writers (the study file and candidates the report reads).
 
     A ``pareto.png`` of an older run that this one does not replace (``--no-plot``, an infeasible
     study) is removed with the commit, so the folder never holds a figure of another front; so are
-    the files named in ``stale`` (an older ``report.html`` when this run writes none) and an older
+    an older ``decision.json`` when this set has none, the files named in ``stale`` (an older ``report.html`` when this run writes none) and an older
     ``vehicle.toml`` that this run's ``extra`` does not write.
     """
     text = json.dumps(jsonable(report), indent=2, allow_nan=False)
     table = csv_text(front)
-    writers: dict[Path, Callable[[Path], object]] = {
-        out / "front.json": lambda tmp: tmp.write_text(text, encoding="utf-8"),
-        out / "front.csv": lambda tmp: tmp.write_text(table, encoding="utf-8"),
-    }
+    writers: dict[Path, Callable[[Path], object]] = {out / "front.json": lambda tmp: tmp.write_text(text, encoding="utf-8")}
+    if decision is not None:
+        decided = json.dumps(jsonable(decision), indent=2, allow_nan=False)
+        writers[out / DECISION_FILE] = lambda tmp: tmp.write_text(decided, encoding="utf-8")
+    writers[out / "front.csv"] = lambda tmp: tmp.write_text(table, encoding="utf-8")
     if figure is not None:
         writers[out / "pareto.png"] = figure
     writers.update(extra or {})
     # an older run's vehicle.toml goes with the commit unless this set writes one (write_set keeps targets)
-    return write_set(writers, field, remove=[out / "pareto.png", out / VEHICLE_FILE, *(out / name for name in stale)])
+    return write_set(writers, field, remove=[out / "pareto.png", out / DECISION_FILE, out / VEHICLE_FILE, *(out / name for name in stale)])
 
 
 def validity_lines(report: dict[str, Any]) -> list[str]:
@@ -259,12 +263,14 @@ def robust_lines(report: dict[str, Any], objectives: list[str]) -> list[str]:
     return lines
 
 
-def summary(study: Study, front: Front, report: dict[str, Any], out: Path, written: list[Path] | None = None) -> str:
-    """The human-readable summary: front extremes and knee, baselines, improvement, the files ``written``
-    (default: the whole result set in ``out``)."""
+def summary(study: Study, front: Front, report: dict[str, Any], out: Path, written: list[Path] | None = None,
+            decision: dict[str, Any] | None = None) -> str:
+    """The human-readable summary: with ``decision`` (``decision.json``'s content) first the
+    recommendation in one sentence and the warnings one line each, then front extremes and knee,
+    baselines, improvement, the files ``written`` (default: the whole result set in ``out``)."""
     objectives = list(front.objectives)
     prov = front.provenance
-    lines = [
+    lines = [*((decision_lines(decision, limits_of(report)) + [""]) if decision is not None else []),
         f"study {study.name}: {study.car.motor} motor, {study.car_label}; road "
         + ", ".join(f"ISO {p.road_class} at {p.speed:g} m/s" + (f" (w={p.weight:g})" if len(study.road) > 1 else "") for p in study.road),
         f"optimizer {prov.optimizer}: {prov.evaluations} evaluations in {prov.wall_time:.2f} s; seed {prov.seed}",

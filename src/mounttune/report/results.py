@@ -5,7 +5,11 @@ rebuilt later without the original study file or a rerun:
 
 ``study.toml``       a byte-for-byte copy of the study file (its sha256 is ``study_sha256`` in front.json);
 ``candidates.npz``   every evaluated candidate: ``X`` (n, v), ``F`` (n, m), ``C`` (n, c) in SI units, and
-                     ``front_index`` (k,), the rows of the front among them.
+                     ``front_index`` (k,), the rows of the front among them;
+``decision.json``    the decision of the run (:mod:`mounttune.review.decision`: the recommended design,
+                     rounded, re-evaluated and checked over its tolerance box, its gains against every
+                     baseline, the warnings with their evidence, the rules applied), read back as
+                     :attr:`Results.decision` (None in a folder without one).
 
 A study that names a mount file (``[car] mount = "file.toml"``) is read back with the mount table
 front.json records under ``mount`` (the mount file itself is not copied).
@@ -40,7 +44,7 @@ from ..design.study import Study, parse_study, vehicle_file_named
 from ..errors import InputError
 from ..optimizers.front import Candidates, Front, Provenance
 
-__all__ = ["CANDIDATES_FILE", "FORMAT", "STUDY_FILE", "Results", "load_results", "provenance_fields", "study_sha256", "input_writers",
+__all__ = ["CANDIDATES_FILE", "DECISION_FILE", "FORMAT", "STUDY_FILE", "Results", "load_results", "provenance_fields", "study_sha256", "input_writers",
            "INPUT_FILES", "StudyCopy", "study_copy", "VEHICLE_FILE"]
 
 FORMAT = "mounttune-results/1"
@@ -59,6 +63,7 @@ def _installed_version() -> str:
 __version__ = _installed_version()
 STUDY_FILE = "study.toml"
 CANDIDATES_FILE = "candidates.npz"
+DECISION_FILE = "decision.json"  # the decision of the run, beside front.json (part of the result set)
 VEHICLE_FILE = "vehicle.toml"  # a vehicle study's vehicle file, copied beside study.toml
 INPUT_FILES: tuple[str, ...] = (STUDY_FILE, CANDIDATES_FILE, VEHICLE_FILE)  # what a report reads beside front.json
 
@@ -193,13 +198,15 @@ def input_writers(out: Path, copy: StudyCopy, front: Front) -> dict[Path, Callab
 
 @dataclass(frozen=True)
 class Results:
-    """A results folder read back: the front.json dict, the study, the rebuilt front."""
+    """A results folder read back: the front.json dict, the study, the rebuilt front and the
+    decision.json dict (None when the folder has none)."""
 
     folder: Path
     data: dict[str, Any]
     study: Study
     study_text: str
     front: Front
+    decision: dict[str, Any] | None = None
 
 
 def load_results(folder: str | Path) -> Results:
@@ -239,7 +246,20 @@ def load_results(folder: str | Path) -> Results:
         table["car"] = {**car, "mount": data["mount"]}
     study = parse_study(table, default_name=str(data.get("study", "study")), path=sp)
     front = _front(d, data, study)
-    return Results(d, data, study, text, front)
+    return Results(d, data, study, text, front, _read_decision(d / DECISION_FILE))
+
+
+def _read_decision(path: Path) -> dict[str, Any] | None:
+    """decision.json's object, None without the file; InputError (one line) when it is not one."""
+    if not path.is_file():
+        return None
+    try:
+        decision = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(str(path), "unreadable", f"be valid JSON ({exc})") from None
+    if not isinstance(decision, dict) or not {"recommended", "warnings", "rules"} <= set(decision):
+        raise InputError(str(path), type(decision).__name__, "hold the decision object (recommended, warnings, rules)")
+    return decision
 
 
 def _check_vehicle_copy(d: Path, data: dict[str, Any], named: str) -> None:

@@ -461,3 +461,19 @@ def test_ipopt_refuses_a_robust_vehicle_study_in_one_line(tmp_path: Path, capsys
     assert main(["pareto", str(VEHICLE_ROBUST), "--optimizer", "ipopt", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not be used with a robust vehicle study" in err[0]
+
+
+def test_designs_times_scenarios_beyond_the_cap_are_refused_before_any_work(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The cost of a robust evaluation is designs × scenarios, refused in one line above the cap."""
+    import mounttune.design.robust as robust_module
+
+    problem = QuarterCarProblem(parse_study(_default_table(tolerance={"k3": 0.15}, cases=[{"name": "laden", "m2": 400.0}])))
+    assert len(problem.scenarios) == 6
+    monkeypatch.setattr(robust_module, "MAX_SCENARIO_DESIGNS", 60)
+    X = np.tile([[32000.0, 1000.0]], (11, 1))
+    with pytest.raises(InputError, match=r"robust evaluation must be at most 6e\+01 design-scenarios.*got '11 designs × 6 scenarios = 66'"):
+        problem.evaluate(X)
+    assert problem.evaluate(X[:10]).F.shape == (10, 2)  # 60: at the cap, evaluated
+    assert problem.robust_check(X[:6], points=5)[0].samples == 10  # 5 k3 values × 2 cases, 6 designs: 60
+    with pytest.raises(InputError, match="robust check must be at most"):
+        problem.robust_check(X[:7], points=5)  # 70 > 60

@@ -213,8 +213,9 @@ def test_cli_vehicle_pareto_end_to_end_with_report(tmp_path):
     assert 'id="vehicle-absent"' in html and "k3_rear" in html
     # the study section lists the seat; the designs table shows the seat's a_v and its ISO 2631-1 label
     assert "seat driver (our choice: 75 kg" in html and ">seat_mass<" in html and "a_v at the seat (m/s²)" in html
+    designs = html[html.index('<section id="designs">'):]  # the designs table (the decision section above names baselines too)
     for name, motor in (("detached", "detached"), ("integral", "integral")):
-        row = re.search(rf'data-design="{name}">(.*?)</tr>', html, re.S).group(1)
+        row = re.search(rf'data-design="{name}">(.*?)</tr>', designs, re.S).group(1)
         value, label = re.search(r'data-quantity="aw" data-value="([^"]+)">[^<]*</td><td>([^<]*)</td>', row).groups()
         ref = float(vehicle_rms(_seat_spec("suspended", DRIVER_SEAT), motor, RoadSpectrum.iso("C", 20.0), ["seat_comfort_av"]).values["seat_comfort_av"])
         assert float(value) == ref, name

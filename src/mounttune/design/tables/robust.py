@@ -64,10 +64,10 @@ def parse_robust(value: Any, variables: tuple[Variable, ...], car: QuarterCar, m
     >>> from mounttune.models.quarter import preset
     >>> from mounttune.optimizers.contract import Variable
     >>> spec = parse_robust({"tolerance": {"k3": 0.15}, "cases": [{"name": "laden", "m2": 400.0}]},
-    ...                     (Variable("k3", 5e3, 5e5),), preset("seed-low"))
+    ...                     (Variable("k3", 5e3, 5e5),), preset("seed-low", "suspended"))
     >>> spec.mode, [c.name for c in spec.cases], spec.cases[1].values
     ('worst', ['nominal', 'laden'], {'m2': 400.0})
-    >>> parse_robust({"mode": "best"}, (), preset("seed-low"))
+    >>> parse_robust({"mode": "best"}, (), preset("seed-low", "suspended"))
     Traceback (most recent call last):
     ...
     mounttune.errors.InputError: robust.mode must be one of worst, mean, got 'best'

@@ -319,9 +319,10 @@ def test_limits_on_every_shipped_study_answers_or_refuses_in_one_line(study, cap
 
     if study.stem == "compare":
         pytest.skip("a designs file for `mounttune compare`, not a study")
-    # the three-objective study at 41 weights per edge (861 weight vectors, the default before it
-    # became 21 for three objectives): the stalled dual solve appeared there, not on coarse grids
-    weights = ["--weights", "41"] if study.stem == "three-objectives" else ["--weights", "5"]
+    # coarse weights for every study: the limit's convergence on every processor (the stalled and
+    # the diverging dual solves of earlier sessions) is checked by tests/test_last_bits.py under
+    # perturbations, and the three-objective default (231 vectors) by the default-weights test
+    weights = ["--weights", "5"]
     rc = main(["limits", str(study), "--json", *weights, "--points", "60", "--no-semi-active"])
     captured = capsys.readouterr()
     if study.stem in REFUSED:

@@ -238,7 +238,8 @@ def robust_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any]
     import sys
 
     out = tmp_path_factory.mktemp("robust")
-    cmd = [sys.executable, "-m", "mounttune", "pareto", str(ROBUST), "--out", str(out), "--no-report"]
+    # the shipped study on a 30² grid instead of its 40² (each design simulates the jump in 10 scenarios)
+    cmd = [sys.executable, "-m", "mounttune", "pareto", str(ROBUST), "--out", str(out), "--no-report", "--points", "30"]
     text = subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=True).stdout
     return json.loads((out / "front.json").read_text(encoding="utf-8")), text, out
 

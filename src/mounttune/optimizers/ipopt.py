@@ -171,14 +171,6 @@ def run(problem: Problem, settings: IpoptSettings, seed: int | None = None, prog
         st = solver.stats()
         evaluations += int(st.get("iter_count", 0)) + 1
         status = str(st.get("return_status", "unknown"))
-        if status == "Solved_To_Acceptable_Level":
-            # near-degenerate points stop at the acceptable level or not depending on the last bits
-            # of the arithmetic (the BLAS): one warm restart from there usually meets the full tolerance
-            sol2 = solver(x0=np.asarray(sol["x"]).ravel(), lbx=lbx, ubx=ubx, lbg=-np.inf, ubg=ubg)
-            st2 = solver.stats()
-            evaluations += int(st2.get("iter_count", 0)) + 1
-            if str(st2.get("return_status")) == "Solve_Succeeded":
-                sol, status = sol2, "Solve_Succeeded"
         return np.clip(np.asarray(sol["x"]).ravel()[:v], 0.0, 1.0), status
 
     Zs: list[np.ndarray] = []

@@ -134,7 +134,7 @@ class QuarterCarProblem:
         self.evaluations += X.shape[0]
         sc = self.scenarios
         if sc is None:
-            return evaluate_in_chunks(X, chunk, self._shape, self._values)
+            return self.evaluate_nominal(X, chunk)
         check_size(X.shape[0], len(sc), "robust evaluation")
 
         def one_chunk(Xc: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -112,10 +112,10 @@ class VehicleProblem:
         In a robust study, reduced over the scenarios as :meth:`QuarterCarProblem.evaluate`."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         self.evaluations += X.shape[0]
-        shape = (len(self.objectives), len(self.constraint_names))
         sc = self.scenarios
         if sc is None:
-            return evaluate_in_chunks(X, chunk, shape, lambda Xc: self._evaluate_spec(self.vehicle_for(Xc), self.motor, Xc.shape[0]))
+            return self.evaluate_nominal(X, chunk)
+        shape = (len(self.objectives), len(self.constraint_names))
         check_size(X.shape[0], len(sc), "robust evaluation")
         return evaluate_in_chunks(X, max(1, chunk // len(sc)), shape, lambda Xc: reduce_scenarios(*self.evaluate_scenarios(Xc, sc), sc))
 

@@ -231,7 +231,7 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
     study, data, front = res.study, res.data, res.front
     # the report's own box evaluations are of the nominal car: a robust study's problem would return
     # each box sample's worst over the scenarios (the robust section shows the dense check instead)
-    problem = problem_for(replace(study, robust=None)) if study.robust is not None else problem_for(study)
+    problem = problem_for(replace(study, robust=None))
     vehicle = isinstance(problem, VehicleProblem)
     objectives, cons = study.objectives, study.constraints
     vnames = study.variable_names

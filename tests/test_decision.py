@@ -185,7 +185,7 @@ def test_variable_bound_fires_on_a_bound_and_not_inside(runs) -> None:
 def test_transient_limit_fires_only_above_its_limit(runs) -> None:
     from mounttune.design.study import load_study
     from mounttune.design.vehicle_problem import problem_for
-    from mounttune.report.results import load_results
+    from mounttune.review.results import load_results
 
     out, data, _, _ = runs["small"]
     res = load_results(out)

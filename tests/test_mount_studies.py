@@ -29,7 +29,7 @@ from mounttune.optimizers import optimize
 from mounttune.optimizers.grid import GridSettings
 from mounttune.optimizers.optuna import optuna_study_name
 from mounttune.optimizers.pareto import hypervolume
-from mounttune.report.results import load_results
+from mounttune.review.results import load_results
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDIES = ROOT / "studies"
@@ -349,11 +349,14 @@ def test_a_baseline_design_with_its_own_inerter_mount_keeps_its_own_b3() -> None
 
 def test_the_report_leaves_out_the_vehicle_runs_for_a_mount_the_vehicle_model_lacks() -> None:
     """The whole-vehicle model builds Kelvin–Voigt k3/c3 mounts only (models/vehicle.py)."""
-    from mounttune.report.html import _vehicle_runs
+    from mounttune.design.problem import QuarterCarProblem
+    from mounttune.review.designs import ReviewedDesign
+    from mounttune.review.evidence import _subjects
 
     study = load_study(B3_STUDY)
-    designs = [{"label": "x", "kind": "baseline", "car": study.car}]
-    assert _vehicle_runs(study, designs, {}) == ([], [], {})
+    designs = [ReviewedDesign("x", "baseline", None, {}, {}, {}, study.car.motor, car=study.car)]
+    freq, runs = _subjects(study, QuarterCarProblem(study), designs, {})
+    assert [s.label for s in freq] == ["x"] and runs == []
 
 
 def test_an_explicit_parameter_car_keeps_the_mount_b3() -> None:

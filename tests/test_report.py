@@ -654,12 +654,12 @@ def _fail_the_limit(monkeypatch: pytest.MonkeyPatch) -> None:
     """Make the report's limit solve raise as a dual solve that does not converge would (no study
     is known to fail it since bounds on one output are merged)."""
     from mounttune.errors import MounttuneError
-    from mounttune.report import html
+    from mounttune.review import limit
 
     def fail(*args: object, **kwargs: object) -> None:
         raise MounttuneError("limit front: the dual solve did not converge at weights [0.5, 0.5] (injected by the test)")
 
-    monkeypatch.setattr(html, "limit_front", fail)
+    monkeypatch.setattr(limit, "limit_front", fail)
 
 
 def test_pareto_with_a_failing_limit_solve_writes_the_report_saying_so(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:

@@ -17,7 +17,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from mounttune.report.results import load_results
+from mounttune.review.results import load_results
 
 ROOT = Path(__file__).resolve().parents[1]
 

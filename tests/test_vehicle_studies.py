@@ -439,14 +439,14 @@ def test_seat_in_a_quarter_car_study_and_bad_seat_on_the_command_line_exit_2(tmp
 
 def test_report_comfort_cell_is_the_seats_a_v_or_na_without_a_seat():
     from mounttune.metrics.comfort import comfort_reaction
-    from mounttune.report.html import _vehicle_road_holding
+    from mounttune.review.designs import vehicle_road_holding as _vehicle_road_holding
 
     study = _study()
     bare = _vehicle_road_holding(study.vehicle, "suspended", study)
-    assert bare["aw"] is None and bare["comfort"].startswith("n/a (no seat")
+    assert bare["comfort_value"] is None and bare["comfort"].startswith("n/a (no seat")
     seated = _vehicle_road_holding(_seat_spec(), "suspended", study)
     ref = float(vehicle_rms(_seat_spec(), "suspended", RoadSpectrum.iso("C", 20.0), ["seat_comfort_av"]).values["seat_comfort_av"])
-    assert seated["aw"] == ref and seated["comfort"] == comfort_reaction(ref)
+    assert seated["comfort_value"] == ref and seated["comfort"] == comfort_reaction(ref)
 
 
 # ----- IPOPT on a vehicle study: worst-wheel metrics as an epigraph --------------------------------

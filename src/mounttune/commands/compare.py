@@ -24,7 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report.compare import REPORT_FILE, build_compare_context, load_designs
+    from ..report.compare import REPORT_FILE, build_compare_context
+    from ..review.compare import load_designs
     from ..report.files import check_output_dir
     from ..report.pages import render_page, write_page
     from ..report.tables import format_table

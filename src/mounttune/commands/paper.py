@@ -2,7 +2,7 @@
 
 Regenerates the paper's figures that mounttune's models cover (quarter-car frequency responses of
 Figs. 6–15, whole-vehicle jump and sine traces of §V) beside what the paper's figures show, and its
-claims table (:mod:`mounttune.report.claims`); prints the claims' verdicts as a text table and writes
+claims table (:mod:`mounttune.review.claims`); prints the claims' verdicts as a text table and writes
 ``DIR/paper.html`` (default ``results/paper/``), whose path is printed last.
 """
 

@@ -2,7 +2,7 @@
 
 Writes ``front.csv``, ``front.json``, the decision (``decision.json``: the recommended design, rounded,
 re-evaluated and checked over its tolerance box, its gains and the warnings; :mod:`mounttune.review.decision`), ``pareto.png``, a copy of the study (``study.toml``; with the
-vehicle file it names as ``vehicle.toml``, see :mod:`mounttune.report.results`), every
+vehicle file it names as ``vehicle.toml``, see :mod:`mounttune.review.results`), every
 evaluated candidate (``candidates.npz``) and the HTML report ``report.html`` to ``results/<study>/``
 (or ``--out``; with ``--semi-active`` the report also shows the simulated semi-active front), prints the recommendation in one sentence and the warnings one line each, then a summary table with the baselines and the improvement over each, or with
 ``--json`` the report described in ``docs/optimisation.md``; the HTML report's path is printed last
@@ -32,10 +32,11 @@ from ..errors import InputError, MounttuneError
 from ..optimizers import optimize
 from ..optimizers.contract import get_optimizer
 from ..report.files import check_output_dir
-from ..report.pareto import RESULT_FILES, build_report, summary, write_results
-from ..report.results import INPUT_FILES, input_writers, provenance_fields, study_copy
+from ..report.pareto import RESULT_FILES, summary, write_results
+from ..review.front_review import build_report
+from ..review.results import INPUT_FILES, input_writers, provenance_fields, study_copy
 from ..report.tables import print_json
-from ..review.decision import decide
+from ..review.transients import decide_with_transients
 
 __all__ = ["add_arguments", "default_study_path", "HELP", "InfeasibleStudy", "run"]
 
@@ -94,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     if semi_active:
         if args.no_report:
             raise InputError("--semi-active", "--no-report", "be used without --no-report (it adds to report.html)")
-        from ..report.html import check_semi_active
+        from ..review.limit import check_semi_active
 
         check_semi_active(study)  # before any work: one line, nothing written
     method = args.optimizer or study.optimizer
@@ -141,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     robust = review_robust_study(study, problem, front, method, settings, seed) if study.robust is not None else None
     limit, semi = None, None
     if not args.no_report:
-        from ..report.html import limit_fronts
+        from ..review.limit import limit_fronts
 
         # before anything is written: a study with no feasible semi-active design, or a limit solve
         # that fails, exits 2 with an older results folder untouched, its report still its own front's
@@ -150,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()}, robust)
     report["wall_time_s"] = wall
     report.update(provenance_fields(copy))
-    decision = decide(study, problem, front, report).as_dict()
+    decision = decide_with_transients(study, problem, front, report)
     figure: Callable[[Path], object] | None = None
     if not args.no_plot and not front.empty:
         from ..report.plots_pareto import save_front_figure

@@ -30,8 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..report.files import atomic_write_text
-    from ..report.html import build_context, check_semi_active, render
-    from ..report.results import load_results
+    from ..report.html import build_context, render
+    from ..review.limit import check_semi_active
+    from ..review.results import load_results
 
     res = load_results(args.results)
     semi_active = getattr(args, "semi_active", False)

@@ -48,8 +48,9 @@ from ..optimizers.optuna import (
     stored_front,
 )
 from ..report.files import check_output_dir
-from ..report.pareto import RESULT_FILES, build_report, write_results
-from ..report.results import INPUT_FILES, input_writers, provenance_fields, study_copy
+from ..report.pareto import RESULT_FILES, write_results
+from ..review.front_review import build_report
+from ..review.results import INPUT_FILES, input_writers, provenance_fields, study_copy
 from ..report.tables import format_table, jsonable, print_json
 from ..units import unit_of
 
@@ -270,8 +271,9 @@ def _status(args: argparse.Namespace, study: Study, path: Path) -> int:
 def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     """The stored study's front and trials, and its HTML report, as one result set (like ``pareto``)."""
     from ..report.decision_text import decision_lines, limits_of
-    from ..report.html import limit_fronts, write_report
-    from ..review.decision import decide
+    from ..report.html import write_report
+    from ..review.limit import limit_fronts
+    from ..review.transients import decide_with_transients
 
     stored = _open(args, study, create=False)
     _check(stored, study, path)
@@ -285,7 +287,7 @@ def _export(args: argparse.Namespace, study: Study, path: Path) -> int:
     report = build_report(study, front, {k: (v.F[0], v.C[0]) for k, v in base.items()}, robust)
     report["trials"] = _counts(stored)
     report.update(provenance_fields(copy))
-    decision = decide(study, problem, front, report).as_dict()
+    decision = decide_with_transients(study, problem, front, report)
     records = _trial_records(stored, study)
     trials_json = json.dumps(jsonable(records), indent=2)
     trials_csv = _trials_csv(records, study)

@@ -1,287 +1,26 @@
-"""The design-comparison report without an optimisation: named designs on one road (``mounttune compare``).
-
-A designs file (TOML, see ``studies/compare.toml``) lists named designs — a car preset, a motor
-position and any parameter overrides by seed name (SI units) — and one ISO 8608 road::
-
-    name = "compare"                 # optional; defaults to the file's stem
-    description = "..."
-    metrics = ["contact_force", "body_accel", ...]   # optional, see DEFAULT_METRICS
-    baselines = ["integral", "detached"]             # optional: the designs the others are compared with
-    [road]       class = "C", speed = 20.0
-    [tolerance]  k3 = 0.15, c3 = 0.20                 # optional relative tolerance box (default as here)
-    [[designs]]  name = "...", car = "seed-low", motor = "suspended", k3 = 32000.0, c3 = 1000.0, note = "..."
-
-Everything is validated when loaded, like a study file (the same rules and message format): the
-first problem raises :class:`~mounttune.errors.InputError` naming the key (``designs[2].k3``),
-echoing the value and stating the rule.
-
-:func:`build_compare_context` computes every number the page shows with the same functions as
-``mounttune rms`` (exact H2 under white road velocity), ``mounttune response`` and ``mounttune
-simulate`` (the small-EV whole vehicle with the design at every corner); :func:`write_compare`
-renders ``compare.html.j2`` (which shares its blocks with the design report) and writes it.
-"""
+"""The compare report (``mounttune compare``): named designs on one road, rendered from
+:func:`~mounttune.review.compare.review_comparison`'s evidence into ``compare.html.j2`` (which
+shares its blocks with the design report)."""
 
 from __future__ import annotations
 
 import math
-import tomllib
-from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from ..design.study import (
-    DEFAULT_TOLERANCE,
-    OperatingPoint,
-    _float,
-    _keys,
-    _point,
-    _str,
-    _table,
-    metric_names,
-)
-from ..errors import InputError
-from ..metrics.comfort import WK_OUTPUT, comfort_reaction
-from ..metrics.derived import DERIVED
-from ..metrics.response import frequency_response
-from ..metrics.rms import rms
-from ..models.quarter import (
-    MOTOR_POSITIONS,
-    PRESET_NOTES,
-    PRESETS,
-    CarSpec,
-    QuarterCar,
-    preset,
-)
-from ..models.vehicle import PRESET_NOTES as VEHICLE_NOTES
-from ..models.vehicle import VehicleSpec, small_ev_body
-from ..road.profiles import SINE_AMPLITUDE
-from ..simulate.vehicle_run import simulate_vehicle
+from ..review.compare import DESIGN_PARAMETERS, Comparison, ComparisonEvidence, comfort_reaction, review_comparison
+from ..review.methods import PRESET_NOTES
+from ..review.results import __version__
 from ..units import PARAMETERS
-from .figures_svg import response_figure
 from .files import atomic_write_text
-from .html import (
-    FRF_OUTPUTS,
-    FRF_POINTS,
-    METHODS,
-    VEHICLE_DT,
-    VEHICLE_OUTPUTS,
-    VEHICLE_ROADS,
-    _num,
-    _pct,
-    quantity,
-    vehicle_figure,
-    vehicle_trace,
-)
+from .html import METHODS, _num, _pct, frequency_figure, quantity, run_cells, run_figure
 from .pages import render_page
-from .results import __version__, study_sha256
-from .robustness import box_samples
 
-__all__ = [
-    "Comparison", "DEFAULT_METRICS", "DESIGN_KEYS", "NamedDesign", "TOLERANCE_KEYS", "TOP_KEYS",
-    "build_compare_context", "design_metrics", "load_designs", "parse_designs", "vehicle_spec", "write_compare",
-]
+__all__ = ["REPORT_FILE", "build_compare_context", "render_compare", "write_compare"]
 
-TOP_KEYS = ("name", "description", "metrics", "baselines", "road", "tolerance", "designs")
-# a named design is a preset car with the Kelvin–Voigt mount (no mount layout), so no b3
-DESIGN_PARAMETERS: tuple[str, ...] = tuple(k for k in PARAMETERS if k != "b3")
-DESIGN_KEYS = ("name", "car", "motor", "note") + DESIGN_PARAMETERS
-DEFAULT_METRICS = ("contact_force", "body_accel", "body_accel_wk", "suspension_travel", "motor_rattle", "dynamic_load_ratio")
-TOLERANCE_KEYS = ("k1", "c1", "k2", "c2", "k3", "c3")  # stiffness and damping (the vehicle model takes these per corner)
-MOUNT_ONLY = ("m3", "k3", "c3")
 REPORT_FILE = "compare.html"
-
-
-@dataclass(frozen=True)
-class NamedDesign:
-    """One design of a comparison: a preset car with its motor and parameter overrides (SI units)."""
-
-    name: str
-    preset: str
-    motor: str
-    overrides: dict[str, float]
-    car: QuarterCar
-    note: str = ""
-
-    @property
-    def label(self) -> str:
-        over = ", ".join(f"{k} = {v:g}" for k, v in self.overrides.items())
-        return f"{self.preset}, {self.motor} motor" + (f", {over}" if over else "")
-
-
-@dataclass(frozen=True)
-class Comparison:
-    """A validated designs file; see the module docstring."""
-
-    name: str
-    description: str
-    road: OperatingPoint
-    metrics: tuple[str, ...]
-    baselines: tuple[str, ...]
-    tolerance: dict[str, float]
-    designs: tuple[NamedDesign, ...]
-    path: Path | None = None
-    text: str = ""
-    sha256: str = ""
-    extra: dict[str, Any] = field(default_factory=dict)
-
-
-def load_designs(path: str | Path) -> Comparison:
-    """Read and validate a designs file; raise :class:`InputError` (one line) on any problem."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("DESIGNS.toml", str(path), "be an existing TOML file")
-    raw = p.read_bytes()
-    try:
-        text = raw.decode("utf-8")
-        data = tomllib.loads(text)
-    except UnicodeDecodeError:
-        raise InputError("DESIGNS.toml", str(path), "be a UTF-8 text TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("DESIGNS.toml", str(path), f"be valid TOML ({exc})") from None
-    comp = parse_designs(data, default_name=p.stem, path=p)
-    return replace(comp, text=text, sha256=study_sha256(raw))
-
-
-def parse_designs(data: Mapping[str, Any], default_name: str = "compare", path: Path | None = None) -> Comparison:
-    """Validate a designs file given as a dict (the parsed TOML)."""
-    _keys("designs file", data, TOP_KEYS)
-    name = _str("name", data.get("name", default_name))
-    if not name or any(ch in name for ch in "/\\") or name in (".", ".."):
-        raise InputError("name", name, "be a non-empty name without path separators")
-    description = _str("description", data.get("description", ""))
-    road_t = _table("road", data.get("road", {"class": "C", "speed": 20.0}))
-    _keys("road", road_t, ("class", "speed"))
-    road = _point("road", road_t, weighted=False)
-    raw = data.get("designs")
-    if not isinstance(raw, list) or not raw:
-        raise InputError("designs", raw, "be a non-empty list of [[designs]] tables")
-    designs = tuple(_design(i, d) for i, d in enumerate(raw))
-    names = [d.name for d in designs]
-    for i, n in enumerate(names):
-        if n in names[:i]:
-            raise InputError(f"designs[{i}].name", n, "be distinct from the other designs' names")
-    allowed = sorted(set().union(*(metric_names(m) for m in MOTOR_POSITIONS)), key=lambda m: (m not in DEFAULT_METRICS, m))
-    mt = data.get("metrics", list(DEFAULT_METRICS))
-    if not isinstance(mt, list) or not mt:
-        raise InputError("metrics", mt, "be a non-empty list of metric names")
-    metrics: list[str] = []
-    for k, m in enumerate(mt):
-        m = _str(f"metrics[{k}]", m)
-        if m not in allowed:
-            raise InputError(f"metrics[{k}]", m, "be one of " + ", ".join(allowed))
-        if m in metrics:
-            raise InputError(f"metrics[{k}]", m, "be listed once")
-        metrics.append(m)
-    default_base = [d.name for d in designs if d.motor in ("integral", "detached")] or [names[0]]
-    bl = data.get("baselines", default_base)
-    if not isinstance(bl, list):
-        raise InputError("baselines", bl, "be a list of design names")
-    for k, b in enumerate(bl):
-        if _str(f"baselines[{k}]", b) not in names:
-            raise InputError(f"baselines[{k}]", b, "name one of the designs (" + ", ".join(names) + ")")
-    tol_t = _table("tolerance", data.get("tolerance", dict(DEFAULT_TOLERANCE)))
-    tolerance: dict[str, float] = {}
-    for key, value in tol_t.items():
-        if key not in TOLERANCE_KEYS:
-            raise InputError("tolerance key", key, "be one of " + ", ".join(TOLERANCE_KEYS))
-        v = _float(f"tolerance.{key}", value, nonnegative=True)
-        if not v < 1.0:
-            raise InputError(f"tolerance.{key}", value, "be a relative tolerance >= 0 and < 1 (0.15 is ±15 %)")
-        tolerance[key] = v
-    return Comparison(name, description, road, tuple(metrics), tuple(dict.fromkeys(bl)), tolerance, designs, path)
-
-
-def _design(i: int, d: Any) -> NamedDesign:
-    where = f"designs[{i}]"
-    d = _table(where, d)
-    _keys(where, d, DESIGN_KEYS)
-    if "name" not in d:
-        raise InputError(f"{where}.name", None, "be given (a name for the design)")
-    name = _str(f"{where}.name", d["name"]).strip()
-    if not name:
-        raise InputError(f"{where}.name", d["name"], "be a non-empty string")
-    car_name = _str(f"{where}.car", d.get("car", "seed-low"))
-    if car_name not in PRESETS:
-        raise InputError(f"{where}.car", car_name, "be one of " + ", ".join(PRESETS))
-    motor = _str(f"{where}.motor", d.get("motor", "suspended"))
-    if motor not in MOTOR_POSITIONS:
-        raise InputError(f"{where}.motor", motor, "be one of " + ", ".join(MOTOR_POSITIONS))
-    overrides: dict[str, float] = {}
-    for k in DESIGN_PARAMETERS:
-        if k not in d:
-            continue
-        if k in MOUNT_ONLY and motor != "suspended":
-            raise InputError(f"{where}.{k}", d[k], f"be given only for a suspended motor (the {motor} motor has no mount)")
-        zero_ok = PARAMETERS[k].zero_allowed
-        overrides[k] = _float(f"{where}.{k}", d[k], positive=not zero_ok, nonnegative=zero_ok)
-    note = _str(f"{where}.note", d.get("note", ""))
-    car = preset(car_name, motor, **overrides).validated()
-    return NamedDesign(name, car_name, motor, overrides, car, note)
-
-
-# ----- numbers ------------------------------------------------------------------------------------
-def design_metrics(car: QuarterCar, point: OperatingPoint, metrics: tuple[str, ...]) -> dict[str, NDArray[np.float64]]:
-    """Each metric (SI units) of ``car`` (any batch) at ``point``, plus a_w and the lift-off probability.
-
-    Exact H2 RMS values from :func:`mounttune.metrics.rms.rms` (as ``mounttune rms``); derived metrics
-    from :data:`mounttune.metrics.derived.DERIVED`. A metric the structure lacks is NaN.
-    """
-    have = set(car.output_names()) | {WK_OUTPUT}
-    outputs = sorted({m for m in metrics if m in have} | {"contact_force", WK_OUTPUT})
-    for m in metrics:
-        if m in DERIVED:
-            outputs = sorted(set(outputs) | set(DERIVED[m].sources))
-    res = rms(car, point.spectrum(), outputs)
-    shape = np.shape(res.values["contact_force"])
-    out: dict[str, NDArray[np.float64]] = {}
-    for m in metrics:
-        if m in DERIVED:
-            val = DERIVED[m].value(car, res.values) if car.motor in DERIVED[m].motors else math.nan
-        else:
-            val = res.values[m] if m in res.values else math.nan
-        out[m] = np.broadcast_to(np.asarray(val, dtype=float), shape)
-    out["aw"] = np.asarray(res.values[WK_OUTPUT], dtype=float)
-    out["lift_off"] = np.asarray(res.road_holding()["lift_off_probability"], dtype=float)
-    return out
-
-
-def vehicle_spec(design: NamedDesign) -> VehicleSpec:
-    """The small-EV vehicle with ``design``'s quarter car at every corner (as ``mounttune simulate``).
-
-    Without overrides this is ``vehicle_preset("small-ev", preset, motor)``: the body is four corner
-    bodies (inertias from the small-EV rules) and a detached motor sits on the body at each corner.
-    Mass overrides are read in the quarter car's terms: the integral motor's m1 is wheel + motor, the
-    detached motor's m2 is body + motor (the preset's motor mass), the suspended motor's m3 the motor.
-    """
-    base = PRESETS[design.preset](design.motor)
-    car = design.car
-    m1, m2, m3 = float(car.m1), float(car.m2), float(car.m3)
-    if design.motor == "integral":
-        corner = CarSpec(m1 - base.m_motor if m1 > base.m_motor else m1, base.m_motor if m1 > base.m_motor else 0.0, m2,
-                         float(car.k1), float(car.c1), float(car.k2), float(car.c2))
-    elif design.motor == "detached":
-        corner = CarSpec(m1, base.m_motor if m2 > base.m_motor else 0.0, m2 - base.m_motor if m2 > base.m_motor else m2,
-                         float(car.k1), float(car.c1), float(car.k2), float(car.c2))
-    else:
-        corner = CarSpec(m1, m3, m2, float(car.k1), float(car.c1), float(car.k2), float(car.c2), float(car.k3), float(car.c3))
-    return VehicleSpec.from_corner(corner, small_ev_body(4.0 * corner.m_body), name=f"small-ev/{design.name}",
-                                   source=VEHICLE_NOTES["small-ev"])
-
-
-def _robust(design: NamedDesign, comp: Comparison) -> dict[str, Any] | None:
-    """The design's metrics over its tolerance box (None when no toleranced parameter applies)."""
-    names = tuple(k for k in comp.tolerance if k in design.car.parameter_names() and comp.tolerance[k] > 0)
-    if not names:
-        return None
-    x = np.array([float(design.car.value_of(k)) for k in names])
-    rows, corners, coarse, n = box_samples(x, names, comp.tolerance)
-    car = design.car.with_(**{k: rows[:, j] for j, k in enumerate(names)})
-    vals = design_metrics(car, comp.road, comp.metrics)
-    F = np.column_stack([vals[m] for m in comp.metrics])
-    return {"names": names, "X": rows, "F": F, "corners": corners, "coarse": coarse, "points": n, "car": car}
 
 
 def _change_rows(comp: Comparison, values: dict[str, dict[str, float]]) -> list[dict[str, Any]]:
@@ -295,43 +34,45 @@ def _change_rows(comp: Comparison, values: dict[str, dict[str, float]]) -> list[
     return rows
 
 
-def build_compare_context(comp: Comparison) -> dict[str, Any]:
-    """Everything ``compare.html.j2`` shows, as plain values."""
-    point = comp.road
-    values: dict[str, dict[str, float]] = {}
+def _span(F: np.ndarray, reduce: Any) -> float:
+    return float(reduce(F)) if np.any(np.isfinite(F)) else math.nan
+
+
+def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None = None) -> dict[str, Any]:
+    """Everything ``compare.html.j2`` shows, as display values (``evidence``: already computed)."""
+    ev = evidence if evidence is not None else review_comparison(comp)
+    values, point = ev.values, comp.road
     rows = []
-    robust: dict[str, dict[str, Any]] = {}
     for d in comp.designs:
-        v = design_metrics(d.car, point, comp.metrics)
-        values[d.name] = {k: float(np.ravel(a)[0]) for k, a in v.items()}
         aw = values[d.name]["aw"]
         rows.append({
             "label": d.name, "kind": "baseline" if d.name in comp.baselines else "design", "motor": d.motor,
             "F": [_num(values[d.name][m]) for m in comp.metrics], "aw": _num(aw), "comfort": comfort_reaction(aw),
             "lift_off": _num(values[d.name]["lift_off"]),
         })
-        rb = _robust(d, comp)
-        if rb is not None:
-            robust[d.name] = rb
     robust_rows = []
-    for name, rb in robust.items():
+    for name, rb in ev.robust.items():
         F = rb["F"]
         robust_rows.append({
             "label": name, "samples": F.shape[0], "points": rb["points"],
             "box": ", ".join(f"{k} ± {comp.tolerance[k] * 100:.0f} %" for k in rb["names"]),
-            "F": [{"nominal": _num(values[name][m]), "best": _num(np.nanmin(F[:, j]) if np.any(np.isfinite(F[:, j])) else math.nan),
-                   "worst": _num(np.nanmax(F[:, j]) if np.any(np.isfinite(F[:, j])) else math.nan)} for j, m in enumerate(comp.metrics)],
+            "F": [{"nominal": _num(values[name][m]), "best": _num(_span(F[:, j], np.nanmin)), "worst": _num(_span(F[:, j], np.nanmax))}
+                  for j, m in enumerate(comp.metrics)],
             "worst_vs": {b: [_pct(float(np.max(F[:, j])), values[b][m]) for j, m in enumerate(comp.metrics)]
                          for b in comp.baselines if b != name},
         })
     figures: list[dict[str, Any]] = []
     fig_data: dict[str, Any] = {}
-    frf, frf_data = _frf(comp, robust)
-    figures.append(frf)
-    fig_data["fig-frf"] = frf_data
-    vfigs, vrows, vdata = _vehicle_runs(comp, robust)
-    figures += vfigs
-    fig_data.update(vdata)
+    if ev.frequency is not None:
+        fig, fd = frequency_figure(ev.frequency, "compared designs")
+        figures.append(fig)
+        fig_data["fig-frf"] = fd
+    vrows = []
+    for run in ev.runs:
+        fig, fd = run_figure(run, "each design", "Compared")
+        figures.append(fig)
+        fig_data[run.figure_id] = fd
+        vrows += [{"road": run.road.description, "design": tr.label, "cells": run_cells(tr)} for tr in run.traces]
     spectrum = point.spectrum()
     params = []
     for d in comp.designs:
@@ -363,61 +104,6 @@ def build_compare_context(comp: Comparison) -> dict[str, Any]:
     }
 
 
-def _frf(comp: Comparison, robust: dict[str, dict[str, Any]]) -> tuple[dict[str, Any], dict[str, Any]]:
-    freqs = np.geomspace(0.5, 30.0, FRF_POINTS)
-    outputs = [o for o in FRF_OUTPUTS if any(o in d.car.output_names() for d in comp.designs)]
-    curves = []
-    for d in comp.designs:
-        outs = [o for o in outputs if o in d.car.output_names()]
-        fr = frequency_response(d.car, freqs, outputs=outs)
-        kind = "baseline" if d.name in comp.baselines else "chosen"
-        curve: dict[str, Any] = {"label": d.name, "kind": kind, "amplitude": {o: np.ravel(fr.amplitude[o]) for o in outs}}
-        if d.name in robust:
-            rb = robust[d.name]
-            box = rb["car"].with_(**{k: rb["X"][rb["coarse"], j] for j, k in enumerate(rb["names"])})
-            fb = frequency_response(box, freqs, outputs=outs)
-            curve["band"] = {o: (fb.amplitude[o].min(axis=0), fb.amplitude[o].max(axis=0)) for o in outs}
-        curves.append(curve)
-    labels = {o: f"amplitude of {o} ({quantity(o)[0]})" for o in outputs}
-    svg, data = response_figure(freqs, outputs, labels, curves)
-    return {"id": "fig-frf", "title": "Frequency responses", "svg": svg, "method": METHODS["frf"],
-            "caption": f"Steady-state amplitudes on a sine road of {SINE_AMPLITUDE * 1e3:g} mm amplitude (the seed's §III input); "
-            "compared designs solid (shaded: envelope over the tolerance box's corners, mid-edges and centre), "
-            "baselines dashed."}, data
-
-
-def _vehicle_runs(comp: Comparison, robust: dict[str, dict[str, Any]]) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
-    speed = comp.road.speed
-    figs, rows, fdata = [], [], {}
-    specs = []
-    for d in comp.designs:
-        spec = vehicle_spec(d)
-        n = 1
-        if d.name in robust:
-            rb = robust[d.name]
-            sel = np.concatenate([[0], rb["corners"]])
-            spec = spec.with_(**{k: rb["X"][sel, j] for j, k in enumerate(rb["names"])})
-            n = len(sel)
-        specs.append((d, spec, n))
-    for fid, road, window in VEHICLE_ROADS:
-        traces = []
-        first = None
-        for d, spec, n in specs:
-            result = simulate_vehicle(spec, d.motor, road, speed, dt=VEHICLE_DT).result
-            first = first or result
-            kind = "baseline" if d.name in comp.baselines else "chosen"
-            tr, cells = vehicle_trace(d.name, kind, result, slice(0, n))
-            traces.append(tr)
-            rows.append({"road": road.description, "design": d.name, "cells": cells})
-        assert first is not None
-        labels = {o: f"{o} ({quantity(o)[0]})" for o in VEHICLE_OUTPUTS}
-        fig, fd = vehicle_figure(fid, road, speed, window, first, traces, labels, "each design", "Compared")
-        figs.append(fig)
-        fdata[fid] = fd
-    return figs, rows, fdata
-
-
-# ----- writing ------------------------------------------------------------------------------------
 def render_compare(comp: Comparison) -> str:
     """The comparison report's HTML."""
     return render_page("compare.html.j2", build_compare_context(comp))

@@ -16,17 +16,16 @@ from typing import Any
 
 import numpy as np
 
-from ..metrics.response import frequency_response
-from ..models.quarter import PRESET_NOTES, preset
-from ..models.vehicle import PRESET_NOTES as VEHICLE_NOTES
-from ..road.profiles import JUMP_RAMP, SINE_AMPLITUDE
-from .claims import (
+from ..review.methods import JUMP_RAMP, PRESET_NOTES, SINE_AMPLITUDE
+from ..review.methods import VEHICLE_PRESET_NOTES as VEHICLE_NOTES
+from ..review.claims import (
     CLAIMS,
     FRF_METHOD,
     JUMP_RAMPS,
     SINE_FROM,
     SPEED,
     VEHICLE_METHOD,
+    figure_response,
     jump_run,
     peak,
     sine_run,
@@ -36,7 +35,7 @@ from .figures_svg import response_figure, trace_figure
 from .files import atomic_write_text
 from .html import _num, quantity
 from .pages import render_page, reprefix
-from .results import __version__
+from ..review.results import __version__
 
 __all__ = ["FIGURES", "REPORT_FILE", "build_paper_context", "render_paper", "write_paper"]
 
@@ -76,12 +75,12 @@ VEHICLE_OUTPUTS = ("cg_accel", "wheel_accel_fl")
 
 
 def _quarter_figure(fid: str, title: str, car: str, motors: tuple[str, ...], paper: str, where: str) -> tuple[dict[str, Any], dict[str, Any]]:
-    freqs = np.geomspace(0.5, 30.0, FIG_POINTS)
     outputs = list(OUTPUT_NAMES)
     curves = []
     adds = []
+    freqs = figure_response(car, motors[0], FIG_POINTS).freqs_hz
     for m in motors:
-        fr = frequency_response(preset(car, m), freqs, outputs=outputs)
+        fr = figure_response(car, m, FIG_POINTS)
         curves.append({"label": f"{m}" + (" (split)" if m == "detached" else ""), "kind": "chosen" if m == "suspended" else "baseline",
                        "amplitude": {o: np.ravel(fr.amplitude[o]) for o in outputs}})
         parts = []

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from ..metrics.derived import DERIVED
+from ..review.methods import is_rms
 from ..optimizers.front import Front
 from ..units import unit_of
 from .files import save_figure
@@ -22,7 +22,7 @@ __all__ = ["plot_front", "save_front_figure"]
 
 def _label(name: str) -> str:
     """Axis label: RMS outputs are labelled as such, derived metrics by their name (unit from the table)."""
-    prefix = "" if name in DERIVED else "RMS "
+    prefix = "RMS " if is_rms(name) else ""
     return f"{prefix}{name} ({unit_of(name)})"
 
 

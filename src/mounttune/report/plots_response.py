@@ -6,13 +6,26 @@ no computation happens here.
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Mapping, Protocol, Sequence
 
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
-from ..metrics.response import FrequencyResponse
 from ..units import title as title_of
+
+
+class FrequencyResponse(Protocol):
+    """What these figures read of :class:`mounttune.metrics.response.FrequencyResponse`."""
+
+    @property
+    def freqs_hz(self) -> NDArray[np.float64]: ...
+    @property
+    def amplitude(self) -> Mapping[str, NDArray[np.float64]]: ...
+    @property
+    def units(self) -> Mapping[str, str]: ...
+
 
 __all__ = ["COLOURS", "response_figure", "response_panel"]
 

@@ -6,14 +6,28 @@ Functions only draw already computed :class:`mounttune.simulate.VehicleRun` resu
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Protocol, Sequence
 
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..simulate.vehicle_run import VehicleRun
 from ..units import title, unit_of
 from .files import save_figure
+
+
+class VehicleRun(Protocol):
+    """What these figures read of :class:`mounttune.simulate.vehicle_run.VehicleRun` (its ``result``
+    a :class:`~mounttune.simulate.engine.SimulationResult`: ``t``, ``road``, ``names``, ``trace``)."""
+
+    @property
+    def result(self) -> Any: ...
+    @property
+    def motor(self) -> str: ...
+    @property
+    def road(self) -> Any: ...
+    @property
+    def speed(self) -> float: ...
+
 
 __all__ = ["COLOURS", "road_panel", "save", "trace_figure", "trace_panel"]
 

@@ -148,6 +148,10 @@ class TransientPeak:
         The peak and its limit (SI units of ``unit``).
     unit : str
         SI unit of ``peak`` and ``limit``.
+    also : dict
+        Further evidence (e.g. the non-smooth run's end-stop force and airborne time).
+    note : str
+        A clause appended to the warning's sentence (e.g. what the non-smooth run shows).
     """
 
     design: str
@@ -156,6 +160,8 @@ class TransientPeak:
     peak: float
     limit: float
     unit: str = ""
+    also: Mapping[str, float] = field(default_factory=dict)
+    note: str = ""
 
 
 @dataclass(frozen=True)
@@ -165,6 +171,15 @@ class Decision:
     recommended: Recommendation | None
     warnings: tuple[DecisionWarning, ...]
     rules: tuple[str, ...]
+
+    def with_transients(self, transients: Sequence[TransientPeak]) -> "Decision":
+        """This decision with the transient runs' peaks: each above its limit is a ``transient_limit``
+        warning, and the warning rule says the runs are part of the decision."""
+        order = {k: i for i, k in enumerate(WARNING_KINDS)}
+        warnings = sorted(self.warnings + tuple(_transient(t) for t in transients if not t.peak <= t.limit),
+                          key=lambda w: order[w.kind])
+        rules = tuple(_warning_rule(transients) if r.startswith("Warnings:") else r for r in self.rules)
+        return replace(self, warnings=tuple(warnings), rules=rules)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -361,7 +376,10 @@ def _warning_rule(transients: Sequence[TransientPeak]) -> str:
     return ("Warnings: a chosen design (the knee, each objective's best, the recommendation) that breaks a limit within its "
             "tolerance box; a baseline that beats every front design on an objective; a recommended design on a variable bound "
             f"(within {bound} relative); "
-            + ("a transient run that breaks its limit." if transients else "transient runs are not part of this decision."))
+            + ("a transient run that breaks its limit: the recommended design over the seed's 0.1 m jump, linear (peak motor "
+               "rattle against the rattle space, peak suspension travel against the travel limit), the non-smooth run's rattle, "
+               "end-stop force and tyre airborne time as evidence."
+               if transients else "transient runs are not part of this decision."))
 
 
 def _tolerance_violation(label: str, chk: ToleranceCheck, limits: Mapping[str, float], units: Mapping[str, str],
@@ -415,8 +433,9 @@ def _variable_bound(label: str, x: Array, variables: Sequence[Any]) -> list[Deci
 def _transient(t: TransientPeak) -> DecisionWarning:
     return DecisionWarning(
         "transient_limit", t.design,
-        f"In the {t.run} run the {t.design} design's {t.quantity} peaks at {show(t.peak, t.unit)} against a limit of {show(t.limit, t.unit)}.",
-        {"peak": float(t.peak), "limit": float(t.limit)})
+        f"In the {t.run} run the {t.design} design's {t.quantity} peaks at {show(t.peak, t.unit)} against a limit of {show(t.limit, t.unit)}"
+        + (f"; {t.note}." if t.note else "."),
+        {"peak": float(t.peak), "limit": float(t.limit), **{k: float(v) for k, v in t.also.items()}})
 
 
 def unlike_designs(designs: Mapping[str, Mapping[str, float]], rel: float = 1e-9) -> list[DecisionWarning]:

@@ -36,7 +36,7 @@ from ..simulate.vehicle_run import simulate_vehicle
 
 __all__ = [
     "CLAIMS", "Claim", "FRF_METHOD", "Finding", "JUMP_RAMPS", "QUARTER_OUTPUTS", "SPEED", "VEHICLE_METHOD",
-    "jump_run", "peak", "quarter_response", "sine_run", "vehicle_peak",
+    "figure_response", "jump_run", "peak", "quarter_response", "sine_run", "vehicle_peak",
 ]
 
 QUARTER_OUTPUTS = ("contact_force_total", "body_accel", "body_force")
@@ -77,6 +77,13 @@ class Claim:
 def quarter_response(car: str, motor: str) -> FrequencyResponse:
     """The 5 mm sine-road frequency response (0.5–30 Hz, 2000 points) of preset ``car`` with ``motor``."""
     return frequency_response(preset(car, motor), outputs=list(QUARTER_OUTPUTS) + ["wheel_accel"])
+
+
+@lru_cache(maxsize=None)
+def figure_response(car: str, motor: str, points: int = 400) -> FrequencyResponse:
+    """The 5 mm sine-road frequency response of preset ``car`` with ``motor`` on ``points`` log-spaced
+    frequencies 0.5–30 Hz (the paper report's figures)."""
+    return frequency_response(preset(car, motor), np.geomspace(0.5, 30.0, points), outputs=list(QUARTER_OUTPUTS))
 
 
 def peak(car: str, motor: str, out: str) -> tuple[float, float]:

@@ -32,6 +32,7 @@ from mounttune.review.numbers import percent, show, significant, specifiable
 from test_report import STUDY
 
 EXE = Path(sys.executable).parent / "mounttune"
+ROOT = Path(__file__).resolve().parents[1]
 SMALL = STUDY  # the report tests' study: seed-low car, suspended motor, ISO C at 20 m/s, 40 × 40 grid over k3, c3
 # c3 searched from 2000 N·s/m only: the knee sits on that bound, and a soft, lightly damped baseline
 # (the wide study's best-contact-force region) beats every front design on contact force
@@ -320,3 +321,33 @@ def test_summary_block_is_the_first_section_and_equals_decision_json(reported, c
     assert [(k, d) for k, d, _ in warnings] == [(w["kind"], w["design"]) for w in decision["warnings"]]
     assert all(w["message"] in text for (_, _, text), w in zip(warnings, decision["warnings"])) and titled == 0
     assert {"baseline_better", "variable_bound", "tolerance_violation"} <= {k for k, _, _ in warnings}
+
+
+# ----- the comparison's decision (review/compare.py) ---------------------------------------------------
+def test_compare_decision_warns_of_unlike_masses_and_stays_silent_for_like_designs(tmp_path: Path) -> None:
+    """studies/compare.toml carries a 30 kg motor in the integral and detached designs (seed Table I:
+    m1 = 60 kg = wheel + motor; m2 = 360 kg = body + motor) and a 20 kg one on the mounts (§IV.B):
+    unlike_designs fires on the motor mass; two mounts on the same car do not differ in anything fixed."""
+    from mounttune.review.compare import compare_decision, load_designs, parse_designs, review_comparison
+
+    d = compare_decision(review_comparison(load_designs(ROOT / "studies" / "compare.toml")))
+    assert d["recommended"] is None and d["rules"][0].startswith("A comparison recommends no design")
+    unlike = [w for w in d["warnings"] if w["kind"] == "unlike_designs"]
+    motor = [w for w in unlike if "m_motor" in w["message"]]
+    assert len(motor) == 1 and motor[0]["evidence"]["integral"] == 30.0 and motor[0]["evidence"]["seed §IV mount"] == 20.0
+    like = parse_designs({"baselines": ["a"], "designs": [
+        {"name": "a", "motor": "suspended", "k3": 32000.0, "c3": 1000.0},
+        {"name": "b", "motor": "suspended", "k3": 20000.0, "c3": 500.0}]})
+    assert [w for w in compare_decision(review_comparison(like))["warnings"] if w["kind"] == "unlike_designs"] == []
+
+
+def test_compare_writes_decision_json_and_opens_with_the_decision(tmp_path: Path) -> None:
+    p = subprocess.run([str(EXE), "compare", str(ROOT / "studies" / "compare.toml"), "--out", str(tmp_path / "c")],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert p.returncode == 0, p.stderr
+    decision = json.loads((tmp_path / "c" / "decision.json").read_text())
+    lines = p.stdout.splitlines()
+    assert [line.removeprefix("WARNING ") for line in lines[: len(decision["warnings"])]] == \
+        [f"{w['kind']} ({w['design']}): {w['message']}" for w in decision["warnings"]]
+    html = (tmp_path / "c" / "compare.html").read_text()
+    assert html.index('<section id="summary">') < html.index("<nav>")

@@ -10,6 +10,7 @@ design's metrics as a text table and writes one self-contained HTML report,
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 __all__ = ["HELP", "add_arguments", "run"]
@@ -24,21 +25,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report.compare import REPORT_FILE, build_compare_context
-    from ..review.compare import load_designs
-    from ..report.files import check_output_dir
+    from ..report.compare import DECISION_FILE, REPORT_FILE, build_compare_context
+    from ..report.decision_text import warning_lines
+    from ..report.files import atomic_write_text, check_output_dir
     from ..report.pages import render_page, write_page
-    from ..report.tables import format_table
+    from ..report.tables import format_table, jsonable
+    from ..review.compare import compare_decision, load_designs, review_comparison
 
     comp = load_designs(args.designs)
     out = Path(args.out) if args.out else Path("results") / comp.name
-    check_output_dir(out, "--out", [REPORT_FILE, REPORT_FILE.replace(".html", ".pdf")])
+    check_output_dir(out, "--out", [REPORT_FILE, REPORT_FILE.replace(".html", ".pdf"), DECISION_FILE])
     if args.pdf:
         from ..report.pdf import find_chromium
 
         find_chromium()  # before any work: a missing browser is one line, nothing written
-    ctx = build_compare_context(comp)
+    evidence = review_comparison(comp)
+    decision = compare_decision(evidence)
+    ctx = build_compare_context(comp, evidence, decision)
     html = render_page("compare.html.j2", ctx)
+    for line in warning_lines(decision):
+        print(line)
     p = comp.road
     print(f"{comp.name}: {len(comp.designs)} designs; road ISO {p.road_class} at {p.speed:g} m/s; exact H2 RMS values")
     headers = ["design", "motor"] + [m["name"] + (f" ({m['unit']})" if m["unit"] else "") for m in ctx["metrics"]] + ["a_w (m/s²)", "comfort", "lift-off"]
@@ -46,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
             for d in ctx["designs"]]
     print(format_table(headers, rows))
     report, *pdf = write_page(html, out / REPORT_FILE, args.pdf)
+    atomic_write_text(out / DECISION_FILE, json.dumps(jsonable(decision), indent=2, allow_nan=False))
     for path in pdf:
         print(f"pdf: {path}")
     print(f"report: {report}")

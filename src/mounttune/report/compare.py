@@ -10,17 +10,26 @@ from typing import Any
 
 import numpy as np
 
-from ..review.compare import DESIGN_PARAMETERS, Comparison, ComparisonEvidence, comfort_reaction, review_comparison
+from ..review.compare import (
+    DESIGN_PARAMETERS,
+    Comparison,
+    ComparisonEvidence,
+    comfort_reaction,
+    compare_decision,
+    review_comparison,
+)
 from ..review.methods import PRESET_NOTES
 from ..review.results import __version__
 from ..units import PARAMETERS
+from .decision_text import summary_block
 from .files import atomic_write_text
 from .html import METHODS, _num, _pct, frequency_figure, quantity, run_cells, run_figure
 from .pages import render_page
 
-__all__ = ["REPORT_FILE", "build_compare_context", "render_compare", "write_compare"]
+__all__ = ["DECISION_FILE", "REPORT_FILE", "build_compare_context", "render_compare", "write_compare"]
 
 REPORT_FILE = "compare.html"
+DECISION_FILE = "decision.json"  # beside compare.html (review.compare.compare_decision)
 
 
 def _change_rows(comp: Comparison, values: dict[str, dict[str, float]]) -> list[dict[str, Any]]:
@@ -38,9 +47,11 @@ def _span(F: np.ndarray, reduce: Any) -> float:
     return float(reduce(F)) if np.any(np.isfinite(F)) else math.nan
 
 
-def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None = None) -> dict[str, Any]:
-    """Everything ``compare.html.j2`` shows, as display values (``evidence``: already computed)."""
+def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None = None,
+                          decision: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Everything ``compare.html.j2`` shows, as display values (``evidence``, ``decision``: already computed)."""
     ev = evidence if evidence is not None else review_comparison(comp)
+    decision = decision if decision is not None else compare_decision(ev)
     values, point = ev.values, comp.road
     rows = []
     for d in comp.designs:
@@ -81,6 +92,8 @@ def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None 
                        "values": [_num(float(getattr(d.car, k))) if k in d.car.parameter_names() else _num(None) for k in DESIGN_PARAMETERS],
                        "source": PRESET_NOTES[d.preset]})
     return {
+        "summary": summary_block(decision, {}),
+        "decision": decision,
         "version": __version__,
         "comparison": comp,
         "sha256": comp.sha256,

@@ -46,8 +46,9 @@ def recommendation_sentence(decision: Mapping[str, Any], limits: Mapping[str, fl
     """The recommendation in one sentence: the rounded design, its gains over each baseline, its worst
     tolerance margin; or why nothing is recommended."""
     rec = decision.get("recommended")
-    if rec is None:
-        return "Nothing is recommended: no design satisfies the study's constraints."
+    if rec is None:  # the decision's first rule says why (no feasible design; a comparison recommends none)
+        rules = decision.get("rules") or []
+        return str(rules[0]) if rules else "Nothing is recommended: no design satisfies the study's constraints."
     design = ", ".join(f"{n} = {show(v, unit_of(n))}" for n, v in rec["design"].items())
     gains = "; ".join(
         f"{', '.join(f'{o} {percent(_gain(g))}' for o, g in by.items())} against {b}" for b, by in rec["gains_percent"].items()

@@ -56,14 +56,16 @@ from ..models.quarter import (
 )
 from ..models.vehicle import PRESET_NOTES as VEHICLE_NOTES
 from ..models.vehicle import VehicleSpec, small_ev_body
-from ..units import PARAMETERS
+from ..units import PARAMETERS, unit_of
+from .decision import WARNING_KINDS, Decision, DecisionWarning, unlike_designs
+from .numbers import show_apart
 from .responses import FrequencyCurves, ResponseSubject, RoadRun, frequency_curves, vehicle_runs
 from .results import study_sha256
 from .robustness import box_samples
 
 __all__ = [
     "Comparison", "DEFAULT_METRICS", "DESIGN_KEYS", "NamedDesign", "TOLERANCE_KEYS", "TOP_KEYS",
-    "ComparisonEvidence", "comfort_reaction", "design_metrics", "load_designs", "parse_designs", "review_comparison", "vehicle_spec",
+    "ComparisonEvidence", "comfort_reaction", "compare_decision", "design_metrics", "fixed_parameters", "load_designs", "parse_designs", "review_comparison", "vehicle_spec",
 ]
 
 TOP_KEYS = ("name", "description", "metrics", "baselines", "road", "tolerance", "designs")
@@ -312,3 +314,44 @@ def review_comparison(comp: Comparison) -> ComparisonEvidence:
         freq.append(ResponseSubject(d.name, kind, d.motor, car=d.car, box_car=box))
         runs.append(ResponseSubject(d.name, kind, d.motor, vehicle=spec, vehicle_rows=slice(0, n)))
     return ComparisonEvidence(comp, values, robust, frequency_curves(freq), vehicle_runs(runs, comp.road.speed))
+
+
+def fixed_parameters(design: NamedDesign) -> dict[str, float]:
+    """The parameters a comparison should hold equal (kg): the motor's mass wherever it sits (inside
+    m1 for the integral motor, inside m2 for the detached one, m3 on a mount) and the corner's total
+    mass m1 + m2 + m3."""
+    car = design.car
+    total = float(car.m1) + float(car.m2) + (float(car.m3) if design.motor == "suspended" else 0.0)
+    return {"m_motor": float(vehicle_spec(design).corner_value("m_motor", "fl")), "corner mass m1 + m2 + m3": total}
+
+
+def compare_decision(ev: ComparisonEvidence) -> dict[str, Any]:
+    """``decision.json`` of a comparison (the layout of :class:`~mounttune.review.decision.Decision`).
+
+    A comparison has no objectives to trade, so it recommends no design; its warnings are
+    ``unlike_designs`` (the designs differ in a parameter other than the mount, so their
+    differences are not the mount's alone) and ``baseline_better`` (a baseline lower than every
+    other design on a metric).
+    """
+    comp = ev.comparison
+    warnings = unlike_designs({d.name: fixed_parameters(d) for d in comp.designs}, units={"corner mass m1 + m2 + m3": "kg"})
+    others = [d.name for d in comp.designs if d.name not in comp.baselines]
+    for m in comp.metrics:
+        vals = [ev.values[n][m] for n in others if math.isfinite(ev.values[n][m])]
+        if not vals:
+            continue
+        best = min(vals)
+        for b in comp.baselines:
+            v = ev.values[b][m]
+            if math.isfinite(v) and v < best:
+                shown_v, shown_best = show_apart(v, best, unit_of(m))
+                warnings.append(DecisionWarning(
+                    "baseline_better", b, f"The {b} baseline's {m} ({shown_v}) is lower than every compared design's (best {shown_best}).",
+                    {"baseline": v, "best_design": best}))
+    order = {k: i for i, k in enumerate(WARNING_KINDS)}
+    rules = (
+        "A comparison recommends no design: it has no objectives to trade (run `mounttune pareto` for a recommendation).",
+        "Warnings: compared designs that differ in the motor's mass or the corner's total mass (m1 + m2 + m3; relative "
+        "difference above 1e-9), and a baseline lower than every other design on a metric.",
+    )
+    return Decision(None, tuple(sorted(warnings, key=lambda w: order[w.kind])), rules).as_dict()

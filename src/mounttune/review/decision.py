@@ -438,7 +438,8 @@ def _transient(t: TransientPeak) -> DecisionWarning:
         {"peak": float(t.peak), "limit": float(t.limit), **{k: float(v) for k, v in t.also.items()}})
 
 
-def unlike_designs(designs: Mapping[str, Mapping[str, float]], rel: float = 1e-9) -> list[DecisionWarning]:
+def unlike_designs(designs: Mapping[str, Mapping[str, float]], rel: float = 1e-9,
+                   units: Mapping[str, str] | None = None) -> list[DecisionWarning]:
     """``unlike_designs`` warnings of compared designs: one per fixed parameter whose value differs
     between them by more than ``rel`` relative (designs × parameter values in SI units; a parameter
     that only some designs have is compared among those)."""
@@ -455,6 +456,7 @@ def unlike_designs(designs: Mapping[str, Mapping[str, float]], rel: float = 1e-9
         if hi - lo > rel * max(abs(lo), abs(hi)):
             out.append(DecisionWarning(
                 "unlike_designs", ", ".join(by),
-                f"The compared designs differ in {p} ({show(lo, unit_of(p))} to {show(hi, unit_of(p))}), so their differences are not the mount's alone.",
+                f"The compared designs differ in {p} ({show(lo, (units or {}).get(p, unit_of(p)))} to "
+                f"{show(hi, (units or {}).get(p, unit_of(p)))}), so their differences are not the mount's alone.",
                 dict(by)))
     return out

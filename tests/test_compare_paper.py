@@ -378,6 +378,8 @@ def expected_verdicts() -> dict[str, str]:
     e["V.E-2"] = _verdict([sines["integral", 10.0][1] > sines["detached", 10.0][1]])
     e["V.E-3"] = _verdict([q["integral", 10.0] > q["detached", 10.0]])
     e["V.E-4"] = _verdict([sines[m, 15.0][k] > sines[m, 10.0][k] for m in ("integral", "detached") for k in (0, 1)])
+    # outside the models (lateral tyre force and handling; an undefined 'match'; cost): stated, not checked
+    e["III.C-6"] = e["IV.B-4"] = e["VI-1"] = "unchecked"
     return e
 
 
@@ -433,6 +435,14 @@ def test_paper_claim_numbers_equal_the_references(paper_html) -> None:
         n = numbers(rows[cid][1])
         assert n[0][1] == pytest.approx(half_car_sine("integral", freq)[0], rel=0.03)
         assert n[1][1] == pytest.approx(half_car_sine("detached", freq)[0], rel=0.03)
+    # the unchecked claims' numbers: the seed §IV.B mount (m3 = 20 kg, k3 = 32 kN/m) on Table III's
+    # k1 = 180 kN/m, k2 = 16 kN/m with m1 = 30 kg: √(32000/20)/2π and √(196000/50)/2π by hand
+    m = dict(numbers(rows["IV.B-4"][1]))
+    assert m["motor on its mount √(k3/m3)/2π, §IV.B mount"] == pytest.approx(math.sqrt(32000.0 / 20.0) / (2 * math.pi), rel=1e-12)
+    assert m["wheel hop √((k1 + k2)/(m1 + m3))/2π"] == pytest.approx(math.sqrt(196000.0 / 50.0) / (2 * math.pi), rel=1e-12)
+    st = dict(numbers(rows["III.C-6"][1]))
+    ti, td = hand_peak("integral", TABLE_II, "Ft")[0], hand_peak("detached", TABLE_II, "Ft")[0]
+    assert st["integral above detached"] == pytest.approx(100.0 * (ti - td) / td, rel=1e-8)
     jump = dict(numbers(rows["V.C-1"][1]))
     cg_i, _ = half_car_jump("integral", 0.05)
     assert jump["ramp 0.05 s: integral"] == pytest.approx(cg_i, rel=0.02)

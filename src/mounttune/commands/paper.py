@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     rows = [[c["id"], f"{c['section']}, {c['figures']}", c["verdict"]] for c in ctx["claims"]]
     print(format_table(["claim", "where", "reproduced"], rows))
     n = ctx["counts"]
-    print(f"{len(rows)} claims of the seed paper: {n['yes']} yes, {n['partly']} partly, {n['no']} no (reasons in the report)")
+    print(f"{len(rows)} claims of the seed paper: {n['yes']} yes, {n['partly']} partly, {n['no']} no, {n['unchecked']} unchecked (reasons in the report)")
     report, *pdf = write_page(html, out / REPORT_FILE, args.pdf)
     for path in pdf:
         print(f"pdf: {path}")

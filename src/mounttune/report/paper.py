@@ -140,7 +140,7 @@ def build_paper_context() -> dict[str, Any]:
         fig_data[fig["id"]] = data
     claims: list[dict[str, Any]] = []
     checked: dict[str, Any] = {}
-    counts = {"yes": 0, "partly": 0, "no": 0}
+    counts = {"yes": 0, "partly": 0, "no": 0, "unchecked": 0}
     for c in CLAIMS:
         f = c.check()
         counts[f.verdict] += 1

@@ -35,7 +35,7 @@ from ..simulate.engine import SimulationResult
 from ..simulate.vehicle_run import simulate_vehicle
 
 __all__ = [
-    "CLAIMS", "Claim", "FRF_METHOD", "Finding", "JUMP_RAMPS", "QUARTER_OUTPUTS", "SPEED", "VEHICLE_METHOD",
+    "CLAIMS", "Claim", "UNCHECKED", "FRF_METHOD", "Finding", "JUMP_RAMPS", "QUARTER_OUTPUTS", "SPEED", "VEHICLE_METHOD",
     "figure_response", "jump_run", "peak", "quarter_response", "sine_run", "vehicle_peak",
 ]
 
@@ -333,12 +333,57 @@ def _c_high_vs_low() -> Finding:
                    "(10 Hz is near its wheel hop). The statement is vague in the paper; this is our reading of it.", VEHICLE_METHOD)
 
 
+
+# ----- claims outside mounttune's models (verdict "unchecked": the numbers show what can be said) -------
+UNCHECKED = "unchecked"
+
+
+def _c_high_speed_stability() -> Finding:
+    i, _ = peak("seed-high", "integral", "contact_force_total")
+    d, _ = peak("seed-high", "detached", "contact_force_total")
+    return Finding(UNCHECKED, (("peak Ft, integral", i, "N"), ("detached (split)", d, "N"),
+                               ("integral above detached", 100.0 * (i - d) / d, "%")),
+                   "not checkable: mounttune has no lateral tyre force, steering or handling model",
+                   "The premise (a larger contact-force fluctuation at the 10–15 Hz wheel hop with the integral motor) is "
+                   "reproduced (claim III.C-1, numbers here); the step to lateral force and high-speed stability needs a tyre "
+                   "and handling model mounttune does not have.", FRF_METHOD)
+
+
+def _c_mount_should_match() -> Finding:
+    car = preset("seed-low", "suspended")
+    m1, m3, k1, k2, k3 = (float(getattr(car, k)) for k in ("m1", "m3", "k1", "k2", "k3"))
+    f_mount = float(np.sqrt(k3 / m3) / (2 * np.pi))
+    f_hop = float(np.sqrt((k1 + k2) / (m1 + m3)) / (2 * np.pi))
+    return Finding(UNCHECKED, (("motor on its mount √(k3/m3)/2π, §IV.B mount", f_mount, "Hz"),
+                               ("wheel hop √((k1 + k2)/(m1 + m3))/2π", f_hop, "Hz"), ("ratio", f_mount / f_hop, "–")),
+                   "not checkable as stated: the paper gives no rule for 'match'",
+                   "The paper names no criterion. mounttune's answer is the optimisation itself: `mounttune pareto` tunes k3 "
+                   "and c3 for the objectives and limits of a study (the default study's recommended mount is in its report); "
+                   "the numbers here place the paper's §IV.B mount against the wheel hop it is meant to absorb.", FRF_METHOD)
+
+
+def _c_integral_cheaper() -> Finding:
+    i_f, _ = peak("seed-low", "integral", "contact_force_total")
+    s_f, _ = peak("seed-low", "suspended", "contact_force_total")
+    i_a, _ = peak("seed-low", "integral", "body_accel")
+    s_a, _ = peak("seed-low", "suspended", "body_accel")
+    return Finding(UNCHECKED, (("peak Ft, integral", i_f, "N"), ("suspended (§IV.B mount)", s_f, "N"),
+                               ("integral above suspended, Ft", 100.0 * (i_f - s_f) / s_f, "%"),
+                               ("peak body_accel, integral", i_a, "m/s²"), ("suspended", s_a, "m/s²"),
+                               ("integral above suspended, body_accel", 100.0 * (i_a - s_a) / s_a, "%")),
+                   "not checkable: cost is outside mounttune's models, and 'acceptable' names no threshold",
+                   "What mounttune can state is the ride price of the cheaper concept: the integral motor's peaks against the "
+                   "suspended motor's (seed-low car, 5 mm sine); whether that price is acceptable for the cost saved is the "
+                   "engineer's decision.", FRF_METHOD)
+
+
 CLAIMS: tuple[Claim, ...] = (
     Claim("III.C-1", "§III.C", "Fig. 6 (Table II)", "With the high stiffness set the split (detached) motor has less road-holding (contact) force fluctuation than the integral motor.", _c_split_less_force_high),
     Claim("III.C-2", "§III.C", "Fig. 6 (Table II)", "The difference of the contact-force fluctuation amplitudes is about 120 N.", _c_difference_120, "≈ 120 N"),
     Claim("III.C-3", "§III.C", "Fig. 7 (Table II)", "The integral motor has higher body acceleration at the resonance (10–15 Hz), its resonant frequency is lower, and above the resonance its acceleration is lower than the split motor's.", _c_accel_high, "10–15 Hz"),
     Claim("III.C-4", "§III.C", "Figs. 7, 3 (sic)", "Below the resonant frequency the comfort of the detached motor is better than the integral motor's.", _c_below_resonance),
     Claim("III.C-5", "§III.C", "Fig. 8 (Table II)", "The body vertical force differs only a little between the two structures; the integral motor's resonance is lower.", _c_body_force_high),
+    Claim("III.C-6", "§III.C", "Fig. 6 (Table II)", "High-speed stability with the integral motor is worse than with the detached motor: its larger contact-force fluctuation at 10–15 Hz lowers the lateral tyre force.", _c_high_speed_stability),
     Claim("III.D-1", "§III.D", "Fig. 9 (Table III)", "With the low stiffness set the contact-force fluctuation decreases remarkably; the split motor stays below the integral motor.", _c_low_force),
     Claim("III.D-2", "§III.D", "Fig. 9 (Table III)", "The difference between them is about 40 N.", _c_difference_40, "≈ 40 N"),
     Claim("III.D-3", "§III.D", "Fig. 10 (Table III)", "The body acceleration decreases dramatically too; the maxima of the two structures are subequal.", _c_low_accel),
@@ -350,6 +395,7 @@ CLAIMS: tuple[Claim, ...] = (
           _c_susp("body_accel", "m/s²", "yes if the suspended motor's peak body acceleration is at least 20 % below both 2-DOF structures' (our reading of 'much smaller')", 0.8)),
     Claim("IV.B-3", "§IV.B", "Fig. 15", "The body vertical force fluctuation is decreased a lot by suspending the motor.",
           _c_susp("body_force", "N", "yes if the suspended motor's peak Fn is at least 20 % below both 2-DOF structures' (our reading of 'a lot')", 0.8)),
+    Claim("IV.B-4", "§IV.B, §VI", "—", "The stiffness and damping of the suspended motor should match those of the wheel and the suspension.", _c_mount_should_match),
     Claim("V.C-1", "§V.C", "Fig. 19", "On the jump the vertical acceleration of the vehicle's mass centre is larger with the split motor than with the integral motor.", _c_jump("cg_accel"), "0.1 m jump at 6 s, down from 6.5 s"),
     Claim("V.C-2", "§V.C", "Fig. 20", "On the jump the wheel-centre acceleration is larger with the split motor too.", _c_jump("wheel_accel_fl")),
     Claim("V.D-1", "§V.D", "Fig. 22", "On the 15 Hz sine road the mass-centre acceleration is lower with the integral motor.", _c_sine(15.0, "cg_accel", True), "15 Hz"),
@@ -360,4 +406,5 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("V.E-2", "§V.E", "Fig. 26", "On the 10 Hz sine road the wheel-centre acceleration is higher with the integral motor.", _c_sine(10.0, "wheel_accel_fl", False), "10 Hz"),
     Claim("V.E-3", "§V.E", "Fig. 7", "At 10 Hz the quarter car too gives the integral motor a higher body acceleration than the split motor.", _c_quarter_at(10.0, False)),
     Claim("V.E-4", "§V.E, abstract", "Figs. 22–26", "The fluctuation amplitude of vibration at the high excitation frequency is much bigger than at the low one.", _c_high_vs_low),
+    Claim("VI-1", "§V.E, §VI, abstract", "—", "The integral motor is an acceptable concept at a lower cost than the suspended motor.", _c_integral_cheaper),
 )

@@ -199,9 +199,11 @@ def test_transient_limit_fires_only_above_its_limit(runs) -> None:
     assert len(w) == 1 and w[0].evidence == {"peak": 0.042, "limit": 0.015} and "42.0 mm" in w[0].message
     silent = decide(study, problem, res.front, data, [under])
     assert not [x for x in silent.warnings if x.kind == "transient_limit"]
-    # the decision computed in-process equals the one pareto wrote
-    assert json.loads(json.dumps(silent.as_dict())) == json.loads((out / "decision.json").read_text()) | {
-        "rules": silent.as_dict()["rules"]}
+    # the decision computed in-process, with the recommended design's jump run, equals the one pareto wrote
+    from mounttune.review.transients import decide_with_transients
+
+    assert json.loads(json.dumps(decide_with_transients(study, problem, res.front, data))) == \
+        json.loads((out / "decision.json").read_text())
 
 
 def test_unlike_designs_fires_on_a_differing_fixed_parameter() -> None:

@@ -31,8 +31,8 @@ METHODS = {
     "front": "the optimiser's front is a finite sample of the true Pareto set; every value on it is exact H2",
     "limit": "exact: the best linear full-state feedback force between motor and hub (LQ, Riccati) under the study's "
     f"variance constraints and an RMS force budget (the largest RMS mount force on this front), for {LIMIT_WEIGHTS} weights; "
-    "the same computation as `mounttune limits` (design/limits.py)",
-    "semi_active": "approximate: the clipped skyhook/groundhook mount damper of design/semiactive.py simulated on seeded ISO "
+    "the same computation as `mounttune limits`",
+    "semi_active": "approximate: the clipped skyhook/groundhook mount damper simulated on seeded ISO "
     "random roads, each objective ± its 1σ batch-means error (control variate: a passive companion's exact H2), designs selected "
     "on other seeds than those reported; the same computation as `mounttune limits` (its JSON's semi_active block)",
     "limit_hv": "passive hypervolume / the limit's, same reference point; the limit's hypervolume bracketed by chords "

@@ -129,7 +129,7 @@ def transient_check(study: Study, car: QuarterCar, design: str) -> TransientChec
 def decide_with_transients(study: Study, problem: Any, front: Any, report: Any) -> dict[str, Any]:
     """``decision.json``: :func:`~mounttune.review.decision.decide`, then the recommended design over
     the jump (:func:`transient_check`, quarter-car studies): its linear peaks above their limits are
-    ``transient_limit`` warnings, and ``recommended.transient`` holds both runs' numbers.
+    ``transient_limit`` warnings whose evidence holds the non-smooth run's numbers too.
 
     Parameters
     ----------
@@ -146,8 +146,4 @@ def decide_with_transients(study: Study, problem: Any, front: Any, report: Any) 
     check = None
     if rec is not None and study.vehicle is None:
         check = transient_check(study, study.car.with_(**rec.design), f"recommended ({rec.name}, rounded)")
-    if check is None:
-        return decision.as_dict()
-    out = decision.with_transients(check.peaks).as_dict()
-    out["recommended"]["transient"] = check.as_dict()
-    return out
+    return (decision if check is None else decision.with_transients(check.peaks)).as_dict()

@@ -22,7 +22,7 @@ pareto: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m mypy src/mounttune
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 # each benchmark prints JSON; the latest output is kept beside it (figures quoted in the README)
 bench: $(STAMP)

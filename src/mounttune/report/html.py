@@ -56,7 +56,10 @@ from ..units import (
 )
 from ..units import quantity as _quantity
 from .decision_text import limits_of, summary_block
-from .figures_svg import pairs_figure, pareto_figure, response_figure, trace_figure
+from ..review.design_space import design_space
+from ..review.numbers import is_mount_parameter
+from ..review.overlay import OVERLAY_POINTS, overlay_front
+from .figures_svg import axis_label, design_space_figure, pairs_figure, pareto_figure, response_figure, trace_figure
 from .files import atomic_write_text
 from .results import Results, __version__, load_results
 
@@ -320,24 +323,51 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
     semi = limit.get("semi") if limit else None
 
     # ---- figures
-    labels = {o: _label(o) if o in DERIVED else _label(o, "RMS ") for o in objectives}
+    labels = {o: axis_label(o, "" if o in DERIVED else "RMS") for o in objectives}
     figures = []
     fig_data: dict[str, Any] = {}
     if front.F.shape[1] >= 2 and len(front):
         bands = {lab: (rb.F.min(axis=0).tolist(), rb.F.max(axis=0).tolist()) for lab, rb in robust.items()}
+        # a co-design study (mount and other variables free): the mount-only front it claims to dominate, overlaid
+        mount_only = overlay_front(study) if not vehicle and 0 < sum(map(is_mount_parameter, vnames)) < len(vnames) else None
         svg, fd = pareto_figure(front, labels, {k: [_value(b[o]) for o in objectives] for k, b in baseline_data.items()}, chosen, bands,
                                 data.get("reference_point"), limit["F"] if limit and not limit["reason"] else None,
-                                semi_active=(semi["F"], semi["F_error"], semi["tag"]) if semi else None)
+                                semi_active=(semi["F"], semi["F_error"], semi["tag"]) if semi else None,
+                                overlay=(f"front with only {', '.join(mount_only.variables)} free", mount_only.F.tolist()) if mount_only else None)
+        shown = fd["candidates"]
         figures.append({"id": "fig-pareto", "title": "Pareto front", "svg": svg,
                         "method": METHODS["front"] + (f"; active limit: {METHODS['limit']}" if limit and not limit["reason"] else "")
                         + (f"; semi-active front: {METHODS['semi_active']}" if semi else ""),
-                        "caption": "Front (black) of the first two objectives, with the dominated (grey) and infeasible (red) "
-                        "candidates, the baselines, the chosen designs (stars) and, as shaded rectangles, the range of their "
-                        "objectives over the tolerance box. × marks the hypervolume reference point."
+                        "caption": "Left: the front (black) of the first two objectives, zoomed on it, with the chosen designs (stars) "
+                        "and the baselines named beside them (a baseline outside the zoomed axes is marked at the edge, \"off scale\"), "
+                        "and, as shaded rectangles, the range of the chosen designs' objectives over the tolerance box. "
+                        "× marks the hypervolume reference point. Right: the full range for context, with the "
+                        f"{shown['dominated']['shown']} dominated (grey) and {shown['infeasible']['shown']} infeasible (red) candidates "
+                        "drawn (of " f"{shown['dominated']['total']} and {shown['infeasible']['total']}) and the zoomed region framed."
                         + (" The blue line is the active limit: no passive or semi-active mount can lie below it." if limit and not limit["reason"] else "")
                         + (" Magenta circles with ±1σ error bars: the semi-active front (simulated; a point without bars is a "
-                           "passive mount, exact)." if semi else "")})
+                           "passive mount, exact; the legend says when bars are smaller than the markers)." if semi else "")
+                        + (f" Grey dashes: the front of the same study with only {' and '.join(mount_only.variables)} free and the "
+                           f"other variables at the study car's values (grid of {OVERLAY_POINTS} values per variable, exact H2)."
+                           if mount_only else "")})
         fig_data["fig-pareto"] = fd
+        # the design-space map: the two variables of the study (the two most influential at the knee otherwise)
+        if len(study.variables) >= 2:
+            space = design_space(problem, n=16 if vehicle else 60, at=front.X[next(iter(chosen.values()))])
+            svg, fd = design_space_figure(space, front, chosen, tol, labels, {c.name: c.description for c in cons},
+                                          {d["label"]: d["vars"] for d in designs if d["kind"] == "baseline"})
+            figures.append({"id": "fig-design-space", "title": f"Design space: {space.variables[0]} and {space.variables[1]}", "svg": svg,
+                            "method": f"the study's problem (nominal car, exact H2) evaluated on a {len(space.axes[0])} × "
+                            f"{len(space.axes[1])} grid{' (log-spaced)' if any(space.log) else ''} spanning the variables' bounds; "
+                            "contours and limit lines by marching squares (linear between grid points)",
+                            "caption": f"One panel per objective over {space.variables[0]} and {space.variables[1]}: its contours (grey, "
+                            "values labelled), the line where each constraint reaches its limit (coloured dashes; shaded: a "
+                            "constraint broken), the front designs (black dots), the chosen designs (stars) with their tolerance "
+                            "boxes and the baselines that have these variables."
+                            + (f" The other variables are held at the knee's values ({', '.join(f'{k} = {v:.3g}' for k, v in space.fixed.items())}); "
+                               f"{space.variables[0]} and {space.variables[1]} move the objectives most (each swept over its bounds alone); "
+                               "the front designs are projected onto the plane." if space.fixed else "")})
+            fig_data["fig-design-space"] = fd
     if front.F.shape[1] >= 3 and len(front):
         svg, fd = pairs_figure(front, labels)
         figures.append({"id": "fig-pareto-pairs", "title": "Pareto front: every pair of objectives", "svg": svg, "method": METHODS["front"],
@@ -648,7 +678,7 @@ def _frf(study: Study, designs: list[dict[str, Any]], robust: dict[str, Robustne
             fb = frequency_response(box, freqs, outputs=outs)
             curve["band"] = {o: (fb.amplitude[o].min(axis=0), fb.amplitude[o].max(axis=0)) for o in outs}
         curves.append(curve)
-    labels = {o: _label(o, "amplitude of ") for o in outputs}
+    labels = {o: axis_label(o, "Amplitude of") for o in outputs}
     svg, data = response_figure(freqs, outputs, labels, curves)
     fig = {"id": "fig-frf", "title": "Frequency responses", "svg": svg, "method": METHODS["frf"],
            "caption": f"Steady-state amplitudes on a sine road of {SINE_AMPLITUDE * 1e3:g} mm amplitude (the seed's §III "
@@ -743,7 +773,7 @@ def _vehicle_runs(study: Study, designs: list[dict[str, Any]], robust: dict[str,
             tr, cells = vehicle_trace(d["label"], d["kind"], result, sl)
             traces.append(tr)
             rows.append({"road": road.description, "design": d["label"], "cells": cells})
-        labels = {o: _label(o) for o in VEHICLE_OUTPUTS}
+        labels = {o: axis_label(o, "") for o in VEHICLE_OUTPUTS}
         fig, fd = vehicle_figure(fid, road, speed, window, runs[0][1], traces, labels, "the study car", "Chosen")
         figs.append(fig)
         fdata[fid] = fd

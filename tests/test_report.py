@@ -450,7 +450,7 @@ def test_report_in_headless_chromium(results, chromium: str, tmp_path: Path) -> 
             browser.close()
     print(f"screenshot: {shot}")
     assert blocked == [] and failed == [] and errors == []
-    assert {f[0] for f in figures} == {"fig-pareto", "fig-frf", "fig-jump", "fig-sine10", "fig-sine15"}
+    assert {f[0] for f in figures} == {"fig-pareto", "fig-design-space", "fig-frf", "fig-jump", "fig-sine10", "fig-sine15"}
     assert all(w > 100 and h > 100 for _, w, h in figures), figures
     assert images and all(w > 0 for w in images)  # rasterised clouds and bands are drawn
     assert len(rows) == len(expected_chosen(front)) + len(front["baselines"])

@@ -89,7 +89,7 @@ def _zoom(core: NDArray[np.float64], extras: Sequence[NDArray[np.float64]]) -> t
     (tolerance bands, baselines, the limit curve under the front) that keeps both spans within
     :data:`ZOOM_REACH` times the core's; padded."""
     lo, hi = _box(core)
-    span = np.maximum(hi - lo, np.maximum(np.abs(hi), 1e-12) * 0.02)
+    span = np.maximum(hi - lo, np.maximum(np.abs(hi), 1e-12) * 1e-4)  # a single design still gets axes
     mid = (lo + hi) / 2
     lo, hi = np.minimum(lo, mid - span / 2), np.maximum(hi, mid + span / 2)
     for pts in extras:
@@ -171,12 +171,18 @@ def pareto_figure(
                 title="Pareto front (zoomed)")
     legend: list[LegendEntry] = []
     # tolerance bands first (under everything)
+    wide = 0
     for k, (name, (lo, hi)) in enumerate(bands.items()):
         colour = CHOSEN_COLOURS[list(chosen).index(name) % 5] if name in chosen else "#999"
-        ax.rect(lo[i], lo[j], hi[i], hi[j], colour, opacity=0.16, stroke=colour, width=0.8, dash="3 2",
-                title=f"{name}: objectives over its tolerance box")
+        fits = xlim[0] <= lo[i] and hi[i] <= xlim[1] and ylim[0] <= lo[j] and hi[j] <= ylim[1]
+        wide += not fits
+        # a range wider than the zoomed axes would shade the whole panel: outlined here, shaded in the context panel
+        ax.rect(lo[i], lo[j], hi[i], hi[j], colour, opacity=0.16 if fits else 0.0, stroke=colour, width=1.2 if not fits else 0.8,
+                dash="3 2", title=f"{name}: objectives over its tolerance box")
     if bands:
-        legend.append(LegendEntry("range over the tolerance box (shaded)", colour="#999", patch=True, opacity=0.3, stroke="#777"))
+        legend.append(LegendEntry("range over the tolerance box (shaded)" + (
+            f"; {wide} of them wider than the zoomed axes, shaded in the context panel" if wide else ""),
+            colour="#999", patch=True, opacity=0.3, stroke="#777"))
     if overlay is not None:
         O = np.asarray(overlay[1], dtype=float)[:, [i, j]]
         O = O[np.argsort(O[:, 0])]
@@ -247,6 +253,9 @@ def pareto_figure(
         cax.raster([(lay[0], lay[1], lay[2], lay[3]) for lay in layers])
     if L is not None:
         cax.line(L[:, 0], L[:, 1], colour=LIMIT, width=1.5)
+    for name, (lo_, hi_) in bands.items():
+        colour = CHOSEN_COLOURS[list(chosen).index(name) % 5] if name in chosen else "#999"
+        cax.rect(lo_[i], lo_[j], hi_[i], hi_[j], colour, opacity=0.25)
     cax.line(F[:, 0], F[:, 1], colour=FRONT, width=1.5)
     for k, f in enumerate(B.values()):
         cax.markers([f[0]], [f[1]], BASELINE_MARKERS[k % 5], 3.5, BASELINE_COLOURS[k % 5], "#000", 0.7)

@@ -550,6 +550,7 @@ def design_space_figure(
                + ", ".join(space.objectives) + ", constraint boundaries, front and chosen designs",
                f"{len(space.axes[0])} × {len(space.axes[1])} grid" + (f"; other variables held at {fixed}" if fixed else ""))
     levels_out: dict[str, list[float]] = {}
+    shades: dict[tuple[int, int], str] = {}
     boundary_out: dict[str, int] = {}
     xlim = (float(xa[0]), float(xa[-1]))
     ylim = (float(xb[0]), float(xb[-1]))
@@ -558,7 +559,7 @@ def design_space_figure(
         ax = c.axes(x0 + 84, y0, pw - 110, ph - 84, xlim, ylim, xlog=space.log[0], ylog=space.log[1], xlabel=la, ylabel=lb,
                     title=labels.get(obj, obj))
         # infeasible shading: an image of g > 0 (bilinear in the grid's coordinates)
-        _shade(ax, ga, gb, g, space.log)
+        _shade(ax, ga, gb, g, shades)
         Z = space.F[:, :, p]
         lv = _levels(np.where(feas, Z, np.nan)) or _levels(Z)
         levels_out[obj] = lv
@@ -619,9 +620,15 @@ def design_space_figure(
     return c.svg(), data
 
 
-def _shade(ax: Axes, ga: NDArray[np.float64], gb: NDArray[np.float64], g: NDArray[np.float64], log: tuple[bool, bool], scale: int = 2) -> None:
-    """Shade where ``g`` > 0 (bilinear interpolation of the grid values at every image pixel)."""
+def _shade(ax: Axes, ga: NDArray[np.float64], gb: NDArray[np.float64], g: NDArray[np.float64], cache: dict[tuple[int, int], str],
+           scale: int = 1) -> None:
+    """Shade where ``g`` > 0 (bilinear interpolation of the grid values at every image pixel); the
+    image is made once per panel size (``cache``)."""
     W, H = int(round(ax.w * scale)), int(round(ax.h * scale))
+    if (W, H) in cache:
+        ax.body.append(f'<image x="{num(ax.x)}" y="{num(ax.y)}" width="{num(ax.w)}" height="{num(ax.h)}" preserveAspectRatio="none" '
+                       f'href="{cache[W, H]}"/>')
+        return
     # pixel centres → grid coordinates (the grid is uniform in the plotted scale)
     u = (np.arange(W) + 0.5) / W * (len(ga) - 1)
     v = (1.0 - (np.arange(H) + 0.5) / H) * (len(gb) - 1)
@@ -637,6 +644,7 @@ def _shade(ax: Axes, ga: NDArray[np.float64], gb: NDArray[np.float64], g: NDArra
     mask = val > 0
     rgba = np.zeros((H, W, 4), dtype=np.uint8)
     rgba[mask] = (150, 150, 150, 95)
+    cache[W, H] = png_data_uri(rgba)
     ax.body.append(f'<image x="{num(ax.x)}" y="{num(ax.y)}" width="{num(ax.w)}" height="{num(ax.h)}" preserveAspectRatio="none" '
-                   f'href="{png_data_uri(rgba)}"/>')
+                   f'href="{cache[W, H]}"/>')
 

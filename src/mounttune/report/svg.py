@@ -184,7 +184,13 @@ def padded(lo: float, hi: float, log: bool = False, pad: float = 0.06, min_rel: 
 
 # ----- elements ---------------------------------------------------------------------------------
 def _points(xs: Iterable[float], ys: Iterable[float]) -> str:
-    return " ".join(f"{num(x)},{num(y)}" for x, y in zip(xs, ys))
+    """``x,y x,y …`` to 0.1 px (one C-level format call: figures draw thousands of points; 0.1 px of a
+    960-px-wide figure is 0.03 mm on an A4 page)."""
+    xy = np.column_stack([np.asarray(list(xs) if not isinstance(xs, np.ndarray) else xs, dtype=float),
+                          np.asarray(list(ys) if not isinstance(ys, np.ndarray) else ys, dtype=float)])
+    if not len(xy):
+        return ""
+    return ("%.1f,%.1f " * len(xy) % tuple(xy.ravel().tolist()))[:-1]
 
 
 def marker_path(shape: str, x: float, y: float, r: float) -> str:
@@ -321,12 +327,9 @@ class Axes:
         """A polyline through the finite points (broken at NaN/inf)."""
         X, Y = self.sx(xs), self.sy(ys)
         ok = np.isfinite(X) & np.isfinite(Y)
-        runs: list[list[int]] = []
-        for k in range(len(X)):
-            if ok[k]:
-                if not runs or not ok[k - 1] or k == 0:
-                    runs.append([])
-                runs[-1].append(k)
+        # runs of finite points: split where the flag changes
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], ok.astype(np.int8), [0]])))
+        runs = [np.arange(a, b) for a, b in zip(edges[::2], edges[1::2])]
         tip = f"<title>{esc(title)}</title>" if title else ""
         for run in runs:
             if len(run) < 2:
@@ -341,6 +344,16 @@ class Axes:
                 clip: bool = True) -> list[tuple[float, float]]:
         """Markers at the finite points; returns their pixel positions (for callouts)."""
         X, Y = self.sx(xs), self.sy(ys)
+        if shape == "circle" and titles is None and len(X) > 20:  # many plain dots: one format call
+            ok = np.isfinite(X) & np.isfinite(Y)
+            X, Y = X[ok], Y[ok]
+            style = _style(stroke, width, fill, "", opacity)
+            text = ('<circle cx="%.1f" cy="%.1f" r="' + num(r) + '" ' + style.replace("%", "%%") + "/>") * len(X)
+            (self.body if clip else self.over).append(text % tuple(np.column_stack([X, Y]).ravel().tolist()))
+            inside = (X >= self.x) & (X <= self.x + self.w) & (Y >= self.y) & (Y <= self.y + self.h)
+            self.occupied.extend(zip((X[inside] - r - 1).tolist(), (Y[inside] - r - 1).tolist(), (X[inside] + r + 1).tolist(),
+                                     (Y[inside] + r + 1).tolist()))
+            return list(zip(X.tolist(), Y.tolist()))
         out = []
         for k, (px, py) in enumerate(zip(X, Y)):
             if not (np.isfinite(px) and np.isfinite(py)):
@@ -417,17 +430,16 @@ class Axes:
             ok = np.isfinite(X) & np.isfinite(Y) & (X >= 0) & (X < W) & (Y >= 0) & (Y < H)
             if not np.any(ok):
                 continue
-            counts = np.zeros((H, W))
-            np.add.at(counts, (Y[ok].astype(int), X[ok].astype(int)), 1.0)
+            counts = np.bincount(Y[ok].astype(int) * W + X[ok].astype(int), minlength=H * W).reshape(H, W).astype(float)
             # each point a 2×2 dot at scale 2 (about a 1-px dot on the page)
             counts = counts + np.roll(counts, 1, 0) + np.roll(counts, 1, 1) + np.roll(np.roll(counts, 1, 0), 1, 1)
             a = 1.0 - (1.0 - alpha) ** counts
             rgb = np.array(_hex_rgb(colour), dtype=float) / 255.0
-            out_a = a + img[..., 3] * (1 - a)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                img[..., :3] = np.where(out_a[..., None] > 0,
-                                        (rgb * a[..., None] + img[..., :3] * img[..., 3:4] * (1 - a[..., None])) / out_a[..., None], 0.0)
-            img[..., 3] = out_a
+            # "over" compositing in premultiplied alpha (the colour channels hold colour × alpha)
+            img[..., :3] = a[..., None] * rgb + (1.0 - a[..., None]) * img[..., :3]
+            img[..., 3] = a + (1.0 - a) * img[..., 3]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            img[..., :3] = np.where(img[..., 3:4] > 0, img[..., :3] / img[..., 3:4], 0.0)
         rgba = np.clip(np.round(img * 255.0), 0, 255).astype(np.uint8)
         self.body.append(f'<image x="{num(self.x)}" y="{num(self.y)}" width="{num(self.w)}" height="{num(self.h)}" '
                          f'preserveAspectRatio="none" href="{png_data_uri(rgba)}"/>')
@@ -449,6 +461,8 @@ class Axes:
         inside the panel where possible, joined to the point by a leader line; returns the label's
         anchor position. Deterministic: the first free place of a fixed list of offsets."""
         w = text_width(text, size)
+        occ = np.array(self.occupied, dtype=float).reshape(-1, 4)
+        av = np.array(avoid, dtype=float).reshape(-1, 2)
         best: tuple[float, float, float, str] | None = None
         for dist in (22.0, 40.0, 62.0, 90.0, 125.0):
             for ang in (45, 135, 315, 225, 0, 180, 90, 270, 20, 160, 340, 200, 65, 115, 295, 245):
@@ -458,8 +472,8 @@ class Axes:
                 x0 = tx - (w if anchor == "end" else w / 2 if anchor == "middle" else 0.0)
                 box = (x0 - 2, ty - size - 1, x0 + w + 2, ty + 4)
                 inside = box[0] >= self.x and box[2] <= self.x + self.w and box[1] >= self.y and box[3] <= self.y + self.h
-                hits = sum(1 for b in self.occupied if not (box[2] < b[0] or box[0] > b[2] or box[3] < b[1] or box[1] > b[3]))
-                hits += sum(1 for (ax_, ay_) in avoid if box[0] - r <= ax_ <= box[2] + r and box[1] - r <= ay_ <= box[3] + r)
+                hits = int(np.count_nonzero((occ[:, 2] >= box[0]) & (occ[:, 0] <= box[2]) & (occ[:, 3] >= box[1]) & (occ[:, 1] <= box[3])))
+                hits += int(np.count_nonzero((av[:, 0] >= box[0] - r) & (av[:, 0] <= box[2] + r) & (av[:, 1] >= box[1] - r) & (av[:, 1] <= box[3] + r)))
                 cost = hits * 1000.0 + (0.0 if inside else 500.0) + dist
                 if best is None or cost < best[0]:
                     best = (cost, tx, ty, anchor)

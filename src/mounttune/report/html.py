@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ..review.designs import ACTIVE_TOL, ReviewedDesign
-from ..review.evidence import Evidence, gather_evidence
+from ..review.evidence import OVERLAY_POINTS, Evidence, gather_evidence
 from ..review.limit import LimitFront, LimitReview, SemiActiveFront
 from ..review.methods import METHODS, SINE_AMPLITUDE, VEHICLE_NOTE, is_rms
 from ..review.responses import VEHICLE_OUTPUTS, FrequencyCurves, RoadRun, Trace
@@ -34,7 +34,7 @@ from ..units import (
 )
 from ..units import quantity as _quantity
 from .decision_text import limits_of, summary_block
-from .figures_svg import pairs_figure, pareto_figure, response_figure, trace_figure
+from .figures_svg import axis_label, design_space_figure, pairs_figure, pareto_figure, response_figure, trace_figure
 from .files import atomic_write_text
 
 __all__ = ["METHODS", "build_context", "frequency_figure", "quantity", "render", "run_cells", "run_figure", "write_report"]
@@ -62,11 +62,6 @@ def quantity(name: str) -> tuple[str, str]:
         return "", name
     corner = name[len(q.name) + 1 :]
     return q.unit, q.description + (f" (wheel {corner})" if corner else "")
-
-
-def _label(name: str, prefix: str = "") -> str:
-    unit = quantity(name)[0]
-    return f"{prefix}{name} ({unit})" if unit else f"{prefix}{name}"
 
 
 def _num(v: Any) -> dict[str, Any]:
@@ -174,7 +169,7 @@ def _limit_context(lim: LimitReview, objectives: tuple[str, ...]) -> dict[str, A
 
 def frequency_figure(curves: FrequencyCurves, subject: str) -> tuple[dict[str, Any], dict[str, Any]]:
     """The frequency-response figure entry (and its plotted data); ``subject`` names the solid curves."""
-    labels = {o: _label(o, "amplitude of ") for o in curves.outputs}
+    labels = {o: axis_label(o, "Amplitude of") for o in curves.outputs}
     svg, data = response_figure(curves.freqs_hz, curves.outputs, labels, curves.curves)
     fig = {"id": "fig-frf", "title": "Frequency responses", "svg": svg, "method": METHODS["frf"],
            "caption": f"Steady-state amplitudes on a sine road of {SINE_AMPLITUDE * 1e3:g} mm amplitude (the seed's §III "
@@ -194,7 +189,7 @@ def run_figure(run: RoadRun, subject: str, solid: str) -> tuple[dict[str, Any], 
     sits at every corner, ``solid`` which designs are drawn solid."""
     road, window = run.road, run.window
     title = f"{road.description} at {run.speed:g} m/s"
-    labels = {o: _label(o) for o in VEHICLE_OUTPUTS}
+    labels = {o: axis_label(o, "") for o in VEHICLE_OUTPUTS}
     svg, fd = trace_figure(run.figure_id, title, run.t, window, VEHICLE_OUTPUTS, labels, [t.as_plot() for t in run.traces],
                            run.road_heights)
     fig = {"id": run.figure_id, "title": "Whole vehicle: " + road.description.split(":")[0].split(",")[0], "svg": svg,
@@ -211,25 +206,50 @@ def _figures(ev: Evidence, limit: dict[str, Any] | None) -> tuple[list[dict[str,
     objectives = study.objectives
     semi = limit.get("semi") if limit else None
     with_limit = bool(limit and not limit["reason"])
-    labels = {o: _label(o, "RMS ") if is_rms(o) else _label(o) for o in objectives}
+    labels = {o: axis_label(o, "RMS" if is_rms(o) else "") for o in objectives}
     figures: list[dict[str, Any]] = []
     fig_data: dict[str, Any] = {}
     if front.F.shape[1] >= 2 and len(front):
         bands = {lab: (rb.F.min(axis=0).tolist(), rb.F.max(axis=0).tolist()) for lab, rb in ev.robust.items()}
         baselines = {k: [_value(b[o]) for o in objectives] for k, b in data.get("baselines", {}).items()}
+        mount_only = ev.overlay
         svg, fd = pareto_figure(front, labels, baselines, ev.chosen, bands, data.get("reference_point"),
                                 limit["F"] if with_limit and limit else None,
-                                semi_active=(semi["F"], semi["F_error"], semi["tag"]) if semi else None)
-        figures.append({"id": "fig-pareto", "title": "Pareto front", "svg": svg,
+                                semi_active=(semi["F"], semi["F_error"], semi["tag"]) if semi else None,
+                                overlay=(f"front with only {', '.join(mount_only.variables)} free", mount_only.F.tolist()) if mount_only else None)
+        shown = fd["candidates"]
+        figures.append({"id": "fig-pareto", "title": "The front and the chosen designs", "svg": svg,
                         "method": METHODS["front"] + (f"; active limit: {METHODS['limit']}" if with_limit else "")
                         + (f"; semi-active front: {METHODS['semi_active']}" if semi else ""),
-                        "caption": "Front (black) of the first two objectives, with the dominated (grey) and infeasible (red) "
-                        "candidates, the baselines, the chosen designs (stars) and, as shaded rectangles, the range of their "
-                        "objectives over the tolerance box. × marks the hypervolume reference point."
+                        "caption": "Left: the front (black) of the first two objectives, zoomed on it, with the chosen designs (stars) "
+                        "and the baselines named beside them (a baseline outside the zoomed axes is marked at the edge, \"off scale\"), "
+                        "and, as shaded rectangles, the range of the chosen designs' objectives over the tolerance box. "
+                        "× marks the hypervolume reference point. Right: the full range for context, with the "
+                        f"{shown['dominated']['shown']} dominated (grey) and {shown['infeasible']['shown']} infeasible (red) candidates "
+                        "drawn (of " f"{shown['dominated']['total']} and {shown['infeasible']['total']}) and the zoomed region framed."
                         + (" The blue line is the active limit: no passive or semi-active mount can lie below it." if with_limit else "")
                         + (" Magenta circles with ±1σ error bars: the semi-active front (simulated; a point without bars is a "
-                           "passive mount, exact)." if semi else "")})
+                           "passive mount, exact; the legend says when bars are smaller than the markers)." if semi else "")
+                        + (f" Grey dashes: the front of the same study with only {' and '.join(mount_only.variables)} free and the "
+                           f"other variables at the study car's values (grid of {OVERLAY_POINTS} values per variable, exact H2)."
+                           if mount_only else "")})
         fig_data["fig-pareto"] = fd
+        space = ev.design_space
+        if space is not None:
+            svg, fd = design_space_figure(space, front, ev.chosen, dict(study.tolerance), labels, {c.name: c.description for c in study.constraints},
+                                          {d.label: d.vars for d in ev.designs if d.kind == "baseline"})
+            figures.append({"id": "fig-design-space", "title": f"Design space: {space.variables[0]} and {space.variables[1]}", "svg": svg,
+                            "method": f"the study's problem (nominal car, exact H2) evaluated on a {len(space.axes[0])} × "
+                            f"{len(space.axes[1])} grid{' (log-spaced)' if any(space.log) else ''} spanning the variables' bounds; "
+                            "contours and limit lines by marching squares (linear between grid points)",
+                            "caption": f"One panel per objective over {space.variables[0]} and {space.variables[1]}: its contours (grey, "
+                            "values labelled), the line where each constraint reaches its limit (coloured dashes; shaded: a "
+                            "constraint broken), the front designs (black dots), the chosen designs (stars) with their tolerance "
+                            "boxes and the baselines that have these variables."
+                            + (f" The other variables are held at the knee's values ({', '.join(f'{k} = {v:.3g}' for k, v in space.fixed.items())}); "
+                               f"{space.variables[0]} and {space.variables[1]} move the objectives most (each swept over its bounds alone); "
+                               "the front designs are projected onto the plane." if space.fixed else "")})
+            fig_data["fig-design-space"] = fd
     if front.F.shape[1] >= 3 and len(front):
         svg, fd = pairs_figure(front, labels)
         figures.append({"id": "fig-pareto-pairs", "title": "Pareto front: every pair of objectives", "svg": svg, "method": METHODS["front"],

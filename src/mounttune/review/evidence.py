@@ -22,13 +22,19 @@ from ..design.semiactive import SemiActiveFront
 from ..design.study import Study
 from ..design.vehicle_problem import VehicleProblem, problem_for
 from .decision import chosen_designs, decide
+from .design_space import DesignSpace, design_space
 from .designs import ReviewedDesign, reviewed_designs, small_ev
 from .limit import LimitReview, check_semi_active, review_limit
+from .numbers import is_mount_parameter
+from .overlay import OVERLAY_POINTS, overlay_front
 from .responses import FrequencyCurves, ResponseSubject, RoadRun, frequency_curves, vehicle_runs
 from .results import Results
 from .robustness import Robustness, box_budget, robustness
 
-__all__ = ["Evidence", "gather_evidence"]
+__all__ = ["Evidence", "OVERLAY_POINTS", "gather_evidence"]
+
+DESIGN_SPACE_POINTS = 60  # per variable: 3600 exact quarter-car evaluations
+VEHICLE_DESIGN_SPACE_POINTS = 16  # the exact vehicle costs ~3 ms per design
 
 
 @dataclass(frozen=True)
@@ -55,6 +61,11 @@ class Evidence:
         of a Kelvin–Voigt suspended motor).
     decision : dict
         ``decision.json``.
+    design_space : DesignSpace or None
+        Objectives and constraints on a grid of the two (most influential) variables, at the first
+        chosen design's other values (studies of two or more variables with a feasible front).
+    overlay : object or None
+        A co-design study's mount-only front (:func:`~mounttune.review.overlay.overlay_front`).
     """
 
     results: Results
@@ -66,6 +77,8 @@ class Evidence:
     frequency: FrequencyCurves | None
     runs: list[RoadRun]
     decision: dict[str, Any]
+    design_space: DesignSpace | None = None
+    overlay: Any = None
 
 
 def _subjects(study: Study, problem: QuarterCarProblem, designs: list[ReviewedDesign],
@@ -149,4 +162,13 @@ def gather_evidence(res: Results, semi_active: bool = False, semi_front: SemiAct
         frequency = frequency_curves(freq_subjects)
         runs = vehicle_runs(run_subjects, study.road[0].speed)
     decision = res.decision if res.decision is not None else decide(study, problem_for(study), front, data).as_dict()
-    return Evidence(res, vehicle, chosen, designs, robust, limit, frequency, runs, decision)
+    space = overlay = None
+    if front.F.shape[1] >= 2 and len(front):
+        vnames = study.variable_names
+        # a co-design study (mount and other variables free): the mount-only front it claims to dominate
+        if not vehicle and 0 < sum(map(is_mount_parameter, vnames)) < len(vnames):
+            overlay = overlay_front(study)
+        if len(vnames) >= 2:
+            space = design_space(problem, n=VEHICLE_DESIGN_SPACE_POINTS if vehicle else DESIGN_SPACE_POINTS,
+                                 at=front.X[next(iter(chosen.values()))])
+    return Evidence(res, vehicle, chosen, designs, robust, limit, frequency, runs, decision, space, overlay)

@@ -25,6 +25,7 @@ from test_report import (
     figure_data,
     mounttune,
     table_rows,
+    three_figures,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,7 +87,7 @@ def test_compare_numbers_equal_mounttune_rms(compare_html, rms_reference) -> Non
         got = cells(rows[name], "metric")
         for m in ("contact_force", "body_accel", "body_accel_wk", "suspension_travel"):
             assert got[m][0] == pytest.approx(ref["rms"][m], rel=1e-12), (name, m)
-            assert got[m][1] == f"{ref['rms'][m]:.5g}"
+            assert got[m][1] == three_figures(ref["rms"][m], 1e3 if m == "suspension_travel" else 1.0)  # m shown in mm
         if "motor_rattle" in ref["rms"]:
             assert got["motor_rattle"][0] == pytest.approx(ref["rms"]["motor_rattle"], rel=1e-12)
         else:

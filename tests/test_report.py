@@ -145,6 +145,15 @@ def test_report_is_self_contained(html) -> None:
 
 
 # ----- the numbers ----------------------------------------------------------------------------------
+def three_figures(x: float, factor: float = 1.0) -> str:
+    """The report's display rule written out here: x·factor (factor 1e3 for m → mm, 1e-3 for N/m →
+    kN/m) to 3 significant figures in fixed point (the values tested lie between 1e-3 and 1e6)."""
+    v = x * factor
+    e = math.floor(math.log10(abs(v)))
+    return f"{round(v, 2 - e):.{max(0, 2 - e)}f}"
+
+
+
 def test_designs_table_equals_front_json(results, html) -> None:
     _, front, _ = results
     rows = table_rows(html, "designs-table")
@@ -158,7 +167,7 @@ def test_designs_table_equals_front_json(results, html) -> None:
         for o in front["objectives"]:
             value, text = got[o]
             assert value == source[o]  # the same float, not a recomputation
-            assert text == f"{source[o]:.5g}"
+            assert text == three_figures(source[o])  # N and m/s²: shown in their SI unit
         cons = cells(row, "constraint")
         for c, v in source["constraints"].items():
             if v is None:

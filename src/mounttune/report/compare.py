@@ -23,7 +23,7 @@ from ..review.results import __version__
 from ..units import PARAMETERS
 from .decision_text import summary_block
 from .files import atomic_write_text
-from .html import METHODS, _num, _pct, frequency_figure, quantity, run_cells, run_figure
+from .html import METHODS, _num, _pct, _prob, _spread, _unit, frequency_figure, quantity, run_cells, run_figure
 from .pages import render_page
 
 __all__ = ["DECISION_FILE", "REPORT_FILE", "build_compare_context", "render_compare", "write_compare"]
@@ -58,8 +58,8 @@ def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None 
         aw = values[d.name]["aw"]
         rows.append({
             "label": d.name, "kind": "baseline" if d.name in comp.baselines else "design", "motor": d.motor,
-            "F": [_num(values[d.name][m]) for m in comp.metrics], "aw": _num(aw), "comfort": comfort_reaction(aw),
-            "lift_off": _num(values[d.name]["lift_off"]),
+            "F": [_num(values[d.name][m], quantity(m)[0]) for m in comp.metrics], "aw": _num(aw), "comfort": comfort_reaction(aw),
+            "lift_off": _prob(values[d.name]["lift_off"]),
         })
     robust_rows = []
     for name, rb in ev.robust.items():
@@ -67,7 +67,7 @@ def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None 
         robust_rows.append({
             "label": name, "samples": F.shape[0], "points": rb["points"],
             "box": ", ".join(f"{k} ± {comp.tolerance[k] * 100:.0f} %" for k in rb["names"]),
-            "F": [{"nominal": _num(values[name][m]), "best": _num(_span(F[:, j], np.nanmin)), "worst": _num(_span(F[:, j], np.nanmax))}
+            "F": [_spread(values[name][m], _span(F[:, j], np.nanmin), _span(F[:, j], np.nanmax), quantity(m)[0])
                   for j, m in enumerate(comp.metrics)],
             "worst_vs": {b: [_pct(float(np.max(F[:, j])), values[b][m]) for j, m in enumerate(comp.metrics)]
                          for b in comp.baselines if b != name},
@@ -89,7 +89,8 @@ def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None 
     for d in comp.designs:
         params.append({"name": d.name, "preset": d.preset, "motor": d.motor, "note": d.note,
                        "overrides": ", ".join(sorted(d.overrides)) or "none",
-                       "values": [_num(float(getattr(d.car, k))) if k in d.car.parameter_names() else _num(None) for k in DESIGN_PARAMETERS],
+                       "values": [_num(float(getattr(d.car, k)), PARAMETERS[k].unit) if k in d.car.parameter_names() else _num(None)
+                                  for k in DESIGN_PARAMETERS],
                        "source": PRESET_NOTES[d.preset]})
     return {
         "summary": summary_block(decision, {}),
@@ -98,11 +99,11 @@ def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None 
         "comparison": comp,
         "sha256": comp.sha256,
         "text": comp.text,
-        "param_names": [{"name": k, "unit": PARAMETERS[k].unit, "description": PARAMETERS[k].description} for k in DESIGN_PARAMETERS],
+        "param_names": [{"name": k, "unit": _unit(k), "description": PARAMETERS[k].description} for k in DESIGN_PARAMETERS],
         "params": params,
         "road": {"class": point.road_class, "speed": _num(point.speed), "gd_n0": _num(spectrum.gd_n0),
                  "psd": _num(spectrum.white_velocity_psd)},
-        "metrics": [{"name": m, "unit": quantity(m)[0], "description": quantity(m)[1]} for m in comp.metrics],
+        "metrics": [{"name": m, "unit": _unit(m), "description": quantity(m)[1]} for m in comp.metrics],
         "metric_names": list(comp.metrics),
         "designs": rows,
         "changes": _change_rows(comp, values),

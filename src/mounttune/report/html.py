@@ -23,6 +23,7 @@ from ..review.designs import ACTIVE_TOL, ReviewedDesign
 from ..review.evidence import OVERLAY_POINTS, Evidence, gather_evidence
 from ..review.limit import LimitFront, LimitReview, SemiActiveFront
 from ..review.methods import METHODS, SINE_AMPLITUDE, VEHICLE_NOTE, is_rms
+from ..review.numbers import digits_apart, display_unit, number, probability
 from ..review.responses import VEHICLE_OUTPUTS, FrequencyCurves, RoadRun, Trace
 from ..review.results import Results, __version__, load_results
 from ..units import (
@@ -64,12 +65,26 @@ def quantity(name: str) -> tuple[str, str]:
     return q.unit, q.description + (f" (wheel {corner})" if corner else "")
 
 
-def _num(v: Any) -> dict[str, Any]:
-    """A table cell: shown to 5 significant digits; ``value`` is the full-precision repr (data-value)."""
+def _num(v: Any, unit: str = "", digits: int = 3) -> dict[str, Any]:
+    """A table cell: ``text`` in the display unit of the SI ``unit`` (mm, kN/m, …) to ``digits``
+    significant figures (:mod:`mounttune.review.numbers`); ``value`` the full-precision SI repr (data-value)."""
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return {"text": "n/a" if v is None or math.isnan(v) else ("∞" if v > 0 else "−∞"), "value": "" if v is None else repr(float(v))}
     v = float(v)
-    return {"text": f"{v:.5g}", "value": repr(v)}
+    return {"text": number(v, unit, digits), "value": repr(v)}
+
+
+def _prob(p: Any) -> dict[str, Any]:
+    """A probability cell (``< 1e-6`` below the Gaussian model's floor)."""
+    cell = _num(p)
+    if cell["value"] and math.isfinite(float(p)):
+        cell["text"] = probability(float(p))
+    return cell
+
+
+def _unit(name: str) -> str:
+    """The display unit of a quantity's SI unit (kN/m for N/m, mm for m)."""
+    return display_unit(quantity(name)[0])[0]
 
 
 def _value(v: Any) -> float:
@@ -91,10 +106,10 @@ def _pct(v: float | None, ref: float | None) -> dict[str, Any]:
 def _design_row(d: ReviewedDesign, vnames: tuple[str, ...], objectives: tuple[str, ...], cons: Any) -> dict[str, Any]:
     return {
         "label": d.label, "kind": d.kind, "motor": d.motor,
-        "vars": [_num(d.vars[v]) for v in vnames],
-        "F": [_num(d.F[o]) for o in objectives],
-        "C": [_num(d.C.get(c.name)) for c in cons],
-        "aw": _num(d.comfort_value), "comfort": d.comfort, "lift_off": _num(d.lift_off),
+        "vars": [_num(d.vars[v], quantity(v)[0]) for v in vnames],
+        "F": [_num(d.F[o], quantity(o)[0]) for o in objectives],
+        "C": [_num(d.C.get(c.name), quantity(c.metric)[0]) for c in cons],
+        "aw": _num(d.comfort_value), "comfort": d.comfort, "lift_off": _prob(d.lift_off),
         "active": ", ".join(d.active) or "none",
         "linear": "warning: " + ", ".join(w.rule for w in d.validity) if d.validity else "ok",
         "linear_why": " ".join(w.message for w in d.validity),
@@ -118,6 +133,13 @@ def _changes(designs: list[ReviewedDesign], objectives: tuple[str, ...], cons: A
     return out
 
 
+def _spread(nominal: Any, best: float, worst: float, unit: str) -> dict[str, Any]:
+    """Nominal / best / worst cells with as many digits as tell best and worst apart (3 to 6)."""
+    nominal = math.nan if nominal is None else float(nominal)
+    digits = digits_apart([nominal, best, worst], unit)
+    return {"nominal": _num(nominal, unit, digits), "best": _num(best, unit, digits), "worst": _num(worst, unit, digits)}
+
+
 def _robust_rows(ev: Evidence) -> list[dict[str, Any]]:
     study, data = ev.results.study, ev.results.data
     rows = []
@@ -128,8 +150,9 @@ def _robust_rows(ev: Evidence) -> list[dict[str, Any]]:
         Cw = rb.C_worst
         rows.append({
             "label": lab,
-            "F": [{"nominal": _num(rec[o]), "best": _num(rb.F_best[j]), "worst": _num(rb.F_worst[j])} for j, o in enumerate(study.objectives)],
-            "C": [{"worst": _num(Cw[k]), "holds": bool(math.isnan(Cw[k]) or Cw[k] <= c.limit)} for k, c in enumerate(study.constraints)],
+            "F": [_spread(rec[o], float(rb.F_best[j]), float(rb.F_worst[j]), quantity(o)[0]) for j, o in enumerate(study.objectives)],
+            "C": [{"worst": _num(Cw[k], quantity(c.metric)[0]), "holds": bool(math.isnan(Cw[k]) or Cw[k] <= c.limit)}
+                  for k, c in enumerate(study.constraints)],
             "worst_vs": worst_vs, "samples": rb.samples, "points": rb.points,
         })
     return rows
@@ -143,7 +166,7 @@ def _limit_context(lim: LimitReview, objectives: tuple[str, ...]) -> dict[str, A
     out: dict[str, Any] = {
         "reason": None, "F": lim.F.tolist(), "budget": _num(lim.budget), "fraction": _num(lim.fraction),
         "fraction_low": _num(lim.fraction_low), "limit_hv": _num(lim.limit_hv), "limit_hv_bound": _num(lim.limit_hv_bound),
-        "distances": [{"label": lab, "cells": [{"low": _num(float(lo[j])), "high": _num(float(hi[j]))} for j in range(len(objectives))]}
+        "distances": [{"label": lab, "cells": [{"low": _num(float(lo[j]), "", 2), "high": _num(float(hi[j]), "", 2)} for j in range(len(objectives))]}
                       for lab, (lo, hi) in lim.distances.items()],
         "not_applied": lim.not_applied,
     }
@@ -152,10 +175,9 @@ def _limit_context(lim: LimitReview, objectives: tuple[str, ...]) -> dict[str, A
         points = []
         for rec in block["front"]:
             points.append({
-                "vars": [_num(rec[k]) for k in ("k3", "c_sky", "c_gnd")],
-                "F": [{"value": _num(rec[o]), "error": {"text": f"{rec[f'{o}_error']:.2g}", "value": repr(float(rec[f"{o}_error"]))},
-                       "exact": rec[f"{o}_error"] <= 1e-9 * rec[o]} for o in objectives],
-                "force": _num(rec["mount_force_rms"]),
+                "vars": [_num(rec[k], quantity("k3" if k == "k3" else "c3")[0]) for k in ("k3", "c_sky", "c_gnd")],
+                "F": [_with_error(rec[o], rec[f"{o}_error"], quantity(o)[0]) for o in objectives],
+                "force": _num(rec["mount_force_rms"], "N"),
             })
         out["semi"] = {
             "F": lim.semi.F.tolist(), "F_error": lim.semi.F_error.tolist(), "tag": lim.semi.tag,
@@ -165,6 +187,19 @@ def _limit_context(lim: LimitReview, objectives: tuple[str, ...]) -> dict[str, A
             "points": points,
         }
     return out
+
+
+def _with_error(value: float, error: float, unit: str) -> dict[str, Any]:
+    """A simulated value ± its 1σ error: the error to 2 significant figures and the value to the same
+    decimal place (no digit the error does not earn); an exact value (error ≤ 1e-9 of it) to 3 figures."""
+    exact = error <= 1e-9 * abs(value)
+    if exact or not math.isfinite(error) or error <= 0:
+        return {"value": _num(value, unit), "error": {"text": number(error, unit, 2), "value": repr(float(error))}, "exact": exact}
+    factor = display_unit(unit)[1]
+    e, v = error * factor, value * factor
+    decimals = max(0, 1 - math.floor(math.log10(e)))
+    return {"value": {"text": f"{v:.{decimals}f}", "value": repr(float(value))},
+            "error": {"text": f"{e:.{decimals}f}", "value": repr(float(error))}, "exact": False}
 
 
 def frequency_figure(curves: FrequencyCurves, subject: str) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -180,7 +215,8 @@ def frequency_figure(curves: FrequencyCurves, subject: str) -> tuple[dict[str, A
 
 def run_cells(tr: Trace) -> list[dict[str, Any]]:
     """Peak and RMS cells of one design's run, per output of :data:`VEHICLE_OUTPUTS`."""
-    return [{"peak": _num(tr.peak[o]), "rms": _num(tr.rms[o])} if o in tr.trace else {"peak": _num(None), "rms": _num(None)}
+    return [{"peak": _num(tr.peak[o], quantity(o)[0]), "rms": _num(tr.rms[o], quantity(o)[0])} if o in tr.trace
+            else {"peak": _num(None), "rms": _num(None)}
             for o in VEHICLE_OUTPUTS]
 
 
@@ -297,10 +333,10 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
     prov = data.get("provenance", {})
     car = study.car
     if vehicle:
-        car_rows = [{"name": k, "value": _num(v), "unit": quantity(k)[0], "description": quantity(k)[1], "variable": False}
+        car_rows = [{"name": k, "value": _num(v, quantity(k)[0]), "unit": _unit(k), "description": quantity(k)[1], "variable": False}
                     for k, v in study.fixed_params.items()]
     else:
-        car_rows = [{"name": k, "value": _num(float(car.value_of(k))), "unit": quantity(k)[0], "description": quantity(k)[1],
+        car_rows = [{"name": k, "value": _num(float(car.value_of(k)), quantity(k)[0]), "unit": _unit(k), "description": quantity(k)[1],
                      "variable": k in vnames} for k in car.parameter_names()]
     return {
         "summary": summary_block(ev.decision, limits_of(data)),
@@ -315,10 +351,11 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
         "comfort_quantity": "a_v at the seat" if vehicle else "a_w",
         "road": [{"class": p.road_class, "speed": _num(p.speed), "weight": _num(p.weight),
                   "gd_n0": _num(p.spectrum().gd_n0), "psd": _num(p.spectrum().white_velocity_psd)} for p in study.road],
-        "objectives": [{"name": o, "unit": quantity(o)[0], "description": quantity(o)[1]} for o in objectives],
-        "constraints": [{"name": c.name, "metric": c.metric, "sigma": _num(c.sigma), "max": _num(c.limit), "unit": quantity(c.metric)[0],
+        "objectives": [{"name": o, "unit": _unit(o), "description": quantity(o)[1]} for o in objectives],
+        "constraints": [{"name": c.name, "metric": c.metric, "sigma": _num(c.sigma), "max": _num(c.limit, quantity(c.metric)[0]), "unit": _unit(c.metric),
                          "description": c.description} for c in cons],
-        "variables": [{"name": v.name, "low": _num(v.low), "high": _num(v.high), "scale": v.scale, "unit": quantity(v.name)[0],
+        "variables": [{"name": v.name, "low": _num(v.low, quantity(v.name)[0]), "high": _num(v.high, quantity(v.name)[0]), "scale": v.scale,
+                       "unit": _unit(v.name),
                        "tolerance": tol.get(v.name)} for v in study.variables],
         "optimizer": prov.get("optimizer"),
         "settings": json.dumps(prov.get("settings", {}), sort_keys=True),
@@ -334,7 +371,7 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
         "reference_name": study.reference_point if isinstance(study.reference_point, str) else None,
         "objective_names": list(objectives),
         "constraint_objs": list(cons),
-        "variable_names": list(vnames),
+        "variable_names": [f"{v} ({_unit(v)})" if _unit(v) else v for v in vnames],  # header text
         "designs": [_design_row(d, vnames, objectives, cons) for d in ev.designs],
         "changes": _changes(ev.designs, objectives, cons),
         "baseline_names": list(data.get("baselines", {})),
@@ -362,9 +399,9 @@ def _robust_section(data: dict[str, Any], objectives: tuple[str, ...], vnames: t
     def row(label: str, design: dict[str, float], worst_F: dict[str, float] | None, nominal_F: dict[str, float],
             check: dict[str, Any]) -> dict[str, Any]:
         return {
-            "label": label, "vars": [_num(design[v]) for v in vnames],
-            "worst": [_num(worst_F[o]) if worst_F else _num(None) for o in objectives],
-            "nominal": [_num(nominal_F[o]) for o in objectives],
+            "label": label, "vars": [_num(design[v], quantity(v)[0]) for v in vnames],
+            "worst": [_num(worst_F[o], quantity(o)[0]) if worst_F else _num(None) for o in objectives],
+            "nominal": [_num(nominal_F[o], quantity(o)[0]) for o in objectives],
             "holds": bool(check["holds"]),
             "broken": [f"{c} ({check['worst'][c]:.4g} > {cons[c]['max']:.4g})" for c, v in check["worst"].items()
                        if c in cons and not v <= cons[c]["max"]],

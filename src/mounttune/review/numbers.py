@@ -15,7 +15,12 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["DISPLAY_UNITS", "display_unit", "is_mount_parameter", "percent", "show", "show_apart", "significant", "specifiable"]
+__all__ = [
+    "DISPLAY_UNITS", "PROBABILITY_FLOOR", "display_unit", "digits_apart", "is_mount_parameter", "number", "percent",
+    "probability", "show", "show_apart", "significant", "specifiable",
+]
+
+PROBABILITY_FLOOR = 1e-6  # probabilities below it are shown as "< 1e-6": the Gaussian tail model says no more
 
 # SI unit → (display unit, factor): value_display = factor · value_SI
 DISPLAY_UNITS: dict[str, tuple[str, float]] = {"m": ("mm", 1e3), "N/m": ("kN/m", 1e-3), "–": ("", 1.0)}
@@ -60,6 +65,31 @@ def _digits(v: float, digits: int = 3) -> str:
     if -3 <= exponent < 6:
         return f"{r:.{max(0, digits - 1 - exponent)}f}"
     return f"{r:.{digits - 1}e}"
+
+
+def number(value: float | None, unit: str = "", digits: int = 3) -> str:
+    """``value`` (SI ``unit``) in its display unit, ``digits`` significant figures, without the unit
+    (a table cell under a header that names the display unit)."""
+    if value is None:
+        return "n/a"
+    return _digits(float(value) * display_unit(unit)[1], digits)
+
+
+def probability(p: float | None) -> str:
+    """A probability: 3 significant figures, ``< 1e-6`` below :data:`PROBABILITY_FLOOR`."""
+    if p is None or not math.isfinite(p):
+        return "n/a"
+    return f"< {PROBABILITY_FLOOR:g}" if p < PROBABILITY_FLOOR else _digits(p, 3)
+
+
+def digits_apart(values: list[float], unit: str = "", low: int = 3, high: int = 6) -> int:
+    """The fewest significant figures (``low`` to ``high``) at which the distinct ``values`` read apart."""
+    finite = [v for v in values if math.isfinite(v)]
+    distinct = len(set(finite))
+    for digits in range(low, high + 1):
+        if len({number(v, unit, digits) for v in finite}) == distinct:
+            return digits
+    return high
 
 
 def show(value: float | None, unit: str = "", digits: int = 3) -> str:

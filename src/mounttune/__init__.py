@@ -18,11 +18,10 @@ Examples
 """
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError
-from importlib.metadata import version as _version
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # the names below are imported on first use (see __getattr__)
+    __version__: str
     from .design.problem import QuarterCarProblem
     from .design.study import Study, load_study, parse_study
     from .errors import InputError, MounttuneError
@@ -100,22 +99,29 @@ _LAZY: dict[str, str] = {
 
 
 def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'mounttune' has no attribute {name!r}")
-    value = getattr(import_module(module), name)
+    if name == "__version__":
+        value: Any = _installed_version()
+    else:
+        module = _LAZY.get(name)
+        if module is None:
+            raise AttributeError(f"module 'mounttune' has no attribute {name!r}")
+        value = getattr(import_module(module), name)
     globals()[name] = value  # later look-ups skip this function
     return value
 
 
+def _installed_version() -> str:
+    """The package metadata's version; on first use, as ``importlib.metadata`` costs every command ≈ 60 ms."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mounttune")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree that was never installed
+        return "0+unknown"
+
+
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
-
-
-try:
-    __version__: str = _version("mounttune")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree that was never installed
-    __version__ = "0+unknown"
+    return sorted(set(globals()) | set(_LAZY) | {"__version__"})
 
 __all__ = [
     "CarSpec",

@@ -1,7 +1,9 @@
 """The ``mounttune`` command line. ``main(argv=None) -> int``.
 
 Sub-commands live in :mod:`mounttune.commands`, one module each, exposing
-``HELP: str``, ``add_arguments(parser)`` and ``run(args) -> int``.
+``add_arguments(parser)`` and ``run(args) -> int``; their one-line help is in :data:`COMMANDS`, so
+that ``mounttune --help`` imports no command module and the command named on the command line
+imports its own module only (start-up: ``benchmarks/bench_startup.py``).
 
 Exit status: 0 success, 2 user error (one line on stderr, no traceback), 1 a bug.
 Every error message is printed on one line (:func:`one_line`): a library's multi-line message (an
@@ -13,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import os
 import sys
 from typing import NoReturn, Sequence
@@ -22,7 +23,19 @@ from .errors import MounttuneError
 
 __all__ = ["build_parser", "COMMANDS", "main", "one_line", "UsageError"]
 
-COMMANDS: tuple[str, ...] = ("response", "rms", "pareto", "simulate", "study", "report", "compare", "paper", "fit-mount", "limits")
+# command -> its one-line help (the sub-command list of `mounttune --help` and the command's description)
+COMMANDS: dict[str, str] = {
+    "response": "steady-state amplitudes for a sine road swept in frequency (the seed's Figs. 6-15)",
+    "rms": "RMS of every output over an ISO 8608 road spectrum (exact H2 for w = 2 without band limits)",
+    "pareto": "optimise the motor mount of a study and write its Pareto front (default: studies/default.toml)",
+    "simulate": "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road",
+    "study": "one optuna study shared by many workers: create, work, status, export",
+    "report": "write the HTML (and with --pdf the PDF) design report of a mounttune pareto results folder",
+    "compare": "compare named designs (car, motor, mount) on a road: text table and an HTML report, no optimisation",
+    "paper": "recompute the seed paper's figures and claims and write them as an HTML report",
+    "fit-mount": "fit a passive generalised Maxwell mount (k0, c0, Maxwell elements) to measured K*(f); write a mount file",
+    "limits": "the study's passive front against the exact limit of an active mount (LQ state feedback under the study's constraints)",
+}
 
 
 class UsageError(MounttuneError):
@@ -46,28 +59,31 @@ def one_line(text: str) -> str:
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
-    """The parser of every command, or of the command ``only`` alone.
+    """The parser of every command, with the arguments of the command ``only``.
 
-    Each command module is imported to add its arguments; ``only`` keeps a command from importing
-    what the others need (the optimisers, casadi, optuna, matplotlib, jinja2): ``main`` passes the
-    command named on the command line, so ``mounttune fit-mount`` starts in a fraction of the time.
+    Every command is listed (its name and help from :data:`COMMANDS`, so that an unknown command
+    or ``mounttune --help`` needs no command module); the module of ``only`` alone is imported, to
+    add its arguments and its ``run``. ``main`` passes the command named on the command line: a
+    command imports what it uses, not what the others need (the optimisers, casadi, optuna,
+    matplotlib, jinja2).
     """
     parser = _Parser(prog="mounttune", description="Tune the mount of an in-wheel motor.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for name in COMMANDS if only is None else (only,):
-        module_name = f"mounttune.commands.{name.replace('-', '_')}"  # fit-mount -> commands/fit_mount.py
-        if importlib.util.find_spec(module_name) is None:
-            continue
-        module = importlib.import_module(module_name)
-        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
-        module.add_arguments(p)
-        p.set_defaults(_run=module.run)
+    for name, help_line in COMMANDS.items():
+        p = sub.add_parser(name, help=help_line, description=help_line)
+        if name == only:
+            module = importlib.import_module(f"mounttune.commands.{name.replace('-', '_')}")  # fit-mount -> fit_mount.py
+            module.add_arguments(p)
+            p.set_defaults(_run=module.run)
     return parser
 
 
 def _command_named(argv: Sequence[str]) -> str | None:
-    """The command if ``argv`` starts with one (options before it, such as --help, need them all)."""
-    return argv[0] if argv and argv[0] in COMMANDS else None
+    """The command of ``argv``: its first argument that is not an option, if that names a command."""
+    for arg in argv:
+        if not arg.startswith("-"):
+            return arg if arg in COMMANDS else None
+    return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -23,9 +23,7 @@ from ..report.files import atomic_write_text, save_figure
 from ..report.tables import format_table, print_json
 from ._car import finite_float
 
-__all__ = ["add_arguments", "HELP", "run"]
-
-HELP = "fit a passive generalised Maxwell mount (k0, c0, Maxwell elements) to measured K*(f); write a mount file"
+__all__ = ["add_arguments", "run"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

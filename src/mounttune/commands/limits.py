@@ -38,9 +38,8 @@ from ..optimizers.pareto import default_reference_point, hypervolume
 from ..report.tables import format_table, print_json
 from .pareto import default_study_path
 
-__all__ = ["add_arguments", "default_weights", "HELP", "run", "SEMI_ACTIVE_NOTE"]
+__all__ = ["add_arguments", "default_weights", "run", "SEMI_ACTIVE_NOTE"]
 
-HELP = "the study's passive front against the exact limit of an active mount (LQ state feedback under the study's constraints)"
 
 SEMI_ACTIVE_NOTE = "not computed (--no-semi-active)"
 # --weights default, per simplex edge: 41 for one or two objectives (41 weight vectors per limit);

@@ -37,9 +37,7 @@ from ..report.results import INPUT_FILES, input_writers, provenance_fields, stud
 from ..report.tables import print_json
 from ..review.decision import decide
 
-__all__ = ["add_arguments", "default_study_path", "HELP", "InfeasibleStudy", "run"]
-
-HELP = "optimise the motor mount of a study and write its Pareto front (default: studies/default.toml)"
+__all__ = ["add_arguments", "default_study_path", "InfeasibleStudy", "run"]
 
 
 class InfeasibleStudy(MounttuneError):

@@ -15,9 +15,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["HELP", "add_arguments", "run"]
-
-HELP = "write the HTML (and with --pdf the PDF) design report of a mounttune pareto results folder"
+__all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

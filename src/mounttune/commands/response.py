@@ -13,12 +13,11 @@ from ..report.files import check_output_file
 from ..report.tables import format_table, print_json
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
-__all__ = ["add_arguments", "default_plot", "HELP", "MAX_POINTS", "METHOD", "MIN_POINTS", "run"]
+__all__ = ["add_arguments", "default_plot", "MAX_POINTS", "METHOD", "MIN_POINTS", "run"]
 
 MIN_POINTS = 10
 MAX_POINTS = 1_000_000
 
-HELP = "steady-state amplitudes for a sine road swept in frequency (the seed's Figs. 6-15)"
 METHOD = (
     "exact steady-state amplitude |Y(j2πf)/X0(j2πf)|·amplitude from the transfer polynomials; "
     "peaks refined to ~1e-8 relative frequency"

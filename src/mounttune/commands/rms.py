@@ -20,9 +20,7 @@ from ..road.spectrum import ISO_CLASSES, RoadSpectrum
 from ..units import describe
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
 
-__all__ = ["add_arguments", "HELP", "run", "spectrum_from_args"]
-
-HELP = "RMS of every output over an ISO 8608 road spectrum (exact H2 for w = 2 without band limits)"
+__all__ = ["add_arguments", "run", "spectrum_from_args"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

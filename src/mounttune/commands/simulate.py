@@ -35,12 +35,11 @@ from ..simulate.vehicle_run import (
 from ._car import add_car_arguments, as_flag_error, finite_float, motors_from_args
 
 __all__ = [
-    "add_arguments", "add_nonsmooth_arguments", "check_out_dir", "CORNER_OVERRIDES", "HELP", "METHOD",
+    "add_arguments", "add_nonsmooth_arguments", "check_out_dir", "CORNER_OVERRIDES", "METHOD",
     "nonsmooth_from_args", "NONSMOOTH_METHOD", "print_validity", "run", "simulate_with_validity",
     "traces_csv", "vehicle_from_args", "write_out_dir",
 ]
 
-HELP = "simulate the whole vehicle (7–11 DOF) over a jump, sine, ISO 8608 or measured road"
 METHOD = "exact discretisation (first-order hold on the sampled road); statistics exact for the sampled traces"
 NONSMOOTH_METHOD = (
     "exact piecewise-linear simulation (first-order hold on the sampled road, exact discretisation within each "

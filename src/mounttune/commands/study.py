@@ -53,9 +53,8 @@ from ..report.results import INPUT_FILES, input_writers, provenance_fields, stud
 from ..report.tables import format_table, jsonable, print_json
 from ..units import unit_of
 
-__all__ = ["ACTIONS", "add_arguments", "definition", "HELP", "run"]
+__all__ = ["ACTIONS", "add_arguments", "definition", "run"]
 
-HELP = "one optuna study shared by many workers: create, work, status, export"
 ACTIONS = ("create", "work", "status", "export")
 ATTR = "mounttune."  # prefix of mounttune's study attributes
 

@@ -24,7 +24,6 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import erfc
 
 from ..models.quarter import G, QuarterCar
 
@@ -41,6 +40,8 @@ def lift_off_probability(sigma: ArrayLike, static_load: ArrayLike) -> NDArray[np
 
     σ = 0 gives 0; σ = inf gives ½ (the limit of a load with unbounded spread); NaN stays NaN.
     """
+    from scipy.special import erfc  # here, not at the top: scipy.special is most of `mounttune rms --json`'s start-up
+
     s = np.asarray(sigma, dtype=float)
     f = np.asarray(static_load, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -42,7 +42,6 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..errors import InputError
@@ -297,6 +296,8 @@ def closed_loop_variances(p: LQPlant, K: Array, spectrum: RoadSpectrum, names: S
     ``inf`` for every output if ``A − Bu K`` is not Hurwitz. Lyapunov solve
     ``A_K P + P A_Kᵀ + B_w B_wᵀ = 0``; ``var = (S_u/2)·c_K P c_Kᵀ`` with ``c_K = C − Du K``.
     """
+    import scipy.linalg as sla  # in the functions that use it: a 0.3 s import (start-up)
+
     names = list(names) if names is not None else list(p.C)
     K = np.atleast_2d(np.asarray(K, dtype=float))
     Acl = p.A - p.Bu @ K
@@ -347,6 +348,8 @@ def care(A: Array, B: Array, Q: Array, R: Array, N: Array, refine: int = 2) -> t
     is dominated by thread start-up in its triangular solves (about 15 ms against 1 ms).
     Raises ``numpy.linalg.LinAlgError`` if there is no stabilising solution.
     """
+    import scipy.linalg as sla
+
     n = A.shape[0]
     # diagonal similarity x = D x̃ balancing A (LAPACK gebal, powers of 2, no permutation)
     _, (d, _perm) = sla.matrix_balance(A, permute=False, separate=True)
@@ -774,6 +777,7 @@ def _lmi(
     normalised by ``total``, so its dual value μ gives ``λ = μ·total``.
     """
     import cvxpy as cp
+    import scipy.linalg as sla
 
     level = 0.5 * spectrum.white_velocity_psd
     nx, na = p.Bu.shape

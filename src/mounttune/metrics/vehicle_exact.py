@@ -67,7 +67,6 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, check_choice, check_nonnegative
@@ -324,6 +323,8 @@ def _gramian_terms(
     ``e^{Aτ}`` by ``scipy.linalg.expm``, ``A⁻¹(e^{Aτ} − I) b_f`` by a solve. ``abs_error`` is the
     Lyapunov residual relative to ``2‖A‖‖P‖`` times ``cond(A)·|C P Cᵀ|`` (an estimate).
     """
+    import scipy.linalg  # here: a 0.3 s import that the modal path does not need
+
     m, p, k = a.shape[0], c.shape[-2], bf.shape[-1]
     norms = np.zeros((m, p))
     cross = np.zeros((m, p))

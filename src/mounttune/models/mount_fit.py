@@ -36,7 +36,6 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
@@ -199,6 +198,7 @@ def fit_generalised_maxwell(
         The mount (k0, c0, elements (k_i N/m, c_i N·s/m)) and its per-frequency error.
     """
     import cvxpy as cp
+    import scipy.optimize  # with cvxpy, on first use: `mounttune fit-mount --help` needs neither
 
     if per_decade is None:
         fits = [fit_generalised_maxwell(data, terms, fmin, fmax, pd, parallel_damper, l1) for pd in (4, 6, 8)]

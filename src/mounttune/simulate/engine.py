@@ -29,7 +29,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, check_positive
@@ -90,6 +89,8 @@ def discretise(a: NDArray[np.float64], b: NDArray[np.float64], dt: float) -> tup
 
     Designs whose A or B is not finite (e.g. a singular mass matrix) get NaN matrices.
     """
+    import scipy.linalg  # here: a 0.3 s import that only a simulation pays
+
     dt = check_positive("dt", dt, "s")
     nx, r = a.shape[-1], b.shape[-1]
     shape = a.shape[:-2]

@@ -59,19 +59,19 @@ def one_line(text: str) -> str:
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
-    """The parser of every command, with the arguments of the command ``only``.
+    """The parser of every command, or of the command ``only`` alone.
 
-    Every command is listed (its name and help from :data:`COMMANDS`, so that an unknown command
-    or ``mounttune --help`` needs no command module); the module of ``only`` alone is imported, to
-    add its arguments and its ``run``. ``main`` passes the command named on the command line: a
-    command imports what it uses, not what the others need (the optimisers, casadi, optuna,
-    matplotlib, jinja2).
+    Without ``only``, every command is listed by its name and help line from :data:`COMMANDS` (for
+    ``mounttune --help`` and an unknown command: no command module imported). With ``only``, that
+    command's module alone is imported, to add its arguments and its ``run``: ``main`` passes the
+    command named on the command line, so a command imports what it uses, not what the others
+    need (the optimisers, casadi, optuna, matplotlib, jinja2).
     """
     parser = _Parser(prog="mounttune", description="Tune the mount of an in-wheel motor.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for name, help_line in COMMANDS.items():
-        p = sub.add_parser(name, help=help_line, description=help_line)
-        if name == only:
+    for name in COMMANDS if only is None else (only,):
+        p = sub.add_parser(name, help=COMMANDS[name], description=COMMANDS[name])
+        if only is not None:
             module = importlib.import_module(f"mounttune.commands.{name.replace('-', '_')}")  # fit-mount -> fit_mount.py
             module.add_arguments(p)
             p.set_defaults(_run=module.run)
@@ -79,8 +79,10 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 def _command_named(argv: Sequence[str]) -> str | None:
-    """The command of ``argv``: its first argument that is not an option, if that names a command."""
+    """The command named in ``argv``: its first argument that is not an option (None after --help: it lists them all)."""
     for arg in argv:
+        if arg in ("-h", "--help"):
+            return None
         if not arg.startswith("-"):
             return arg if arg in COMMANDS else None
     return None

@@ -3,22 +3,19 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..metrics.comfort import WK_OUTPUT
 from ..metrics.exact import EXACT
 from ..metrics.rms import RmsResult, rms
-from ..metrics.validity import (
-    LIFT_OFF_LIMIT,
-    ValidityWarning,
-    spectral_warnings,
-    vehicle_spectral_warnings,
-)
 from ..report.tables import format_table, print_json
 from ..road.spectrum import ISO_CLASSES, RoadSpectrum
 from ..units import describe
 from ._car import add_car_arguments, car_from_args, finite_float, motors_from_args
+
+if TYPE_CHECKING:
+    from ..metrics.validity import ValidityWarning
 
 __all__ = ["add_arguments", "run", "spectrum_from_args"]
 
@@ -67,16 +64,22 @@ def spectrum_from_args(args: argparse.Namespace) -> RoadSpectrum:
 
 def validity(res: RmsResult) -> list[ValidityWarning]:
     """The linear model's validity warnings for a quarter-car RMS result (:mod:`mounttune.metrics.validity`)."""
+    from ..metrics.validity import spectral_warnings  # the table's and --detail's, not --json's (start-up)
+
     return spectral_warnings(res.values, res.static_load)
 
 
 def vehicle_validity(res: Any) -> list[ValidityWarning]:
     """The same per wheel of a whole-vehicle RMS result (outputs ``<name>_<corner>``)."""
+    from ..metrics.validity import vehicle_spectral_warnings
+
     return vehicle_spectral_warnings(res)
 
 
 def _print_validity(warnings: dict[str, list[ValidityWarning]]) -> None:
     """One line per warning after the table, or one line saying the linear model holds."""
+    from ..metrics.validity import LIFT_OFF_LIMIT
+
     for m, ws in warnings.items():
         for w in ws:
             print(f"WARNING ({m}): {w.message}")

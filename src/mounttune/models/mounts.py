@@ -34,10 +34,8 @@ batches and the IPOPT path vary them as before:
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, ClassVar, Mapping, Sequence, Union
+from typing import TYPE_CHECKING, Any, ClassVar, Mapping, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -45,6 +43,9 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError, check_nonnegative, check_positive
 from ..units import check_parameter
 from .network import Network, Term
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 __all__ = [
     "GeneralisedMaxwell",
@@ -360,6 +361,9 @@ def mount_from_table(table: Mapping[str, Any], where: str = "mount") -> Mount:
 
 def load_mount(path: str | Path) -> Mount:
     """Read a mount file (TOML, as written by ``mounttune fit-mount --out``)."""
+    import tomllib  # here with pathlib (with urllib and ipaddress, 13 ms): `mounttune rms` reads no file
+    from pathlib import Path
+
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")

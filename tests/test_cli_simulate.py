@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from mounttune.models.quarter import G
@@ -81,3 +82,36 @@ def test_bad_csv_exit_2(tmp_path, text: str, message: str) -> None:
     p.write_text(text)
     out = _run("--road", str(p))
     assert out.returncode == 2 and message in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_iso_random_road_says_its_rms_is_band_limited() -> None:
+    """An ISO random road converges to the band-limited spectrum's RMS, not ``mounttune rms``'s
+    white-velocity value: simulate says so, and the 3.3 % it quotes for the seed-low suspended
+    motor's contact force is checked here by direct quadrature of |H|² over the band, with the
+    3-DOF transfer function written out in this test (seed Table I/III values, k3 32 kN/m, c3 1000 N·s/m)."""
+    from scipy.integrate import quad
+
+    out = _run("--road", "iso:C", "--duration", "2", "--json")
+    assert out.returncode == 0, out.stderr
+    note = json.loads(out.stdout)["random_road_band"]
+    assert "0.011–2.83 cycles/m" in note and "--iso-band" in note and "3.3 %" in note
+    text = _run("--road", "iso:C", "--duration", "2")
+    assert "note: the ISO random road is band-limited" in text.stdout
+    assert "random_road_band" not in json.loads(_run("--road", "jump", "--duration", "7", "--json").stdout)
+
+    m1, m2, m3, k1, c1, k2, c2, k3, c3 = 30.0, 330.0, 20.0, 180000.0, 50.0, 16000.0, 1496.0, 32000.0, 1000.0
+
+    def tyre_force_per_road_velocity(f: float) -> float:
+        s = 2j * np.pi * f
+        M = np.diag([m1, m2, m3]).astype(complex) * s**2
+        K = np.array([[k1 + k2 + k3, -k2, -k3], [-k2, k2, 0.0], [-k3, 0.0, k3]], dtype=complex)
+        C = np.array([[c1 + c2 + c3, -c2, -c3], [-c2, c2, 0.0], [-c3, 0.0, c3]], dtype=complex)
+        x = np.linalg.solve(M + C * s + K, np.array([k1 + c1 * s, 0.0, 0.0]))  # per unit road displacement
+        return abs(k1 * (1.0 - x[0])) / abs(s)  # contact_force = k1·(x0 − x1), the tyre spring's force, per unit road velocity
+
+    # ISO C at 20 m/s, w = 2: single-sided road-velocity PSD (2π n0)² Gd(n0) v, constant in f
+    psd = (2 * np.pi * 0.1) ** 2 * 256e-6 * 20.0
+    band = quad(lambda f: tyre_force_per_road_velocity(f) ** 2 * psd, 0.011 * 20, 2.83 * 20, limit=400, epsabs=0)[0]
+    whole = band + quad(lambda f: tyre_force_per_road_velocity(f) ** 2 * psd, 2.83 * 20, np.inf, limit=400)[0] \
+        + quad(lambda f: tyre_force_per_road_velocity(f) ** 2 * psd, 0.0, 0.011 * 20, limit=400)[0]
+    assert 100 * (1 - np.sqrt(band / whole)) == pytest.approx(3.3, abs=0.05)

@@ -22,7 +22,7 @@ from ..models.vehicle import (
 )
 from ..report.files import check_output_dir, check_output_file, write_set
 from ..report.tables import format_table, jsonable, print_json
-from ..road.profiles import ROAD_CHOICES, MeasuredRoad, RoadProfile, parse_road
+from ..road.profiles import ROAD_CHOICES, MeasuredRoad, RandomRoad, RoadProfile, parse_road
 from ..simulate.vehicle_run import (
     GROUPED,
     SEAT,
@@ -175,6 +175,9 @@ def run(args: argparse.Namespace) -> int:
         "statistics_from_s": args.t_from,
         "method": METHOD if ns is None else NONSMOOTH_METHOD,
     }
+    band_note = random_road_note(road, speed)
+    if band_note:
+        common["random_road_band"] = band_note
     document = {**common, **reports[runs[0].motor]} if len(runs) == 1 else {**common, "configurations": reports}
     if out_dir is not None:
         written = write_out_dir(out_dir, runs, document)
@@ -182,12 +185,27 @@ def run(args: argparse.Namespace) -> int:
         print_json(document)
         return 0
     _print_tables(runs, reports, road.description, speed)
+    if band_note:
+        print(f"\nnote: {band_note}")
     print_validity(reports)
     if out_dir is not None:
         print("written: " + ", ".join(str(p) for p in written))
     if args.plot:
         print(f"figure: {Path(args.plot)}")
     return 0
+
+
+def random_road_note(road: RoadProfile, speed: float) -> str | None:
+    """What an ISO random road's RMS values converge to (None for another road): the road is a sum
+    of sinusoids inside its spatial band, so its long-run RMS is the band-limited spectrum's, a few
+    percent below the white-velocity (unbounded band) values of ``mounttune rms``."""
+    if not isinstance(road, RandomRoad):
+        return None
+    lo, hi = road.band
+    return (f"the ISO random road is band-limited to {lo:g}–{hi:g} cycles/m ({lo * speed:.3g}–{hi * speed:.3g} Hz at "
+            f"{speed:g} m/s): its RMS values converge to the band-limited spectrum's (the quarter car's: `mounttune rms "
+            "--iso-band`), not to the white-velocity values of `mounttune rms` (no band) — for the seed-low suspended "
+            "motor the band lowers the exact RMS contact force by 3.3 %")
 
 
 def _report(run_: VehicleRun) -> dict[str, Any]:

@@ -564,3 +564,23 @@ def test_fit_mount_that_misses_the_accuracy_writes_nothing(cli, tmp_path: Path) 
     assert "fit must reach a max relative error <= 2 % with at most 1 terms" in res.stderr
     assert not out.exists() and not (tmp_path / "p.png").exists()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_fit_mount_says_k0_is_extrapolated_and_holds_a_measured_static_stiffness(cli) -> None:
+    """studies/data/rubber-mount.csv is a fractional Zener with k0 = 32 000 N/m (its header; data
+    0.5–500 Hz): the free fit's K*(0) lies outside the band and the note says so; with the measured
+    static stiffness given, k0 is exactly it and the fit stays within its 2 % tolerance."""
+    free = cli("fit-mount", str(RUBBER), "--json")
+    assert free.returncode == 0, free.stderr
+    f = free.json()
+    assert not f["static_stiffness"]["measured"] and "extrapolation below the data's lowest frequency (0.5 Hz" in f["static_stiffness"]["note"]
+    assert f["k0"] > 1.05 * 32000.0  # the extrapolation is 8 % high on this data (the issue's finding)
+    held = cli("fit-mount", str(RUBBER), "--json", "--static-stiffness", "32000")
+    assert held.returncode == 0, held.stderr
+    h = held.json()
+    assert h["k0"] == 32000.0 and h["car"]["k3"] == 32000.0 and h["static_stiffness"]["measured"]
+    assert h["max_rel_error"] <= 0.02 and h["passive"]
+    text = cli("fit-mount", str(RUBBER))
+    assert "note: k0 = K*(0) = " in text.stdout
+    bad = cli("fit-mount", str(RUBBER), "--static-stiffness", "-5")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--static-stiffness" in bad.stderr

@@ -34,6 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tolerance", type=finite_float, default=0.02,
                    help="required max relative error |K*fit − K*|/|K*| over the band (default 0.02); no file is written above it")
     p.add_argument("--no-dashpot", action="store_true", help="fit without the parallel dashpot c0 (classical generalised Maxwell)")
+    p.add_argument("--static-stiffness", type=finite_float, metavar="N/m",
+                   help="measured static stiffness K*(0): k0 is held at it (default: fitted, an extrapolation below the data)")
     p.add_argument("--out", metavar="MOUNT.toml", help="write the mount file that studies read")
     p.add_argument("--plot", metavar="PATH", help="figure of measured and fitted K', K'' and the relative error")
     p.add_argument("--json", action="store_true", help="print the fit as JSON (SI units)")
@@ -62,6 +64,7 @@ def _payload(fit: MountFit, seconds: float) -> dict[str, Any]:
         "passive": fit.passive,
         "terms": fit.terms,
         "band_hz": list(fit.band_hz),
+        "static_stiffness": {"measured": fit.static_measured, "note": fit.static_note},
         "per_frequency": {
             "frequency_hz": fit.freqs_hz,
             "storage_fit_n_per_m": fit.fitted.real,
@@ -107,7 +110,8 @@ def run(args: argparse.Namespace) -> int:
     import cvxpy  # noqa: F401  (imported before the clock starts: ~1.5 s on its own)
 
     start = time.perf_counter()
-    fit = fit_generalised_maxwell(data, args.terms, args.fmin, args.fmax, parallel_damper=not args.no_dashpot)
+    fit = fit_generalised_maxwell(data, args.terms, args.fmin, args.fmax, parallel_damper=not args.no_dashpot,
+                                  static_stiffness=args.static_stiffness)
     seconds = time.perf_counter() - start
     if not fit.max_rel_error <= args.tolerance:
         worst = float(fit.freqs_hz[int(np.argmax(fit.rel_error))])
@@ -131,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
             "rms_rel_error": fit.rms_rel_error,
             "passive": fit.passive,
             "relaxation_hz": list(fit.relaxation_hz),
+            "static_stiffness": "measured (given)" if fit.static_measured else "extrapolated below the data's band",
         }
         text = mount_to_toml(fit.mount, header, info)
     if plot is not None:
@@ -153,6 +158,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"max relative error {100 * fit.max_rel_error:.3f} % (rms {100 * fit.rms_rel_error:.3f} %) over "
           f"{fit.band_hz[0]:g}-{fit.band_hz[1]:g} Hz with {fit.terms} terms; passive: K'' >= 0 at every frequency "
           f"(non-negative coefficients) and checked at the data: {'yes' if fit.passive else 'no'}")
+    print(f"note: {fit.static_note}")
     if out is not None:
         print(f"wrote {out}")
     if plot is not None:

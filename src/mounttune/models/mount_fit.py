@@ -146,6 +146,17 @@ class MountFit:
     grid_hz: NDArray[np.float64]
     relaxation_hz: tuple[float, ...]
     band_hz: tuple[float, float]
+    static_measured: bool = False
+
+    @property
+    def static_note(self) -> str:
+        """Where k0 = K*(0), the mount's static stiffness (what the mount sag uses), comes from."""
+        if self.static_measured:
+            return f"k0 = {self.mount.k0:.6g} N/m is the measured static stiffness given (--static-stiffness); the fit kept it"
+        f0, k_low = float(self.freqs_hz[0]), float(self.measured[0].real)
+        return (f"k0 = K*(0) = {self.mount.k0:.6g} N/m is an extrapolation below the data's lowest frequency "
+                f"({f0:g} Hz, where K' = {k_low:.6g} N/m): the study's mount sag m3·g/k0 uses it, so give a measured "
+                "static stiffness with --static-stiffness where one exists")
 
     @property
     def max_rel_error(self) -> float:
@@ -179,6 +190,7 @@ def fit_generalised_maxwell(
     per_decade: int | None = None,
     parallel_damper: bool = True,
     l1: float = 0.0,
+    static_stiffness: float | None = None,
 ) -> MountFit:
     """Fit a passive generalised Maxwell mount with at most ``terms`` elements to ``data``.
 
@@ -191,6 +203,8 @@ def fit_generalised_maxwell(
         fit with the smallest maximum relative error.
     parallel_damper : fit the dashpot c0 (else c0 = 0, the classical generalised Maxwell model).
     l1 : weight of an L1 term λ·Σ g_i/|K*|_median on the element stiffnesses (0: none), for extra sparsity.
+    static_stiffness : a measured static stiffness K*(0) (N/m, > 0): k0 is held at it and the other
+        coefficients fitted (None: k0 is fitted too, an extrapolation below the data's lowest frequency).
 
     Returns
     -------
@@ -201,10 +215,12 @@ def fit_generalised_maxwell(
     import scipy.optimize  # with cvxpy, on first use: `mounttune fit-mount --help` needs neither
 
     if per_decade is None:
-        fits = [fit_generalised_maxwell(data, terms, fmin, fmax, pd, parallel_damper, l1) for pd in (4, 6, 8)]
+        fits = [fit_generalised_maxwell(data, terms, fmin, fmax, pd, parallel_damper, l1, static_stiffness) for pd in (4, 6, 8)]
         return min(fits, key=lambda fit: fit.max_rel_error)
     if isinstance(terms, bool) or not isinstance(terms, (int, np.integer)) or terms < 0:
         raise InputError("--terms", terms, "be a whole number >= 0")
+    if static_stiffness is not None and not (math.isfinite(static_stiffness) and static_stiffness > 0):
+        raise InputError("--static-stiffness", static_stiffness, "be a finite number > 0 N/m")
     f_all = data.freqs_hz
     lo = float(f_all[0]) if fmin is None else float(fmin)
     hi = float(f_all[-1]) if fmax is None else float(fmax)
@@ -231,6 +247,9 @@ def fit_generalised_maxwell(
     basis = np.stack(cols, axis=1) * scale  # (F, P): unknowns y ≥ 0, K* = basis @ y
     a_mat = np.concatenate([(basis.real / weight[:, None]), (basis.imag / weight[:, None])])
     b_vec = np.concatenate([kstar.real / weight, kstar.imag / weight])
+    held = None if static_stiffness is None else float(static_stiffness) / scale  # k0 in the unknowns' scale
+    if held is not None:
+        b_vec = b_vec - a_mat[:, 0] * held  # fit what the held k0 leaves; its column stays out of every support
     nfix = 2 if parallel_damper else 1
     npar = basis.shape[1]
     contribution = np.max(np.abs(basis) / np.abs(kstar)[:, None], axis=0)  # per unit y
@@ -265,6 +284,7 @@ def fit_generalised_maxwell(
         return float(np.sum((a_mat @ sol - b_vec) ** 2))
 
     active = np.ones(npar, dtype=bool)
+    active[0] = held is None
     sol = solve(active)  # the convex fit on the whole grid (with the L1 term if asked)
     active[nfix:] = sol[nfix:] * contribution[nfix:] > _NEGLIGIBLE
     exact, _ = screen(active)  # the exact zeros of that support (no interior-point residue)
@@ -284,8 +304,11 @@ def fit_generalised_maxwell(
     keep[nfix:] &= sol[nfix:] * contribution[nfix:] > _NEGLIGIBLE
     if not np.array_equal(keep, active):
         sol = polish(screen(keep)[0], keep)
+    if held is not None:
+        sol = sol.copy()
+        sol[0] = held
     y_si = sol * scale
-    k0 = float(y_si[0])
+    k0 = float(y_si[0]) if held is None else float(static_stiffness)  # type: ignore[arg-type]
     c0 = float(y_si[1] / (2 * np.pi * f[0])) if parallel_damper else 0.0
     rel = [float(g) for g in grid[keep[nfix:]]]
     elements = tuple((float(g), float(g / (2 * np.pi * fr))) for g, fr in zip(y_si[nfix:][keep[nfix:]], rel))
@@ -300,6 +323,7 @@ def fit_generalised_maxwell(
         grid_hz=grid,
         relaxation_hz=tuple(rel),
         band_hz=(float(f[0]), float(f[-1])),
+        static_measured=held is not None,
     )
 
 

@@ -17,10 +17,13 @@ __all__ = ["render_page", "reprefix", "write_page"]
 def render_page(template: str, context: dict[str, Any]) -> str:
     """The HTML of ``template`` (in ``mounttune/report/templates``) for ``context``.
 
-    ``context["figures"]`` is a list of dicts whose ``svg`` is trusted SVG text (marked safe).
+    ``context["figures"]`` is a list of dicts whose ``svg`` is trusted SVG text (marked safe). The
+    templates' filters ``print_table`` and ``figure_svg`` are :mod:`.printable`'s.
     """
     import jinja2
     from markupsafe import Markup
+
+    from .printable import figure_svg, print_table
 
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("mounttune.report", "templates"),
@@ -29,6 +32,8 @@ def render_page(template: str, context: dict[str, Any]) -> str:
         trim_blocks=True,
         lstrip_blocks=True,
     )
+    env.filters["print_table"] = print_table
+    env.filters["figure_svg"] = figure_svg
     ctx = dict(context)
     ctx["figures"] = [dict(f, svg=Markup(f["svg"])) for f in context.get("figures", [])]
     return env.get_template(template).render(**ctx)

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import datetime
 import os
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import MounttuneError
 from .files import temporary_path
 
-__all__ = ["BrowserMissing", "find_chromium", "print_pdf"]
+if TYPE_CHECKING:
+    from playwright.sync_api import PdfMargins
+
+__all__ = ["BrowserMissing", "find_chromium", "page_templates", "print_pdf"]
 
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "chrome")
+MARGIN: "PdfMargins" = {"top": "18mm", "bottom": "16mm", "left": "12mm", "right": "12mm"}
+"""Page margins, as the reports' ``@page`` rule has them; the header and footer are printed inside the top and bottom ones."""
+_BAND = 'style="font-family: DejaVu Sans, sans-serif; font-size: 8px; color: #555; width: 100%; margin: 0 12mm; display: flex; justify-content: space-between;"'
 
 
 class BrowserMissing(MounttuneError):
@@ -38,8 +46,16 @@ def find_chromium() -> str:
     return found
 
 
+def page_templates(printed: datetime.date) -> tuple[str, str]:
+    """Chromium's header and footer templates: the page's title and the date printed on top, "page n of N" below."""
+    header = f'<div {_BAND}><span class="title"></span><span>printed {printed.isoformat()}</span></div>'
+    footer = f'<div {_BAND}><span>mounttune</span><span>page <span class="pageNumber"></span> of <span class="totalPages"></span></span></div>'
+    return header, footer
+
+
 def print_pdf(html: str, path: Path) -> Path:
-    """Print ``html`` to ``path`` (A4, backgrounds) with headless Chromium, atomically."""
+    """Print ``html`` to ``path`` (A4, backgrounds, the print stylesheet) with headless Chromium, atomically;
+    every page carries the report's title, the date printed and its page number (:func:`page_templates`)."""
     from playwright.sync_api import Error, sync_playwright
 
     exe = find_chromium()
@@ -51,7 +67,9 @@ def print_pdf(html: str, path: Path) -> Path:
                 page = browser.new_page()
                 page.route("**/*", lambda route: route.abort() if not route.request.url.startswith(("data:", "about:")) else route.continue_())
                 page.set_content(html, wait_until="load")
-                page.pdf(path=str(tmp), format="A4", print_background=True, margin={"top": "12mm", "bottom": "12mm", "left": "10mm", "right": "10mm"})
+                header, footer = page_templates(datetime.date.today())
+                page.pdf(path=str(tmp), format="A4", print_background=True, margin=MARGIN, display_header_footer=True,
+                         header_template=header, footer_template=footer)
             finally:
                 browser.close()
         os.replace(tmp, path)

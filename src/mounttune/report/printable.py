@@ -6,9 +6,11 @@ every column: transposed (one column per row of the screen table) when the table
 than columns, then split into parts of as many columns as fit, the key columns repeated in each.
 :func:`figure_svg` gives an inline SVG figure ``role="img"``, an ``aria-label`` and a ``<title>``.
 
-Widths are estimated from the text (characters of each cell's longest unbreakable piece at the
-print font, ``CHAR_PX`` per character): the tables are the reports' own, one header row, no
-``colspan``/``rowspan`` (a table outside that shape gets the scroll container only).
+A table's print width is estimated as the sum of its columns' min-content widths (each cell's
+longest unbreakable piece in the print font, from the font's character widths): a table wider than
+the page by that estimate cannot be laid out on it without losing columns. Header cells get a ``<wbr>`` after each
+underscore (``suspension_<wbr>travel``) on screen and in print. The tables are the reports' own: one
+header row, no ``colspan``/``rowspan`` (a table outside that shape gets the scroll container only).
 """
 
 from __future__ import annotations
@@ -21,20 +23,27 @@ from markupsafe import Markup
 
 __all__ = ["PRINT_WIDTH_PX", "figure_svg", "print_table"]
 
-PRINT_WIDTH_PX = 680.0
-"""Width a print table may take (px at 96 dpi): the A4 text width (210 mm − 2 × 12 mm margins ≈ 703 px), less a margin for the estimate."""
-CHAR_PX = 6.3
-"""Mean character width of the print table font (8 pt DejaVu Sans ≈ 0.59 em), px."""
-CELL_PAD_PX = 9.0
-"""Horizontal padding and border of a print table cell, px."""
-HEADER_CHARS = 8
-"""Header cells wrap (print CSS: ``overflow-wrap: anywhere``): their width counts at most this many characters."""
-TEXT_CHARS = 10
-"""Text cells wrap at spaces (in print anywhere, last): their width counts their longest word, at most this many characters."""
+PRINT_WIDTH_PX = 695.0
+"""Width a print table may take (px at 96 dpi): the A4 text width (210 mm − 2 × 12 mm margins ≈ 703 px), less about 1 % for the estimate (its error on the reports: within 1 %)."""
+EM_PX = 7.5 * 96 / 72
+"""The print table font size (7.5 pt, report templates), px."""
+CELL_PAD_PX = 12.0
+"""Horizontal padding (2 × 0.5 em) and border of a print table cell, px."""
+BOLD = 1.1
+"""Width of bold (header) text over regular text, DejaVu Sans Bold against Book (≈ 1.08–1.12)."""
+_ADVANCE = {  # DejaVu Sans Book advance widths, units of 1/2048 em (the font's hmtx table)
+    **dict.fromkeys("0123456789", 1303), "a": 1255, "b": 1300, "c": 1126, "d": 1300, "e": 1260, "f": 721, "g": 1300,
+    "h": 1298, "i": 569, "j": 569, "k": 1186, "l": 569, "m": 1995, "n": 1298, "o": 1253, "p": 1300, "q": 1300, "r": 842,
+    "s": 1067, "t": 803, "u": 1298, "v": 1212, "w": 1675, "x": 1212, "y": 1212, "z": 1075, " ": 651, ".": 651, ",": 651,
+    ":": 690, ";": 690, "(": 799, ")": 799, "_": 1024, "-": 739, "%": 1948, "/": 690, "·": 651, "×": 1716, "≤": 1716,
+    "²": 821, "³": 821, "+": 1716, "=": 1716, "−": 1716, "–": 1024, "σ": 1300,
+}
+_OTHER = 1450  # uppercase and every other character: about an uppercase letter's width
 
 _CELL = re.compile(r"<(th|td)\b([^>]*)>(.*?)</\1>", re.S)
 _ROW = re.compile(r"<tr\b[^>]*>(.*?)</tr>", re.S)
 _TAGS = re.compile(r"<[^>]+>")
+_HEADER = re.compile(r"<th\b([^>]*)>(.*?)</th>", re.S)
 
 
 @dataclass(frozen=True)
@@ -45,17 +54,23 @@ class _Cell:
 
     @property
     def text(self) -> str:
-        return html.unescape(_TAGS.sub(" ", self.inner.replace("<br>", " "))).strip()
+        return html.unescape(_TAGS.sub(lambda m: "" if m.group(0) == "<wbr>" else " ", self.inner)).strip()
 
-    def chars(self) -> int:
-        """Characters of the cell's widest unbreakable piece, as laid out in print."""
+    def width(self, bold: bool) -> float:
+        """Width (px) of the cell's widest unbreakable piece, its min-content width in print: a number
+        cell's widest line (td.num does not wrap), a header's longest word or underscore-separated
+        piece (headers get a ``<wbr>`` after each underscore), another cell's longest word."""
         text = self.text
-        if not text:
-            return 1
-        if "num" in self.classes.split():  # numbers do not wrap (td.num: white-space: nowrap)
-            return max(len(line) for line in _TAGS.sub("\n", self.inner.replace("<br>", "\n")).split("\n"))
-        longest = max(len(w) for w in text.split())
-        return min(longest, HEADER_CHARS if self.tag == "th" else TEXT_CHARS)
+        if "num" in self.classes.split():
+            pieces = [html.unescape(_TAGS.sub("", line)).strip() for line in self.inner.split("<br>")]
+        else:
+            pieces = (re.sub(r"_", "_ ", text) if self.tag == "th" else text).split()
+        return max((_text_px(p) for p in pieces), default=0.0) * (BOLD if bold else 1.0) + CELL_PAD_PX
+
+
+def _text_px(text: str) -> float:
+    """Width (px) of ``text`` in the print table font."""
+    return sum(_ADVANCE.get(ch, _OTHER) for ch in text) / 2048 * EM_PX
 
 
 def _attr(attrs: str, name: str) -> str:
@@ -83,12 +98,18 @@ def _parse(table: str) -> tuple[str, str, list[list[_Cell]], list[list[_Cell]]] 
 
 
 def _width(columns: list[list[_Cell]]) -> float:
-    return sum(max(c.chars() for c in col) * CHAR_PX + CELL_PAD_PX for col in columns)
+    """Estimated min-content width (px) of a table of ``columns`` (each its header cell first, bold)."""
+    return sum(max([col[0].width(True)] + [c.width(False) for c in col[1:]]) for col in columns)
 
 
 def _breakable(inner: str) -> str:
     """Header HTML with a break opportunity after each underscore of its text (not inside tags)."""
-    return re.sub(r"(_)(?![^<]*>)", r"\1<wbr>", inner)
+    return re.sub(r"(_)(?![^<]*>)(?!<wbr>)", r"\1<wbr>", inner)
+
+
+def _breakable_headers(table: str) -> str:
+    """``table`` with :func:`_breakable` applied to every header cell."""
+    return _HEADER.sub(lambda m: f"<th{m.group(1)}>{_breakable(m.group(2))}</th>", table)
 
 
 def _render(table_id: str, caption: str, columns: list[list[_Cell]], key: int) -> str:
@@ -110,19 +131,20 @@ def _render(table_id: str, caption: str, columns: list[list[_Cell]], key: int) -
 
 
 def _parts(columns: list[list[_Cell]], key: int, width: float) -> list[list[list[_Cell]]]:
-    """The non-key columns in consecutive groups that fit ``width`` with the key columns beside each."""
+    """The non-key columns in as few consecutive groups as fit ``width`` with the key columns beside
+    each, as even in number as they can be (a lone last column reads as an accident)."""
     keys, rest = columns[:key], columns[key:]
     room = width - _width(keys)
-    parts: list[list[list[_Cell]]] = []
-    current: list[list[_Cell]] = []
+    greedy: list[list[list[_Cell]]] = [[]]
     for col in rest:
-        if current and _width(current + [col]) > room:
-            parts.append(keys + current)
-            current = []
-        current.append(col)
-    if current:
-        parts.append(keys + current)
-    return parts
+        if greedy[-1] and _width(greedy[-1] + [col]) > room:
+            greedy.append([])
+        greedy[-1].append(col)
+    n = len(greedy)
+    size = -(-len(rest) // n)
+    even = [rest[i : i + size] for i in range(0, len(rest), size)]
+    groups = even if len(even) == n and all(_width(g) <= room for g in even) else greedy
+    return [keys + g for g in groups]
 
 
 def print_table(table: str, key: int = 1, width: float = PRINT_WIDTH_PX) -> Markup:
@@ -145,7 +167,7 @@ def print_table(table: str, key: int = 1, width: float = PRINT_WIDTH_PX) -> Mark
         ``<div class="wide screen-only">`` and its print parts in a ``<div class="print-only">``,
         ids ``<id>-print-<n>``, no ``data-*`` attributes or ``title`` tooltips.
     """
-    table = str(table)  # a Markup would escape what is joined to it
+    table = _breakable_headers(str(table))  # str: a Markup would escape what is joined to it
     parsed = _parse(table)
     if parsed is None:
         return Markup(f'<div class="wide">{table}</div>')

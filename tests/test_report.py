@@ -439,6 +439,11 @@ def test_report_in_headless_chromium(results, chromium: str, tmp_path: Path) -> 
             links = page.eval_on_selector_all("a[href]", "els => els.map(e => e.getAttribute('href'))")
             missing = [h for h in links if not h.startswith("#") or page.query_selector(h) is None]
             images = page.eval_on_selector_all("svg image", "els => els.map(e => e.getBBox().width)")
+            labels = page.eval_on_selector_all(
+                "figure[data-figure] svg",
+                "els => els.map(e => [e.getAttribute('role'), e.getAttribute('aria-label'),"
+                " (e.querySelector(':scope > title') || {}).textContent, e.closest('section').querySelector('h2').textContent])",
+            )
             limit_curve = page.evaluate(
                 "() => [JSON.parse(document.getElementById('figure-data').textContent)['fig-pareto'].limit,"
                 " document.querySelector('figure[data-figure=\"fig-pareto\"] svg').textContent.includes('active limit (exact LQ'),"
@@ -453,6 +458,7 @@ def test_report_in_headless_chromium(results, chromium: str, tmp_path: Path) -> 
     assert {f[0] for f in figures} == {"fig-pareto", "fig-frf", "fig-jump", "fig-sine10", "fig-sine15"}
     assert all(w > 100 and h > 100 for _, w, h in figures), figures
     assert images and all(w > 0 for w in images)  # rasterised clouds and bands are drawn
+    assert labels and all(role == "img" and label == title == heading for role, label, title, heading in labels), labels
     assert len(rows) == len(expected_chosen(front)) + len(front["baselines"])
     assert len(links) >= 8 and missing == []
     assert shot.stat().st_size > 10_000
@@ -471,6 +477,9 @@ def test_pdf(results, chromium: str, tmp_path: Path) -> None:
     pdf = target.with_suffix(".pdf")
     assert pdf.read_bytes()[:5] == b"%PDF-" and pdf.stat().st_size > 50_000
     assert p.stdout.strip().splitlines()[-1] == f"report: {target}"
+    if shutil.which("pdftotext"):  # every page numbered "page n of N" (tests/test_report_print.py checks every report kind)
+        pages = subprocess.run(["pdftotext", "-layout", str(pdf), "-"], capture_output=True, text=True, check=True).stdout.split("\f")[:-1]
+        assert len(pages) >= 2 and all(f"page {n} of {len(pages)}" in t for n, t in enumerate(pages, 1))
 
 
 def test_pdf_without_chromium_is_one_line(results, tmp_path: Path) -> None:

@@ -8,8 +8,8 @@ with ``--pdf`` (the pareto kinds through ``mounttune report DIR --pdf``).
 
 References independent of the report code: headless Chromium's layout (playwright on the system
 Chromium) for what a reader sees, and poppler's ``pdftotext`` for what the PDF holds: every column
-header of every table of the HTML (on screen; read by the browser) must be in the PDF text after
-that table's caption and before the next table's, and every page must carry "page n of N".
+header of every table of the HTML (on screen; read by the browser) must be in the PDF text of the
+pages from that table's caption to the next table's, and every page must carry "page n of N".
 First-screen screenshots of each kind are kept in tests/artifacts/screens/ (ignored by git).
 """
 
@@ -108,14 +108,14 @@ def _cells(text: str) -> list[list[str]]:
 
 def test_a_table_that_fits_the_page_is_only_put_in_a_scroll_box() -> None:
     t = _table(3, 4)
-    assert str(print_table(t)) == f'<div class="wide">{t}</div>'
+    assert str(print_table(t)) == '<div class="wide">' + t.replace("column_", "column_<wbr>") + "</div>"  # headers may wrap at "_"
 
 
 def test_a_wide_table_with_few_rows_is_transposed_for_print_every_cell_kept() -> None:
     t = _table(3, 30)
     out = str(print_table(t))
     screen, printed = out.split('<div class="print-only">')
-    assert t in screen and 'class="wide screen-only"' in screen
+    assert t.replace("column_", "column_<wbr>") in screen and 'class="wide screen-only"' in screen
     assert "data-value" not in printed and printed.count("<table") == 1 and '<table id="t-print-1"' in printed
     rows = _cells(printed)
     assert rows[0] == ["column_0", "row 0", "row 1", "row 2"]  # one column per screen row
@@ -232,16 +232,19 @@ def test_pdf_holds_every_column_header_and_numbers_every_page(report, browser, k
         title = page.title()
     finally:
         page.close()
-    # content-stream order keeps each cell's lines together; whitespace (wrapping) is ignored
-    text = _flat(_pdftotext(pdf, "-raw"))
-    starts, at = [], 0
+    # per page: content-stream order keeps a cell's lines together (whitespace, i.e. wrapping, is
+    # ignored) but not a table's cells after its caption, so a table's headers are looked for on the
+    # pages from its caption's to the next table's caption's
+    raw = [_flat(t) for t in _pdftotext(pdf, "-raw").split("\f")]
+    first, at = [], 0
     for tid, caption, _ in tables:
-        at = text.find(_flat(caption), at)
+        at = next((n for n in range(at, len(raw)) if _flat(caption) in raw[n]), -1)
         assert at >= 0, f"the caption of {tid} is not in the PDF"
-        starts.append(at)
+        first.append(at)
     missing = []
-    for (tid, _, headers), start, end in zip(tables, starts, starts[1:] + [len(text)]):
-        missing += [(tid, h) for h in headers if _flat(h) not in text[start:end]]
+    for (tid, _, headers), p0, p1 in zip(tables, first, first[1:] + [len(raw) - 1]):
+        text = "".join(raw[p0 : p1 + 1])
+        missing += [(tid, h) for h in headers if _flat(h) not in text]
     assert len(tables) >= 2 and missing == []
     pages = _pdftotext(pdf, "-layout").split("\f")
     assert pages[-1].strip() == ""  # pdftotext ends every page with a form feed

@@ -166,6 +166,15 @@ def print_table(table: str, key: int = 1, width: float = PRINT_WIDTH_PX) -> Mark
         ``<div class="wide">`` around the table when it fits a page; otherwise the table in a
         ``<div class="wide screen-only">`` and its print parts in a ``<div class="print-only">``,
         ids ``<id>-print-<n>``, no ``data-*`` attributes or ``title`` tooltips.
+
+    Examples
+    --------
+    >>> t = ('<table id="t"><caption>C</caption><thead><tr><th>design</th>'
+    ...      + "".join(f"<th>metric_{j}</th>" for j in range(40)) + "</tr></thead><tbody><tr><td>knee</td>"
+    ...      + "".join(f'<td class="num">{j}.000</td>' for j in range(40)) + "</tr></tbody></table>")
+    >>> out = str(print_table(t))
+    >>> out.count("<table"), 'id="t-print-1"' in out, "one column per row" in out
+    (2, True, True)
     """
     table = _breakable_headers(str(table))  # str: a Markup would escape what is joined to it
     parsed = _parse(table)
@@ -191,8 +200,26 @@ def print_table(table: str, key: int = 1, width: float = PRINT_WIDTH_PX) -> Mark
 
 
 def figure_svg(svg: str, title: str) -> Markup:
-    """``svg`` (an inline ``<svg>`` element's text) with ``role="img"``, ``aria-label`` and a first-child
-    ``<title>`` of ``title`` on its root element; attributes or a title it already has are kept."""
+    """An inline SVG figure labelled for assistive technology.
+
+    Parameters
+    ----------
+    svg : str
+        The text of one ``<svg>`` element (trusted: the report's own figures).
+    title : str
+        The figure's title (plain text, escaped here).
+
+    Returns
+    -------
+    Markup
+        ``svg`` with ``role="img"``, ``aria-label`` and a first-child ``<title>`` on its root
+        element; attributes or a title it already has are kept.
+
+    Examples
+    --------
+    >>> str(figure_svg('<svg width="10pt"><g/></svg>', "Pareto front"))
+    '<svg width="10pt" role="img" aria-label="Pareto front"><title>Pareto front</title><g/></svg>'
+    """
     svg = str(svg)  # a Markup would escape what is joined to it
     m = re.search(r"<svg\b[^>]*>", svg)
     if m is None:

@@ -128,7 +128,7 @@ def test_a_wide_table_with_many_rows_is_split_with_its_key_columns_repeated() ->
     t = _table(40, 30)
     printed = str(print_table(t, key=1)).split('<div class="print-only">')[1]
     parts = re.findall(r"<table .*?</table>", printed, re.S)
-    assert len(parts) >= 2 and all(f"part {n} of {len(parts)}" in p for n, p in enumerate(parts, 1))
+    assert len(parts) >= 2 and all(f"in {len(parts)} parts, each with the column_0 column: part {n}." in p for n, p in enumerate(parts, 1))
     seen: list[str] = []
     for p in parts:
         rows = _cells(p)

@@ -173,7 +173,7 @@ def print_table(table: str, key: int = 1, width: float = PRINT_WIDTH_PX) -> Mark
     ...      + "".join(f"<th>metric_{j}</th>" for j in range(40)) + "</tr></thead><tbody><tr><td>knee</td>"
     ...      + "".join(f'<td class="num">{j}.000</td>' for j in range(40)) + "</tr></tbody></table>")
     >>> out = str(print_table(t))
-    >>> out.count("<table"), 'id="t-print-1"' in out, "one column per row" in out
+    >>> out.count("<table"), 'id="t-print-1"' in out, "one column per row of the screen table" in out
     (2, True, True)
     """
     table = _breakable_headers(str(table))  # str: a Markup would escape what is joined to it
@@ -184,18 +184,20 @@ def print_table(table: str, key: int = 1, width: float = PRINT_WIDTH_PX) -> Mark
     columns = [[header[0][j]] + [r[j] for r in body] for j in range(len(header[0]))]
     if _width(columns) <= width:
         return Markup(f'<div class="wide">{table}</div>')
-    note = "the screen table"
-    if len(body) < len(columns) - key:  # fewer rows than columns: one column per row reads better
+    transposed = len(body) < len(columns) - key  # fewer rows than columns: one column per row reads better
+    if transposed:
         name = " / ".join(c.text for c in header[0][:key])
         first = [_Cell("th", "", html.escape(name))] + [col[0] for col in columns[key:]]
         columns = [first] + [[_Cell("th", "", "<br>".join(c.inner for c in r[:key]))] + r[key:] for r in body]
         key = 1
-        note = "the screen table transposed (one column per row)"
     parts = _parts(columns, key, width)
     out = []
     for n, part in enumerate(parts, 1):
-        where = f"{note}, part {n} of {len(parts)}" if len(parts) > 1 else note
-        out.append(_render(f"{table_id}-print-{n}", f"{caption} <span class=\"print-note\">(For print: {where}.)</span>", part, key))
+        how = ["transposed, one column per row of the screen table"] if transposed else []
+        if len(parts) > 1:
+            how.append(f"in {len(parts)} parts, each with the {html.escape(part[0][0].text)} column: part {n}")
+        note = f' <span class="print-note">(Printed {", ".join(how)}.)</span>' if how else ""
+        out.append(_render(f"{table_id}-print-{n}", caption + note, part, key))
     return Markup(f'<div class="wide screen-only">{table}</div>\n<div class="print-only">\n' + "\n".join(out) + "\n</div>")
 
 

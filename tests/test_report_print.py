@@ -108,14 +108,14 @@ def _cells(text: str) -> list[list[str]]:
 
 def test_a_table_that_fits_the_page_is_only_put_in_a_scroll_box() -> None:
     t = _table(3, 4)
-    assert str(print_table(t)) == '<div class="wide">' + t.replace("column_", "column_<wbr>") + "</div>"  # headers may wrap at "_"
+    assert str(print_table(t)) == f'<div class="wide">{t}</div>'
 
 
 def test_a_wide_table_with_few_rows_is_transposed_for_print_every_cell_kept() -> None:
     t = _table(3, 30)
     out = str(print_table(t))
     screen, printed = out.split('<div class="print-only">')
-    assert t.replace("column_", "column_<wbr>") in screen and 'class="wide screen-only"' in screen
+    assert t in screen and 'class="wide screen-only"' in screen
     assert "data-value" not in printed and printed.count("<table") == 1 and '<table id="t-print-1"' in printed
     rows = _cells(printed)
     assert rows[0] == ["column_0", "row 0", "row 1", "row 2"]  # one column per screen row

@@ -8,8 +8,9 @@ than columns, then split into parts of as many columns as fit, the key columns r
 
 A table's print width is estimated as the sum of its columns' min-content widths (each cell's
 longest unbreakable piece in the print font, from the font's character widths): a table wider than
-the page by that estimate cannot be laid out on it without losing columns. Header cells get a ``<wbr>`` after each
-underscore (``suspension_<wbr>travel``) on screen and in print. The tables are the reports' own: one
+the page by that estimate cannot be laid out on it without losing columns. The screen table is left
+as rendered; a print copy's header cells get a ``<wbr>`` after each underscore
+(``suspension_<wbr>travel``). The tables are the reports' own: one
 header row, no ``colspan``/``rowspan`` (a table outside that shape gets the scroll container only).
 """
 
@@ -43,7 +44,6 @@ _OTHER = 1450  # uppercase and every other character: about an uppercase letter'
 _CELL = re.compile(r"<(th|td)\b([^>]*)>(.*?)</\1>", re.S)
 _ROW = re.compile(r"<tr\b[^>]*>(.*?)</tr>", re.S)
 _TAGS = re.compile(r"<[^>]+>")
-_HEADER = re.compile(r"<th\b([^>]*)>(.*?)</th>", re.S)
 
 
 @dataclass(frozen=True)
@@ -56,15 +56,15 @@ class _Cell:
     def text(self) -> str:
         return html.unescape(_TAGS.sub(lambda m: "" if m.group(0) == "<wbr>" else " ", self.inner)).strip()
 
-    def width(self, bold: bool) -> float:
+    def width(self, bold: bool, wbr: bool) -> float:
         """Width (px) of the cell's widest unbreakable piece, its min-content width in print: a number
-        cell's widest line (td.num does not wrap), a header's longest word or underscore-separated
-        piece (headers get a ``<wbr>`` after each underscore), another cell's longest word."""
+        cell's widest line (td.num does not wrap), a header's longest word (with ``wbr``, as in a
+        print copy: its longest underscore-separated piece), another cell's longest word."""
         text = self.text
         if "num" in self.classes.split():
             pieces = [html.unescape(_TAGS.sub("", line)).strip() for line in self.inner.split("<br>")]
         else:
-            pieces = (re.sub(r"_", "_ ", text) if self.tag == "th" else text).split()
+            pieces = (re.sub(r"_", "_ ", text) if wbr and self.tag == "th" else text).split()
         return max((_text_px(p) for p in pieces), default=0.0) * (BOLD if bold else 1.0) + CELL_PAD_PX
 
 
@@ -97,19 +97,15 @@ def _parse(table: str) -> tuple[str, str, list[list[_Cell]], list[list[_Cell]]] 
     return _attr(table[: table.index(">")], "id"), caption.group(1).strip(), header, body
 
 
-def _width(columns: list[list[_Cell]]) -> float:
-    """Estimated min-content width (px) of a table of ``columns`` (each its header cell first, bold)."""
-    return sum(max([col[0].width(True)] + [c.width(False) for c in col[1:]]) for col in columns)
+def _width(columns: list[list[_Cell]], wbr: bool = True) -> float:
+    """Estimated min-content width (px) of a table of ``columns`` (each its header cell first, bold);
+    ``wbr``: its headers may break after an underscore (a print copy's)."""
+    return sum(max([col[0].width(True, wbr)] + [c.width(False, wbr) for c in col[1:]]) for col in columns)
 
 
 def _breakable(inner: str) -> str:
     """Header HTML with a break opportunity after each underscore of its text (not inside tags)."""
     return re.sub(r"(_)(?![^<]*>)(?!<wbr>)", r"\1<wbr>", inner)
-
-
-def _breakable_headers(table: str) -> str:
-    """``table`` with :func:`_breakable` applied to every header cell."""
-    return _HEADER.sub(lambda m: f"<th{m.group(1)}>{_breakable(m.group(2))}</th>", table)
 
 
 def _render(table_id: str, caption: str, columns: list[list[_Cell]], key: int) -> str:
@@ -176,13 +172,13 @@ def print_table(table: str, key: int = 1, width: float = PRINT_WIDTH_PX) -> Mark
     >>> out.count("<table"), 'id="t-print-1"' in out, "one column per row of the screen table" in out
     (2, True, True)
     """
-    table = _breakable_headers(str(table))  # str: a Markup would escape what is joined to it
+    table = str(table)  # a Markup would escape what is joined to it
     parsed = _parse(table)
     if parsed is None:
         return Markup(f'<div class="wide">{table}</div>')
     table_id, caption, header, body = parsed
     columns = [[header[0][j]] + [r[j] for r in body] for j in range(len(header[0]))]
-    if _width(columns) <= width:
+    if _width(columns, wbr=False) <= width:
         return Markup(f'<div class="wide">{table}</div>')
     transposed = len(body) < len(columns) - key  # fewer rows than columns: one column per row reads better
     if transposed:

@@ -584,3 +584,14 @@ def test_fit_mount_says_k0_is_extrapolated_and_holds_a_measured_static_stiffness
     assert "note: k0 = K*(0) = " in text.stdout
     bad = cli("fit-mount", str(RUBBER), "--static-stiffness", "-5")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--static-stiffness" in bad.stderr
+
+
+@pytest.mark.parametrize("flag", ["--out", "--plot"])
+def test_fit_mount_refuses_to_overwrite_its_measured_data(cli, tmp_path: Path, flag: str) -> None:
+    """Found by the hostile-input audit: `fit-mount DATA.csv --out DATA.csv` replaced the measurement."""
+    data = tmp_path / "data.csv"
+    data.write_bytes(RUBBER.read_bytes())
+    res = cli("fit-mount", str(data), flag, str(data))
+    assert res.returncode == 2 and res.stderr.count("\n") == 1
+    assert f"{flag} must not be the measured data file" in res.stderr
+    assert data.read_bytes() == RUBBER.read_bytes()

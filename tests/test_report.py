@@ -823,3 +823,15 @@ def test_semi_active_without_a_report_or_a_feasible_front_is_refused(tmp_path: P
     p = mounttune("report", str(tmp_path / "o"), "--semi-active", "--out", str(tmp_path / "r.html"))
     _one_line_exit_2(p, "--semi-active", "feasible front")
     assert not (tmp_path / "r.html").exists()
+
+
+@pytest.mark.parametrize("name", ["candidates.npz", "front.json", "study.toml", "decision.json"])
+def test_report_refuses_to_overwrite_the_folder_it_reads(results, name: str) -> None:
+    """Found by the hostile-input audit: `report DIR --out DIR/candidates.npz` replaced the folder's
+    candidates with HTML. Every file of the results set is refused, before any work, nothing changed."""
+    out, _, _ = results
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    p = mounttune("report", str(out), "--out", str(out / name), cwd=out.parent)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
+    assert p.stderr.startswith("mounttune: error: --out must not name a file of the results folder it reads"), p.stderr
+    assert {q.name: q.read_bytes() for q in out.iterdir() if q.is_file()} == before

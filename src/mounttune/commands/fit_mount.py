@@ -104,6 +104,10 @@ def _plot(fit: MountFit, path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     out = _check_output(args.out, "--out")
     plot = _check_output(args.plot, "--plot")
+    data_path = Path(args.data).resolve()
+    for flag, path in (("--out", out), ("--plot", plot)):
+        if path is not None and path.resolve() == data_path:
+            raise InputError(flag, str(path), "not be the measured data file (it would be overwritten)")
     if not (args.tolerance > 0):
         raise InputError("--tolerance", args.tolerance, "be a number > 0 (a relative error)")
     data = read_mount_csv(args.data)

@@ -44,6 +44,14 @@ def run(args: argparse.Namespace) -> int:
     if not target.parent.is_dir():
         raise InputError("--out", str(target), "be in an existing folder")
     pdf = target.with_suffix(".pdf") if args.pdf else None
+    from ..report.pareto import RESULT_FILES
+    from ..review.results import INPUT_FILES
+
+    # the report never replaces what it is built from (a results folder's own files, or their PDF twin)
+    own = {(res.folder / n).resolve() for n in RESULT_FILES + INPUT_FILES + ("trials.json", "trials.csv")}
+    for path in (target, pdf):
+        if path is not None and path.resolve() in own:
+            raise InputError("--out", args.out, f"not name a file of the results folder it reads ({path.name})")
     if pdf is not None:
         from ..report.pdf import find_chromium
 

@@ -33,13 +33,14 @@ spring and a damper in series), and the state space keeps its position as a firs
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Mapping, Sequence, Union
+from typing import Any, Literal, Mapping, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .linalg import batched_solve, stable_matrix
 from .polynomials import Poly, adjugate_columns, determinant
+from .straightline import Program, Tape
 
 __all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "steady_state_only", "Term", "Transfer", "Value"]
 
@@ -301,21 +302,30 @@ class Network:
 
         That holds for relative quantities: the order-0 part of the output must vanish when the
         network follows the road quasi-statically (DC gain zero). The topology, not the parameter
-        values, decides it, so it is checked on one regular design of the batch
-        (:meth:`representative_design`): a singular or NaN design elsewhere in the batch cannot
-        change the answer for the others.
+        values, decides it, so it is decided once per topology (cached, :func:`_structure`) on the
+        topology's *generic design*, every inertia, link value and output coefficient set to a
+        fixed value in [1, 2) (:meth:`_generic_flags`): no design of the batch, singular, NaN or
+        unstable, can change the answer for the others, and the check costs nothing per call.
         """
-        net = self.representative_design()
+        if not outputs:
+            return []
+        structure, _ = _structure(self, outputs, None)
+        return list(structure.stationary)
+
+    def _generic_flags(self, outputs: Sequence[Output]) -> list[bool]:
+        """:meth:`stationary_flags` computed on this network (scalar values, the generic design)."""
+        net = self
         springless = net.springless()
         free = np.zeros(len(net.coordinates), dtype=bool)
-        if springless:  # their rows of K are zero: the gain of the stiff ones (their positions are no outputs)
-            ri, _, _ = net._reduced_sets()
-            free[:] = True
-            free[ri] = False
-            g = np.zeros((len(net.coordinates), len(net.inputs)))
-            g[ri] = net._stiff_gain()
-        else:
-            g = net.quasi_static_gain()
+        with np.errstate(all="ignore"):
+            if springless:  # their rows of K are zero: the gain of the stiff ones (their positions are no outputs)
+                ri, _, _ = net._reduced_sets()
+                free[:] = True
+                free[ri] = False
+                g = np.zeros((len(net.coordinates), len(net.inputs)))
+                g[ri] = net._stiff_gain()
+            else:
+                g = net.quasi_static_gain()
         flags = []
         for out in outputs:
             res = np.zeros(len(self.inputs))
@@ -418,9 +428,21 @@ class Network:
         stationary : per output name, whether it has finite variance under white road velocity;
             by default computed by :meth:`stationary_flags`. Give it when the parameter values are
             symbolic (casadi), taken from a numeric design of the same topology.
+
+        Notes
+        -----
+        The cofactor expansion (:meth:`_transfer`) depends only on the topology: it is recorded once
+        per topology as a straight-line program (:mod:`mounttune.models.straightline`, cached by
+        :func:`_structure`) and replayed on the parameter values, bit for bit the same arithmetic.
         """
+        structure, values = _structure(self, outputs, road)
         with np.errstate(all="ignore"):  # NaN/inf parameters stay NaN/inf for their design, silently
-            return self._transfer(outputs, road, stationary)
+            den, nums = structure.polynomials(values)
+        if stationary is None:
+            flags = dict(zip((o.name for o in outputs), structure.stationary))
+        else:
+            flags = {o.name: bool(stationary[o.name]) for o in outputs}
+        return Transfer(Poly(den), {o.name: Poly(c) for o, c in zip(outputs, nums)}, flags, {o.name: o.unit for o in outputs})
 
     def _transfer(
         self, outputs: Sequence[Output], road: str | None = None, stationary: Mapping[str, bool] | None = None
@@ -618,6 +640,109 @@ class Network:
                 else:
                     raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
         return c, d, e
+
+
+# ----- structure of a network: cached per topology ---------------------------------------------
+_GOLDEN = 0.6180339887498949  # the generic design's values 1 + frac(k·φ) are distinct, in [1, 2)
+_STRUCTURES: dict[Any, "_Structure"] = {}
+_MAX_STRUCTURES = 256
+
+
+def _slots(net: Network, outputs: Sequence[Output], road: str | None) -> tuple[Any, list[Any]]:
+    """``(key, values)``: the topology of ``net`` with ``outputs`` and every parameter value replaced
+    by its slot number in ``values`` (inertias that are not structural zeros, link values, output
+    coefficients that are neither a link's value object nor the literal 1.0)."""
+    values: list[Any] = []
+    coords = []
+    for q, m in net.coordinates.items():
+        if _is_zero(m):
+            coords.append((q, -1))  # a structural zero: part of the topology
+        else:
+            coords.append((q, len(values)))
+            values.append(m)
+    links = []
+    by_identity: dict[int, int] = {}
+    for lk in net.links:
+        by_identity.setdefault(id(lk.value), len(values))
+        links.append((lk.kind, tuple(lk.a.items()), tuple(lk.b.items())))
+        values.append(lk.value)
+    outs = []
+    for out in outputs:
+        terms = []
+        for term in out.terms:
+            coef = term.coef
+            slot = by_identity.get(id(coef))  # a link's force: its value (the same object, alive)
+            if slot is None:
+                if type(coef) is float and coef == 1.0:
+                    slot = -1
+                else:
+                    slot = len(values)
+                    values.append(coef)
+            terms.append((tuple(term.point.items()), term.order, slot))
+        outs.append((out.name, tuple(terms)))
+    return (tuple(coords), tuple(net.inputs), road or net.inputs[0], tuple(links), tuple(outs)), values
+
+
+def _rebuild(key: Any, values: Sequence[Any]) -> tuple[Network, list[Output]]:
+    """The network and outputs of topology ``key`` with parameter values ``values`` (by slot)."""
+    coords, inputs, _, links, outs = key
+    net = Network({q: 0.0 if slot < 0 else values[slot] for q, slot in coords}, inputs)
+    first = sum(1 for _, slot in coords if slot >= 0)
+    net.links = [Link(f"link{i}", kind, dict(a), dict(b), values[first + i]) for i, (kind, a, b) in enumerate(links)]
+    outputs = [
+        Output(name, "", tuple(Term(dict(p), order, 1.0 if slot < 0 else values[slot]) for p, order, slot in terms))
+        for name, terms in outs
+    ]
+    return net, outputs
+
+
+def _structure(net: Network, outputs: Sequence[Output], road: str | None) -> tuple["_Structure", list[Any]]:
+    """The cached :class:`_Structure` of the topology of ``net`` with ``outputs``, and the values."""
+    key, values = _slots(net, outputs, road)
+    try:
+        found = _STRUCTURES.get(key)
+    except TypeError:  # an unhashable point coefficient: a structure of its own, not cached
+        return _Structure(key, len(values)), values
+    if found is None:
+        if len(_STRUCTURES) >= _MAX_STRUCTURES:
+            _STRUCTURES.pop(next(iter(_STRUCTURES)))
+        found = _STRUCTURES[key] = _Structure(key, len(values))
+    return found, values
+
+
+class _Structure:
+    """What depends on a network's topology only: its transfer polynomials as a straight-line
+    program, and the stationarity of its outputs (both formed on first use)."""
+
+    def __init__(self, key: Any, slots: int) -> None:
+        self.key = key
+        self.slots = slots
+        self._program: Program | None = None
+        self._stationary: tuple[bool, ...] | None = None
+
+    @property
+    def stationary(self) -> tuple[bool, ...]:
+        """Per output, :meth:`Network.stationary_flags` on the generic design."""
+        if self._stationary is None:
+            generic = [1.0 + ((k + 1) * _GOLDEN) % 1.0 for k in range(self.slots)]
+            net, outputs = _rebuild(self.key, generic)
+            self._stationary = tuple(net._generic_flags(outputs))
+        return self._stationary
+
+    @property
+    def program(self) -> Program:
+        """``program.function(values)`` → (denominator coefficients, numerator coefficients per output)."""
+        if self._program is None:
+            tape = Tape()
+            net, outputs = _rebuild(self.key, [tape.leaf() for _ in range(self.slots)])
+            tr = net._transfer(outputs, self.key[2], {o.name: True for o in outputs})
+            self._program = tape.compile((tr.den.c, tuple(tr.num[o.name].c for o in outputs)), "transfer")
+        return self._program
+
+    def polynomials(self, values: Sequence[Any]) -> tuple[tuple[Any, ...], tuple[tuple[Any, ...], ...]]:
+        """Coefficients (ascending; None for structural zeros) of Δ(s) and of each output's P_y(s)."""
+        den, nums = self.program.function(values)
+        return den, nums
 
 
 def _is_zero(value: object) -> bool:

@@ -1,0 +1,234 @@
+"""Straight-line programs: arithmetic recorded once on symbolic values, replayed as generated code.
+
+The transfer polynomials of a network (:meth:`mounttune.models.network.Network.transfer`) are
+formed by cofactor expansion with structural zeros tracked. Which products and sums that takes
+depends only on the network's topology, not on its parameter values, yet running the expansion
+with :class:`~mounttune.models.polynomials.Poly` objects costs thousands of Python calls per
+batch. So the expansion is run **once per topology** on :class:`Symbol` values: every ``+``,
+``−`` and ``×`` is recorded in a :class:`Tape`; constants are folded, unit factors and double
+negations dropped, common subexpressions shared, unused results dropped. :meth:`Tape.compile`
+turns the tape into one Python function of the parameter values, whose body is the recorded
+operations in order (``v7 = v3 * v5``), so that replaying it costs one bytecode-level operation
+per recorded one: it works on NumPy arrays over any batch shape, NumPy or Python scalars and
+casadi expressions alike.
+
+Exactness: every simplification is an IEEE identity (``x·1 = x``, ``x·(−1) = −x``,
+``x + (−y) = x − y``, ``(−x)·y = −(x·y)``, ``x + y = y + x``, ``x·y = y·x``), so the replay
+returns bit for bit what the recorded arithmetic returns on the same values, NaN and inf
+included. Products by a constant 0 are kept (``NaN·0`` is NaN, not 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+__all__ = ["Program", "Symbol", "Tape"]
+
+# node kinds
+_LEAF, _CONST, _ADD, _SUB, _MUL, _NEG = "leaf", "const", "+", "-", "*", "neg"
+
+
+class Symbol:
+    """A value on a :class:`Tape`: arithmetic on it records the operation and returns a new Symbol.
+
+    Python and NumPy real scalars mix in as constants. ``__array_ufunc__ = None`` makes NumPy
+    scalars defer to the reflected operators (``np.float64(2) * s`` is recorded, not turned into
+    an object array).
+    """
+
+    __slots__ = ("tape", "index")
+    __array_ufunc__ = None
+
+    def __init__(self, tape: "Tape", index: int) -> None:
+        self.tape = tape
+        self.index = index
+
+    def __add__(self, other: Any) -> "Symbol":
+        return self.tape.add(self, other)
+
+    def __radd__(self, other: Any) -> "Symbol":
+        return self.tape.add(other, self)
+
+    def __sub__(self, other: Any) -> "Symbol":
+        return self.tape.add(self, self.tape.neg(other))
+
+    def __rsub__(self, other: Any) -> "Symbol":
+        return self.tape.add(other, self.tape.neg(self))
+
+    def __mul__(self, other: Any) -> "Symbol":
+        return self.tape.mul(self, other)
+
+    def __rmul__(self, other: Any) -> "Symbol":
+        return self.tape.mul(other, self)
+
+    def __neg__(self) -> "Symbol":
+        return self.tape.neg(self)
+
+    def __repr__(self) -> str:
+        return f"Symbol({self.tape.describe(self.index)})"
+
+
+@dataclass(frozen=True)
+class Program:
+    """A compiled tape: ``function(leaves)`` returns the recorded results for those leaf values.
+
+    Attributes
+    ----------
+    function : callable
+        ``function(leaves)`` with ``leaves`` a sequence of values (arrays over a batch of designs,
+        scalars or casadi expressions), one per :meth:`Tape.leaf`; returns the results in the
+        nested structure given to :meth:`Tape.compile` (``None`` entries stay ``None``).
+    source : str
+        The generated Python source of ``function`` (for inspection).
+    operations : int
+        Arithmetic operations per call (after simplification and dead-code removal).
+    """
+
+    function: Callable[[Sequence[Any]], Any]
+    source: str
+    operations: int
+
+
+class Tape:
+    """Records arithmetic on :class:`Symbol` values; see the module docstring."""
+
+    def __init__(self) -> None:
+        self._nodes: list[tuple[str, Any, Any]] = []
+        self._index: dict[tuple[str, Any, Any], int] = {}
+        self.leaves = 0
+
+    # ----- recording --------------------------------------------------------------------------
+    def _node(self, kind: str, a: Any, b: Any = None) -> Symbol:
+        key = (kind, a, b)
+        i = self._index.get(key)
+        if i is None:
+            i = len(self._nodes)
+            self._nodes.append(key)
+            self._index[key] = i
+        return Symbol(self, i)
+
+    def leaf(self) -> Symbol:
+        """A new input value (the ``leaves[k]`` of the compiled function, k counting from 0)."""
+        self.leaves += 1
+        return self._node(_LEAF, self.leaves - 1)
+
+    def _as_symbol(self, x: Any) -> Symbol:
+        if isinstance(x, Symbol):
+            if x.tape is not self:
+                raise ValueError("a Symbol of another tape")
+            return x
+        # a Python or NumPy real scalar (anything else raises); keyed by its repr, which is exact
+        # and tells 0.0 from -0.0 (equal, one hash) and lets NaN equal itself
+        return self._node(_CONST, repr(float(x)))
+
+    def _const(self, s: Symbol) -> float | None:
+        kind, a, _ = self._nodes[s.index]
+        return float(a) if kind == _CONST else None
+
+    def add(self, x: Any, y: Any) -> Symbol:
+        a, b = self._as_symbol(x), self._as_symbol(y)
+        ca, cb = self._const(a), self._const(b)
+        if ca is not None and cb is not None:
+            return self._as_symbol(ca + cb)
+        ka, kb = self._nodes[a.index], self._nodes[b.index]
+        if kb[0] == _NEG:  # a + (−y) = a − y
+            return self._node(_SUB, a.index, kb[1])
+        if ka[0] == _NEG:  # (−x) + b = b − x
+            return self._node(_SUB, b.index, ka[1])
+        return self._node(_ADD, min(a.index, b.index), max(a.index, b.index))
+
+    def neg(self, x: Any) -> Symbol:
+        a = self._as_symbol(x)
+        ca = self._const(a)
+        if ca is not None:
+            return self._as_symbol(-ca)
+        kind, p, q = self._nodes[a.index]
+        if kind == _NEG:
+            return Symbol(self, p)
+        return self._node(_NEG, a.index)
+
+    def mul(self, x: Any, y: Any) -> Symbol:
+        a, b = self._as_symbol(x), self._as_symbol(y)
+        ca, cb = self._const(a), self._const(b)
+        if ca is not None and cb is not None:
+            return self._as_symbol(ca * cb)
+        if ca is not None:
+            a, b, ca, cb = b, a, cb, ca
+        if cb == 1.0:
+            return a
+        if cb == -1.0:
+            return self.neg(a)
+        sign = False
+        ka = self._nodes[a.index]
+        if ka[0] == _NEG:  # (−x)·y = −(x·y): the sign moves out, where it may fold into a difference
+            a, sign = Symbol(self, ka[1]), not sign
+        kb = self._nodes[b.index]
+        if kb[0] == _NEG:
+            b, sign = Symbol(self, kb[1]), not sign
+        prod = self._node(_MUL, min(a.index, b.index), max(a.index, b.index))
+        return self.neg(prod) if sign else prod
+
+    def describe(self, i: int) -> str:
+        kind, a, b = self._nodes[i]
+        if kind == _LEAF:
+            return f"leaf {a}"
+        if kind == _CONST:
+            return str(a)
+        return f"{kind} of nodes {a}" + ("" if b is None else f", {b}")
+
+    # ----- compiling ----------------------------------------------------------------------------
+    def compile(self, results: Any, name: str = "program") -> Program:
+        """Generate the function returning ``results`` (Symbols, constants or None, nested in
+        tuples and lists, which come back as tuples) from the leaf values."""
+        needed: set[int] = set()
+
+        def mark(r: Any) -> None:
+            if isinstance(r, (tuple, list)):
+                for x in r:
+                    mark(x)
+            elif r is not None:
+                stack = [self._as_symbol(r).index]
+                while stack:
+                    i = stack.pop()
+                    if i in needed:
+                        continue
+                    needed.add(i)
+                    kind, a, b = self._nodes[i]
+                    if kind in (_ADD, _SUB, _MUL):
+                        stack += [a, b]
+                    elif kind == _NEG:
+                        stack.append(a)
+
+        mark(results)
+        consts: list[float] = []
+        lines = [f"def {name}(leaves):"]
+        ops = 0
+        names: dict[int, str] = {}
+        for i in sorted(needed):  # creation order is a topological order
+            kind, a, b = self._nodes[i]
+            if kind == _LEAF:
+                lines.append(f"    v{i} = leaves[{a}]")
+            elif kind == _CONST:
+                consts.append(float(a))
+                lines.append(f"    v{i} = consts[{len(consts) - 1}]")
+            else:
+                ops += 1
+                if kind == _NEG:
+                    lines.append(f"    v{i} = -v{a}")
+                else:
+                    lines.append(f"    v{i} = v{a} {kind} v{b}")
+            names[i] = f"v{i}"
+
+        def render(r: Any) -> str:
+            if isinstance(r, (tuple, list)):
+                return "(" + "".join(render(x) + ", " for x in r) + ")"
+            if r is None:
+                return "None"
+            return names[self._as_symbol(r).index]
+
+        lines.append(f"    return {render(results)}")
+        source = "\n".join(lines) + "\n"
+        scope: dict[str, Any] = {"consts": tuple(consts)}
+        exec(compile(source, f"<straight-line {name}>", "exec"), scope)  # noqa: S102 (our own generated code)
+        return Program(scope[name], source, ops)

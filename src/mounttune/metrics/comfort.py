@@ -25,6 +25,7 @@ a model with fewer axes gives a lower bound of its a_v (:func:`vibration_total_v
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Mapping
@@ -156,8 +157,9 @@ def vibration_total_value(weighted: Mapping[str, ArrayLike]) -> NDArray[np.float
     return np.sqrt(np.asarray(total, dtype=float))
 
 
+@functools.lru_cache(maxsize=1)
 def wk_polynomials() -> tuple[Poly, Poly]:
-    """Numerator and denominator of Wk(s) (ascending powers of s, s in rad/s)."""
+    """Numerator and denominator of Wk(s) (ascending powers of s, s in rad/s); formed once."""
     w1, w2, w3, w4, w5, w6 = map(_w, (_F1, _F2, _F3, _F4, _F5, _F6))
     num = (
         Poly((None, None, 1.0))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, Callable, Sequence
 
@@ -10,12 +11,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
 from ..models.polynomials import Poly
+from ..models.straightline import Program, Tape, Workspace
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
-from .selection import select_outputs
+from .selection import chosen_outputs
 
-__all__ = ["astrom_recursion", "EXACT", "exact_variance", "h2_integral", "h2_integral_casadi", "hurwitz", "regular", "rescaled_descending", "steady_or_unbounded", "symbolic_variances"]
+__all__ = ["astrom_recursion", "EXACT", "exact_variance", "h2_integral", "h2_integrals", "h2_integral_casadi", "hurwitz", "regular", "rescaled_descending", "steady_or_unbounded", "symbolic_variances"]
 
 
 def _routh(den: NDArray[np.float64]) -> tuple[list[Any], Any, Any, Any]:
@@ -30,7 +32,7 @@ def _routh(den: NDArray[np.float64]) -> tuple[list[Any], Any, Any, Any]:
     w = np.where((w > 0) & np.isfinite(w), w, 1.0)
     # dividing by the leading coefficient itself (not its magnitude) makes a_0 = 1 > 0 whatever its
     # sign, as Routh's test requires; B is scaled alike, so |B/A|² is unchanged
-    a, _ = rescaled_descending([den[..., i] for i in range(n + 1)], [0.0] * n, 1.0 / lead, w)
+    a, _ = rescaled_descending([den[..., i] for i in range(n + 1)], [], 1.0 / lead, w)
     return a, 1.0 / lead, w, lead
 
 
@@ -127,52 +129,144 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
     """
     den = np.asarray(den, dtype=float)
     num = np.asarray(num, dtype=float)
-    n = den.shape[-1] - 1
-    batch = np.broadcast_shapes(den.shape[:-1], num.shape[:-1])
-    den = np.broadcast_to(den, batch + (n + 1,))
-    num = np.broadcast_to(num, batch + (num.shape[-1],))
-    m = num.shape[-1] - 1
+    return h2_integrals([[num[..., i] for i in range(num.shape[-1])]], [den[..., i] for i in range(den.shape[-1])])[0]
+
+
+def _numeric(c: Any) -> Any:
+    """A coefficient for numpy arithmetic: arrays as they are, scalars as np.float64 (which, unlike
+    Python floats, divide by zero to inf and overflow to inf under ``np.errstate``)."""
+    return c if isinstance(c, np.ndarray) else np.float64(c)
+
+
+def h2_integrals(nums: Sequence[Sequence[Any]], den: Sequence[Any], work: Workspace | None = None) -> list[NDArray[np.float64]]:
+    """:func:`h2_integral` of several numerators B_j over one denominator A, from coefficient lists.
+
+    Parameters
+    ----------
+    nums : sequence of sequences
+        Per numerator, its coefficients in ascending powers of s: arrays over a batch of designs,
+        scalars, or None for a structural zero (e.g. :attr:`Poly.c
+        <mounttune.models.polynomials.Poly.c>`).
+    den : sequence
+        The denominator's coefficients alike (its last entry is the leading coefficient).
+    work : Workspace, optional
+        With 1-D float arrays of one length (scalars allowed), the recursion writes into the
+        workspace's rows (no allocation per operation; a batch's chunks share one workspace).
+
+    Returns
+    -------
+    list of array (...)
+        One integral per numerator over the broadcast batch shape, with :func:`h2_integral`'s
+        values, inf and NaN rules; the arithmetic is the same, operation by operation.
+
+    Notes
+    -----
+    The frequency rescaling and Åström's recursion (:func:`astrom_recursion`) for a denominator
+    of degree n and numerators with the given structural zeros form one straight-line program
+    (:mod:`mounttune.models.straightline`), recorded once and cached: the Routh part (the
+    reduction of A and its pivots) is shared by the numerators, structural zeros of B cost
+    nothing, and replaying it costs one NumPy operation per arithmetic operation.
+    """
     with np.errstate(all="ignore"):
-        if m >= n:
-            # a direct term makes the integral infinite unless it vanishes for that design
-            extra = num[..., n:]
-            direct = np.any(extra != 0.0, axis=-1)
-            num = num[..., :n]
+        a_c = [np.float64(0.0) if c is None else _numeric(c) for c in den]
+        n = len(a_c) - 1
+        if n < 1:
+            raise ValueError("h2_integral: the denominator must have degree >= 1")
+        shapes = [np.shape(c) for c in a_c] + [np.shape(c) for num in nums for c in num if c is not None]
+        batch = np.broadcast_shapes(*shapes)
+        lead = a_c[n]
+        ok = np.isfinite(lead) & (lead != 0) & (a_c[0] != 0)  # regular(A)
+        for c in a_c[:n]:
+            ok &= np.isfinite(c)
+        # the frequency scale (see h2_integral): 1 where it is not finite or 0
+        w = np.abs(a_c[0] / lead) ** (1.0 / n)
+        w = np.where((w > 0) & np.isfinite(w), w, 1.0)
+        leaves: list[Any] = a_c + [w if np.ndim(w) else w[()]]
+        present: list[tuple[bool, ...]] = []
+        direct: list[Any] = []
+        bad: list[Any] = []
+        for num in nums:
+            c = [None if x is None else _numeric(x) for x in num]
+            drop = np.zeros((), dtype=bool)
+            for x in c[n:]:  # a direct term makes the integral infinite unless it vanishes for that design
+                if x is not None:
+                    drop = drop | (x != 0.0)
+            c = c[:n] + [None] * (n - len(c))
+            not_computable = ~ok
+            for x in c:
+                if x is not None:
+                    not_computable = not_computable | ~np.isfinite(x)
+            present.append(tuple(x is not None for x in c))
+            leaves += [x for x in c if x is not None]
+            direct.append(drop)
+            bad.append(not_computable)
+        buffered = work is not None and len(batch) == 1 and all(np.ndim(v) in (0, 1) for v in leaves)
+        if buffered:
+            scalars = frozenset(i for i, v in enumerate(leaves) if np.ndim(v) == 0)
+            program = _h2_program(n, tuple(present), scalars)
+            assert work is not None
+            totals, pivots = program.function(leaves, work.rows(program.registers, batch[0]))
         else:
-            direct = np.zeros(batch, dtype=bool)
-            num = np.concatenate([num, np.zeros(batch + (n - 1 - m,))], axis=-1)
-        a, scale, w, _ = _routh(den)
-        _, b = rescaled_descending([den[..., i] for i in range(n + 1)], [num[..., i] for i in range(n)], scale, w)
-        total, pivots = astrom_recursion(a, b)
-        stable = _all_positive(pivots, batch)
-        result = np.where(stable & ~direct, total * w, np.inf)
-        bad = ~regular(den) | ~np.all(np.isfinite(num), axis=-1)
-        return np.where(bad, np.nan, result)
+            totals, pivots = _h2_program(n, tuple(present), None).function(leaves)
+        stable = pivots[0] > 0
+        for p in pivots[1:]:
+            stable = stable & (p > 0)
+        out = []
+        for total, drop, nan in zip(totals, direct, bad):
+            value = np.where(nan, np.nan, np.where(stable & ~drop, total * w, np.inf))
+            out.append(value if value.shape == batch else np.broadcast_to(value, batch).copy())
+        return out
 
 
-def rescaled_descending(den: Sequence[Any], num: Sequence[Any], scale: Any, w: Any) -> tuple[list[Any], list[Any]]:
-    """Åström's coefficient lists for A(wσ)·scale/wⁿ and B(wσ)·scale/wⁿ (any arithmetic).
+@functools.lru_cache(maxsize=128)
+def _h2_program(n: int, present: tuple[tuple[bool, ...], ...], scalars: frozenset[int] | None) -> Program:
+    """The recorded H2 recursion for a denominator of degree ``n`` and numerators whose ascending
+    coefficients 0..n−1 are present (True) or structural zeros (False).
 
-    ``den`` (n+1) and ``num`` (n) are ascending coefficients; returns ``a`` = [a_0 … a_n] and
-    ``b`` = [0, b_1 … b_n] in descending powers, as :func:`astrom_recursion` takes them.
+    Leaves: A's coefficients (ascending, n + 1), the frequency scale w, then each numerator's
+    present coefficients (ascending). Returns ``(totals, pivots)``: per numerator Σ β_k²/(2α_k)
+    (the integral over w, for a Hurwitz A), and the Routh pivots of A.
+    """
+    tape = Tape()
+    den = [tape.leaf() for _ in range(n + 1)]
+    w = tape.leaf()
+    nums = [[tape.leaf() if p else None for p in pattern] for pattern in present]
+    a, bs = rescaled_descending(den, nums, 1.0 / den[n], w)
+    totals = []
+    _, pivots = astrom_recursion(a, [None] * (n + 1))
+    for b in bs:
+        total, _ = astrom_recursion(a, b)  # the reduction of A is the same: shared on the tape
+        totals.append(total)
+    return tape.compile((totals, pivots), "h2", scalars)
+
+
+def rescaled_descending(den: Sequence[Any], nums: Sequence[Sequence[Any]], scale: Any, w: Any) -> tuple[list[Any], list[list[Any]]]:
+    """Åström's coefficient lists for A(wσ)·scale/wⁿ and each B_j(wσ)·scale/wⁿ (any arithmetic).
+
+    ``den`` (n+1) and each of ``nums`` (n) are ascending coefficients (None: a structural zero);
+    returns ``a`` = [a_0 … a_n] and per numerator ``b`` = [None, b_1 … b_n] in descending powers,
+    as :func:`astrom_recursion` takes them.
     """
     n = len(den) - 1
     a: list[Any] = []
-    b: list[Any] = [0.0]  # placeholder for b_0 (unused)
+    bs: list[list[Any]] = [[None] for _ in nums]  # placeholder for b_0 (unused)
     for i in range(n + 1):
         a.append(den[n - i] * scale)
         if i >= 1:
-            b.append(num[n - i] * scale)
+            for b, num in zip(bs, nums):
+                b.append(None if num[n - i] is None else num[n - i] * scale)
         scale = scale / w
-    return a, b
+    return a, bs
 
 
 def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:
-    """The core of Åström's recursion, for any arithmetic (numpy arrays or casadi expressions).
+    """The core of Åström's recursion, for any arithmetic (numpy arrays, casadi expressions or the
+    symbols of :mod:`mounttune.models.straightline`).
 
     ``a`` = [a_0 … a_n] are the descending coefficients of A with a_0 > 0, ``b`` = [unused, b_1 … b_n]
-    those of B (degree ≤ n − 1). Returns ``(Σ β_k²/(2 α_k), pivots)``: the integral
-    (1/2π)∫|B/A|²dω if A is Hurwitz, which holds exactly when every Routh pivot is positive.
+    those of B (degree ≤ n − 1; None for a structural zero). Returns ``(Σ β_k²/(2 α_k), pivots)``:
+    the integral (1/2π)∫|B/A|²dω if A is Hurwitz, which holds exactly when every Routh pivot is
+    positive.
     """
     n = len(a) - 1
     total: Any = 0.0
@@ -181,18 +275,26 @@ def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:
         a1 = a[1]
         pivots.append(a1)
         alpha = a[0] / a1
-        beta = b[1] / a1
-        total = total + beta * beta / (2.0 * alpha)
+        beta = None if b[1] is None else b[1] / a1
+        if beta is not None:
+            total = total + beta * beta / (2.0 * alpha)
         a, b = (
             [a[i + 1] if i % 2 == 0 or i + 2 > k else a[i + 1] - alpha * a[i + 2] for i in range(k)],
-            [b[0]] + [b[i + 1] if i % 2 == 1 else b[i + 1] - beta * a[i + 1] for i in range(1, k)],
+            [b[0]] + [b[i + 1] if i % 2 == 1 or beta is None else _minus(b[i + 1], beta * a[i + 1]) for i in range(1, k)],
         )
     pivots.append(a[0])
     return total, pivots
+
+
+def _minus(x: Any, y: Any) -> Any:
+    """``x − y`` with None a structural zero."""
+    return -y if x is None else x - y
+
+
 EXACT = "exact H2"
 
 
-def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[str]) -> dict[str, NDArray[np.float64]]:
+def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[str], chunk: int = 16384) -> dict[str, NDArray[np.float64]]:
     """Exact variances (SI units squared) under white road velocity; ``inf`` where unstable.
 
     Each variance is ``(S_u/2)·‖H_u‖₂²`` with S_u the spectrum's single-sided road-velocity PSD
@@ -209,6 +311,8 @@ def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[st
         A white-velocity spectrum (waviness w = 2, no band limits; :attr:`RoadSpectrum.is_white_velocity`).
     outputs : sequence of str
         Output names of the car's structure (:meth:`QuarterCar.output_names`) and/or ``body_accel_wk``.
+    chunk : int
+        Most designs evaluated at once (memory and cache only; the values do not depend on it).
 
     Returns
     -------
@@ -240,14 +344,29 @@ def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[st
     """
     if not spectrum.is_white_velocity:
         raise InputError("spectrum", spectrum.describe(), "have w = 2 and no band limits for an exact H2 RMS")
-    return _exact_variance(car, spectrum, outputs)
+    return _exact_variance(car, spectrum, outputs, chunk)
 
 
-def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str]) -> dict[str, NDArray[np.float64]]:
-    _, tr = select_outputs(car, names)
-    shape = tr.den.dense().shape[:-1]
-    # h2_integral itself returns inf for a design whose numerator keeps a direct term
-    return _variances(tr.velocity_numerator, tr.den, names, spectrum, lambda num, den: h2_integral(num.dense(), den.dense()), np.full(shape, np.inf))
+def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str], chunk: int = 16384) -> dict[str, NDArray[np.float64]]:
+    """:func:`exact_variance` without the spectrum check, ``chunk`` designs at a time (shapes and
+    values as there; the chunking is for the cache only)."""
+    net = car.network()
+    outs = chosen_outputs(car, names, net)
+    batch, chunks = net.transfer_chunks(outs, min(chunk, _CHUNK), buffered=True)
+    size = int(np.prod(batch)) if batch else 1
+    out = {n: np.empty(size) for n in names}
+    work = Workspace()  # the recursion's rows, shared by the chunks
+    for sl, tr in chunks:
+        # h2_integrals itself returns inf for a design whose numerator keeps a direct term
+        part = _variances(tr.velocity_numerator, tr.den, names, spectrum, lambda nums, den: h2_integrals([p.c for p in nums], den.c, work), np.inf)
+        for n in names:
+            out[n][sl] = np.ravel(part[n]) if np.ndim(part[n]) else part[n]
+    return {n: v.reshape(batch) for n, v in out.items()}
+
+
+# designs per replay of the transfer program and the recursion: the ~50 arrays alive at a time stay
+# in a core's 1 MiB cache (measured on the 3-DOF car: 4096–8192 is fastest, 16384 ~1.5× slower)
+_CHUNK = 8192
 
 
 def _variances(
@@ -255,28 +374,34 @@ def _variances(
     den: Poly,
     names: Sequence[str],
     spectrum: RoadSpectrum,
-    integral: Callable[[Poly, Poly], Any],
+    integrals: Callable[[list[Poly], Poly], list[Any]],
     infinite: Any,
 ) -> dict[str, Any]:
     """The one loop behind the numeric and the casadi variances: ``(S_u/2)·‖H‖₂²`` per output.
 
     ``numerator(name)`` is the output's numerator over road velocity, or None where its variance
-    under white road velocity is infinite (then ``infinite`` is returned); ``integral(num, den)`` is
-    the H2 integral in the caller's arithmetic. ``body_accel_wk`` is the body acceleration with the
-    ISO 2631-1 Wk filter appended (numerator and denominator multiplied by the filter's).
+    under white road velocity is infinite (then ``infinite`` is returned); ``integrals(nums, den)``
+    are the H2 integrals of the numerators over one denominator in the caller's arithmetic.
+    ``body_accel_wk`` is the body acceleration with the ISO 2631-1 Wk filter appended (numerator
+    and denominator multiplied by the filter's).
     """
     level = 0.5 * spectrum.white_velocity_psd  # two-sided density of the road velocity
-    wn, wd = wk_polynomials()
     out: dict[str, Any] = {}
+    plain: list[tuple[str, Poly]] = []
+    weighted: list[tuple[str, Poly]] = []
     for n in names:
         num = numerator(WK_SOURCE if n == WK_OUTPUT else n)
         if num is None:
             out[n] = infinite
         elif n == WK_OUTPUT:
-            out[n] = level * integral(num * wn, den * wd)
+            weighted.append((n, num * wk_polynomials()[0]))
         else:
-            out[n] = level * integral(num, den)
-    return out
+            plain.append((n, num))
+    for group, d in ((plain, den), (weighted, den * wk_polynomials()[1] if weighted else den)):
+        if group:
+            for (n, _), value in zip(group, integrals([p for _, p in group], d)):
+                out[n] = level * value
+    return {n: out[n] for n in names}
 
 
 # ----- symbolic H2 ---------------------------------------------------------------------------------
@@ -295,7 +420,8 @@ def h2_integral_casadi(num: Sequence[Any], den: Sequence[Any]) -> Any:
     num = num + [0.0] * (n - len(num))
     lead = den[n]
     w = ca.fabs(den[0] / lead) ** (1.0 / n)
-    total, _ = astrom_recursion(*rescaled_descending(den, num, 1.0 / lead, w))
+    a, (b,) = rescaled_descending(den, [num], 1.0 / lead, w)
+    total, _ = astrom_recursion(a, b)
     return total * w
 
 
@@ -322,4 +448,4 @@ def symbolic_variances(car: QuarterCar, nominal: QuarterCar, spectrum: RoadSpect
         # this topology (checked on the nominal design): drop them before the recursion
         return Poly(num.c[:deg])
 
-    return _variances(numerator, tr.den, names, spectrum, lambda num, den: h2_integral_casadi(list(num.c), list(den.c)), math.inf)
+    return _variances(numerator, tr.den, names, spectrum, lambda nums, den: [h2_integral_casadi(list(p.c), list(den.c)) for p in nums], math.inf)

@@ -38,7 +38,7 @@ from .comfort import WK_OUTPUT, comfort_reaction
 from .derived import dynamic_load_ratio, lift_off_probability
 from .exact import EXACT, exact_variance
 from .quadrature import QUADRATURE, quadrature_variance
-from .selection import batch_shape, design_chunks, select_outputs
+from .selection import batch_shape, chosen_outputs, design_chunks
 
 __all__ = ["rms", "RmsResult"]
 
@@ -165,20 +165,21 @@ def rms(
     (679.041, '0.002943')
     """
     names = list(outputs) if outputs is not None else car.output_names() + [WK_OUTPUT]
-    outs, _ = select_outputs(car.with_(**{k: float(np.ravel(v)[0]) for k, v in car.params().items()}), names)
+    outs = chosen_outputs(car, names)
     units = {o.name: o.unit for o in outs} | {WK_OUTPUT: "m/s²"}
     shape = batch_shape(car)
     values = {n: np.empty(int(np.prod(shape)) if shape else 1) for n in names}
     rel_error = {n: 0.0 for n in names}
-    for sl, sub in design_chunks(car, chunk):
-        if spectrum.is_white_velocity:
-            part = exact_variance(sub, spectrum, names)
-        else:
+    if spectrum.is_white_velocity:  # one call: the structure once, the designs in cache-sized chunks
+        part = exact_variance(car, spectrum, names, chunk)
+        for n in names:
+            values[n][:] = np.sqrt(np.ravel(np.broadcast_to(part[n], shape)))
+    else:
+        for sl, sub in design_chunks(car, chunk):
             part, err = quadrature_variance(sub, spectrum, names, rtol)
             for n in names:
                 rel_error[n] = max(rel_error[n], err[n])
-        for n in names:
-            values[n][sl] = np.sqrt(np.ravel(part[n]))
+                values[n][sl] = np.sqrt(np.ravel(part[n]))
     method = {n: EXACT if spectrum.is_white_velocity else QUADRATURE for n in names}
     out = {n: v.reshape(shape) if shape else v[0] for n, v in values.items()}
     return RmsResult(out, {n: units[n] for n in names}, method, rel_error, spectrum, np.asarray(car.static_load))

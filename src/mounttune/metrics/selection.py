@@ -7,11 +7,11 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from ..errors import InputError
-from ..models.network import Output, Transfer
+from ..models.network import Network, Output, Transfer
 from ..models.quarter import QuarterCar
 from .comfort import WK_OUTPUT, WK_SOURCE
 
-__all__ = ["batch_shape", "design_chunks", "select_outputs", "with_frequency_axis"]
+__all__ = ["batch_shape", "chosen_outputs", "design_chunks", "select_outputs", "with_frequency_axis"]
 
 
 # ----- helpers ----------------------------------------------------------------------------------
@@ -25,7 +25,15 @@ def with_frequency_axis(car: QuarterCar, axes: int = 1) -> QuarterCar:
 
 
 def select_outputs(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[Output], Transfer]:
+    """The outputs ``names`` of the car (:func:`chosen_outputs`) and their transfer polynomials."""
     net = car.network()
+    outs = chosen_outputs(car, names, net)
+    return outs, net.transfer(outs)
+
+
+def chosen_outputs(car: QuarterCar, names: Sequence[str] | None, net: Network | None = None) -> list[Output]:
+    """The car's outputs named in ``names`` (all for None), in the car's order; ``body_accel_wk``
+    stands for its source ``body_accel``. Raises InputError naming an unknown output."""
     outs = car.outputs(net)
     if names is not None:
         known = {o.name for o in outs}
@@ -36,7 +44,7 @@ def select_outputs(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[O
             if n not in known:
                 raise InputError("output", n, f"be one of {', '.join(sorted(known | {WK_OUTPUT}))} for the {car.motor} motor")
         outs = [o for o in outs if o.name in wanted]
-    return outs, net.transfer(outs)
+    return outs
 
 
 def design_chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:

@@ -33,14 +33,14 @@ spring and a damper in series), and the state space keeps its position as a firs
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal, Mapping, Sequence, Union
+from typing import Any, Iterator, Literal, Mapping, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .linalg import batched_solve, stable_matrix
 from .polynomials import Poly, adjugate_columns, determinant
-from .straightline import Program, Tape
+from .straightline import Program, Tape, Workspace
 
 __all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "steady_state_only", "Term", "Transfer", "Value"]
 
@@ -444,6 +444,50 @@ class Network:
             flags = {o.name: bool(stationary[o.name]) for o in outputs}
         return Transfer(Poly(den), {o.name: Poly(c) for o, c in zip(outputs, nums)}, flags, {o.name: o.unit for o in outputs})
 
+    def transfer_chunks(
+        self, outputs: Sequence[Output], chunk: int, road: str | None = None, buffered: bool = False
+    ) -> tuple[tuple[int, ...], Iterator[tuple[slice, "Transfer"]]]:
+        """:meth:`transfer` of the batch flattened, ``chunk`` designs at a time (numeric values).
+
+        Returns ``(batch, chunks)``: the batch shape (the broadcast shape of every inertia, link
+        value and output coefficient) and an iterator of ``(sl, transfer)``, ``sl`` a slice of the
+        flattened batch and ``transfer`` that of its designs (one Transfer with scalar or
+        broadcast coefficients when the batch has at most ``chunk`` designs and at most one axis).
+        The topology's work is done once; a chunk costs the replay of the recorded arithmetic on
+        its values. With ``buffered`` the replay writes into rows allocated once for the whole
+        batch (:meth:`Tape.compile <mounttune.models.straightline.Tape.compile>`): each chunk's
+        coefficient arrays are then valid only until the next chunk is drawn.
+        """
+        structure, values = _structure(self, outputs, road)
+        batch = np.broadcast_shapes(*(np.shape(v) for v in values))
+        size = int(np.prod(batch)) if batch else 1
+        stationary = dict(zip((o.name for o in outputs), structure.stationary))
+        units = {o.name: o.unit for o in outputs}
+
+        def make(den: Sequence[Any], nums: Sequence[Sequence[Any]]) -> Transfer:
+            return Transfer(Poly(tuple(den)), {o.name: Poly(tuple(c)) for o, c in zip(outputs, nums)}, stationary, units)
+
+        def chunks() -> Iterator[tuple[slice, Transfer]]:
+            if size <= chunk and len(batch) <= 1 and not (buffered and batch):
+                with np.errstate(all="ignore"):
+                    yield slice(None), make(*structure.polynomials(values))
+                return
+            flat = [v if np.ndim(v) == 0 else np.broadcast_to(np.asarray(v, dtype=float), batch).reshape(-1) for v in values]
+            scalars = frozenset(i for i, v in enumerate(flat) if np.ndim(v) == 0)
+            program = structure.buffered(scalars) if buffered else None
+            work = Workspace()
+            for start in range(0, size, chunk):
+                sl = slice(start, min(size, start + chunk))
+                part = [v if np.ndim(v) == 0 else v[sl] for v in flat]
+                with np.errstate(all="ignore"):
+                    if program is None:
+                        coefs = structure.polynomials(part)
+                    else:
+                        coefs = program.function(part, work.rows(program.registers, sl.stop - sl.start))
+                yield sl, make(*coefs)
+
+        return batch, chunks()
+
     def _transfer(
         self, outputs: Sequence[Output], road: str | None = None, stationary: Mapping[str, bool] | None = None
     ) -> "Transfer":
@@ -719,6 +763,7 @@ class _Structure:
         self.slots = slots
         self._program: Program | None = None
         self._stationary: tuple[bool, ...] | None = None
+        self._buffered: dict[frozenset[int], Program] = {}
 
     @property
     def stationary(self) -> tuple[bool, ...]:
@@ -733,11 +778,21 @@ class _Structure:
     def program(self) -> Program:
         """``program.function(values)`` → (denominator coefficients, numerator coefficients per output)."""
         if self._program is None:
-            tape = Tape()
-            net, outputs = _rebuild(self.key, [tape.leaf() for _ in range(self.slots)])
-            tr = net._transfer(outputs, self.key[2], {o.name: True for o in outputs})
-            self._program = tape.compile((tr.den.c, tuple(tr.num[o.name].c for o in outputs)), "transfer")
+            self._program = self._record(None)
         return self._program
+
+    def buffered(self, scalars: frozenset[int]) -> Program:
+        """The buffered form of :attr:`program` for 1-D float arrays at every slot but ``scalars``."""
+        found = self._buffered.get(scalars)
+        if found is None:
+            found = self._buffered[scalars] = self._record(scalars)
+        return found
+
+    def _record(self, scalars: frozenset[int] | None) -> Program:
+        tape = Tape()
+        net, outputs = _rebuild(self.key, [tape.leaf() for _ in range(self.slots)])
+        tr = net._transfer(outputs, self.key[2], {o.name: True for o in outputs})
+        return tape.compile((tr.den.c, tuple(tr.num[o.name].c for o in outputs)), "transfer", scalars)
 
     def polynomials(self, values: Sequence[Any]) -> tuple[tuple[Any, ...], tuple[tuple[Any, ...], ...]]:
         """Coefficients (ascending; None for structural zeros) of Δ(s) and of each output's P_y(s)."""

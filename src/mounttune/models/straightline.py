@@ -21,12 +21,16 @@ included. Products by a constant 0 are kept (``NaN·0`` is NaN, not 0).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Collection
 
-__all__ = ["Program", "Symbol", "Tape"]
+import numpy as np
+
+__all__ = ["Program", "Symbol", "Tape", "Workspace"]
 
 # node kinds
-_LEAF, _CONST, _ADD, _SUB, _MUL, _NEG = "leaf", "const", "+", "-", "*", "neg"
+_LEAF, _CONST, _ADD, _SUB, _MUL, _DIV, _NEG = "leaf", "const", "+", "-", "*", "/", "neg"
+_BINARY = (_ADD, _SUB, _MUL, _DIV)
+_UFUNC = {_ADD: "_add", _SUB: "_subtract", _MUL: "_multiply", _DIV: "_divide", _NEG: "_negative"}
 
 
 class Symbol:
@@ -62,6 +66,12 @@ class Symbol:
     def __rmul__(self, other: Any) -> "Symbol":
         return self.tape.mul(other, self)
 
+    def __truediv__(self, other: Any) -> "Symbol":
+        return self.tape.div(self, other)
+
+    def __rtruediv__(self, other: Any) -> "Symbol":
+        return self.tape.div(other, self)
+
     def __neg__(self) -> "Symbol":
         return self.tape.neg(self)
 
@@ -83,11 +93,14 @@ class Program:
         The generated Python source of ``function`` (for inspection).
     operations : int
         Arithmetic operations per call (after simplification and dead-code removal).
+    registers : int
+        Rows the buffered form writes into (0 for the generic form).
     """
 
-    function: Callable[[Sequence[Any]], Any]
+    function: Callable[..., Any]
     source: str
     operations: int
+    registers: int = 0
 
 
 class Tape:
@@ -152,7 +165,7 @@ class Tape:
         a, b = self._as_symbol(x), self._as_symbol(y)
         ca, cb = self._const(a), self._const(b)
         if ca is not None and cb is not None:
-            return self._as_symbol(ca * cb)
+            return self._as_symbol(ca * cb)  # Python floats: IEEE products (overflow to inf, no error)
         if ca is not None:
             a, b, ca, cb = b, a, cb, ca
         if cb == 1.0:
@@ -169,6 +182,26 @@ class Tape:
         prod = self._node(_MUL, min(a.index, b.index), max(a.index, b.index))
         return self.neg(prod) if sign else prod
 
+    def div(self, x: Any, y: Any) -> Symbol:
+        a, b = self._as_symbol(x), self._as_symbol(y)
+        ca, cb = self._const(a), self._const(b)
+        if ca is not None and cb is not None:
+            with np.errstate(all="ignore"):  # IEEE division (inf, NaN), as NumPy does at run time
+                return self._as_symbol(float(np.float64(ca) / np.float64(cb)))
+        if cb == 1.0:
+            return a
+        if cb == -1.0:
+            return self.neg(a)
+        sign = False
+        ka = self._nodes[a.index]
+        if ka[0] == _NEG:  # (−x)/y = −(x/y)
+            a, sign = Symbol(self, ka[1]), not sign
+        kb = self._nodes[b.index]
+        if kb[0] == _NEG:
+            b, sign = Symbol(self, kb[1]), not sign
+        quot = self._node(_DIV, a.index, b.index)
+        return self.neg(quot) if sign else quot
+
     def describe(self, i: int) -> str:
         kind, a, b = self._nodes[i]
         if kind == _LEAF:
@@ -178,57 +211,110 @@ class Tape:
         return f"{kind} of nodes {a}" + ("" if b is None else f", {b}")
 
     # ----- compiling ----------------------------------------------------------------------------
-    def compile(self, results: Any, name: str = "program") -> Program:
+    def _operands(self, i: int) -> tuple[int, ...]:
+        kind, a, b = self._nodes[i]
+        if kind in _BINARY:
+            return (a, b)
+        if kind == _NEG:
+            return (a,)
+        return ()
+
+    def _flatten(self, results: Any) -> list[int]:
+        if isinstance(results, (tuple, list)):
+            return [i for r in results for i in self._flatten(r)]
+        return [] if results is None else [self._as_symbol(results).index]
+
+    def compile(self, results: Any, name: str = "program", scalars: Collection[int] | None = None) -> Program:
         """Generate the function returning ``results`` (Symbols, constants or None, nested in
-        tuples and lists, which come back as tuples) from the leaf values."""
+        tuples and lists, which come back as tuples) from the leaf values.
+
+        With ``scalars`` (the leaves that will be scalars; every other leaf a 1-D float array, all
+        of one length), the function is ``function(leaves, rows)`` and writes every array result
+        into ``rows`` (``Program.registers`` 1-D float arrays of that length, e.g. the rows of one
+        ``np.empty``), reusing a row as soon as its value is dead: no allocation per call, and
+        the working set stays one row per live value. Arithmetic on scalars only is done once,
+        on the scalars. The results are then views of ``rows``, valid until the next call.
+        """
+        kept = self._flatten(results)
         needed: set[int] = set()
-
-        def mark(r: Any) -> None:
-            if isinstance(r, (tuple, list)):
-                for x in r:
-                    mark(x)
-            elif r is not None:
-                stack = [self._as_symbol(r).index]
-                while stack:
-                    i = stack.pop()
-                    if i in needed:
-                        continue
-                    needed.add(i)
-                    kind, a, b = self._nodes[i]
-                    if kind in (_ADD, _SUB, _MUL):
-                        stack += [a, b]
-                    elif kind == _NEG:
-                        stack.append(a)
-
-        mark(results)
+        stack = list(kept)
+        while stack:
+            i = stack.pop()
+            if i not in needed:
+                needed.add(i)
+                stack += self._operands(i)
+        order = sorted(needed)  # creation order is a topological order
+        last_use: dict[int, int] = {}
+        for i in order:
+            for j in self._operands(i):
+                last_use[j] = i
+        keep = set(kept)
+        array: dict[int, bool] = {}  # buffered: which values are arrays
+        for i in order:
+            kind, a, _ = self._nodes[i]
+            if kind == _LEAF:
+                array[i] = scalars is not None and a not in scalars
+            else:
+                array[i] = any(array[j] for j in self._operands(i))
         consts: list[float] = []
-        lines = [f"def {name}(leaves):"]
+        lines = [f"def {name}(leaves):" if scalars is None else f"def {name}(leaves, rows):"]
         ops = 0
-        names: dict[int, str] = {}
-        for i in sorted(needed):  # creation order is a topological order
+        row_of: dict[int, int] = {}
+        free: list[int] = []
+        rows = 0
+        for i in order:
             kind, a, b = self._nodes[i]
             if kind == _LEAF:
                 lines.append(f"    v{i} = leaves[{a}]")
-            elif kind == _CONST:
+                continue
+            if kind == _CONST:
                 consts.append(float(a))
                 lines.append(f"    v{i} = consts[{len(consts) - 1}]")
-            else:
-                ops += 1
-                if kind == _NEG:
-                    lines.append(f"    v{i} = -v{a}")
+                continue
+            ops += 1
+            dead = sorted({j for j in self._operands(i) if last_use[j] == i and j not in keep})
+            args = ", ".join(f"v{j}" for j in self._operands(i))
+            if scalars is not None and array[i]:
+                for j in dead:  # freed first: the result may take an operand's row (in place)
+                    if j in row_of:
+                        free.append(row_of.pop(j))
+                if free:
+                    row = free.pop()
                 else:
-                    lines.append(f"    v{i} = v{a} {kind} v{b}")
-            names[i] = f"v{i}"
+                    row, rows = rows, rows + 1
+                row_of[i] = row
+                lines.append(f"    v{i} = {_UFUNC[kind]}({args}, out=rows[{row}])")
+            elif kind == _NEG:
+                lines.append(f"    v{i} = -v{a}")
+            else:
+                lines.append(f"    v{i} = v{a} {kind} v{b}")
+            # drop the names of dead values: in the generic form their arrays are freed and the
+            # live temporaries stay few (and in cache) instead of one array per operation
+            if dead:
+                lines.append("    del " + ", ".join(f"v{j}" for j in dead))
 
         def render(r: Any) -> str:
             if isinstance(r, (tuple, list)):
                 return "(" + "".join(render(x) + ", " for x in r) + ")"
-            if r is None:
-                return "None"
-            return names[self._as_symbol(r).index]
+            return "None" if r is None else f"v{self._as_symbol(r).index}"
 
         lines.append(f"    return {render(results)}")
         source = "\n".join(lines) + "\n"
-        scope: dict[str, Any] = {"consts": tuple(consts)}
+        scope: dict[str, Any] = {"consts": tuple(consts), "_add": np.add, "_subtract": np.subtract, "_multiply": np.multiply,
+                                 "_divide": np.divide, "_negative": np.negative}
         exec(compile(source, f"<straight-line {name}>", "exec"), scope)  # noqa: S102 (our own generated code)
-        return Program(scope[name], source, ops)
+        return Program(scope[name], source, ops, rows)
+
+
+class Workspace:
+    """Rows for the buffered form of :meth:`Tape.compile`, allocated once and reused by every call."""
+
+    def __init__(self) -> None:
+        self._buffer: np.ndarray | None = None
+
+    def rows(self, count: int, length: int) -> list[np.ndarray]:
+        """``count`` float rows of ``length`` (views of one buffer; their values are not kept)."""
+        buf = self._buffer
+        if buf is None or buf.shape[0] < count or buf.shape[1] < length:
+            buf = self._buffer = np.empty((max(count, 1), length))
+        return [row[:length] for row in buf[:count]]

@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
+from ..models.network import Network, Output
 from ..models.polynomials import Poly
 from ..models.straightline import Program, Tape, Workspace
 from ..models.quarter import QuarterCar
@@ -24,16 +25,42 @@ def _routh(den: NDArray[np.float64]) -> tuple[list[Any], Any, Any, Any]:
     """Åström's normalised descending coefficients of A (and the scale factors) for a batch.
 
     Returns ``(a, scale, w, lead)``: ``a`` as :func:`astrom_recursion` takes it, for A(wσ)/(lead·wⁿ)
-    with the frequency scale ``w = |A(0)/a_lead|^(1/n)`` per design (1 where that is not finite or 0).
+    with the frequency scale ``w`` of :func:`_frequency_scale` per design.
     """
     n = den.shape[-1] - 1
     lead = den[..., n]
-    w = np.abs(den[..., 0] / lead) ** (1.0 / n)
-    w = np.where((w > 0) & np.isfinite(w), w, 1.0)
+    w, _ = _frequency_scale(den[..., 0], lead, n)
     # dividing by the leading coefficient itself (not its magnitude) makes a_0 = 1 > 0 whatever its
     # sign, as Routh's test requires; B is scaled alike, so |B/A|² is unchanged
     a, _ = rescaled_descending([den[..., i] for i in range(n + 1)], [], 1.0 / lead, w)
     return a, 1.0 / lead, w, lead
+
+
+def _frequency_scale(a0: Any, lead: Any, n: int) -> tuple[Any, Any]:
+    """``(w, 1/w)``: the frequency scale w (rad/s) per design, the power of two nearest
+    ``|A(0)/a_lead|^(1/n)`` (the geometric mean of the pole magnitudes) on a log scale; 1 where
+    ``A(0)/a_lead`` is 0, subnormal or not finite.
+
+    A power of two makes the rescaling of the coefficients exact (no rounding); being off the
+    geometric mean by at most a factor √2·2^(1/n) costs nothing in accuracy. It is looked up by
+    the binary exponent of the ratio (:func:`_scale_table`), ~5× cheaper than a fractional power.
+    """
+    x = np.asarray(np.abs(a0 / lead), dtype=np.float64)
+    w_of, inv_of = _scale_table(n)
+    field = x.view(np.int64) >> 52  # the biased exponent (and the sign bit of a negative NaN: masked)
+    field &= 0x7FF
+    w, inv_w = w_of[field], inv_of[field]
+    return (w, inv_w) if w.ndim else (w[()], inv_w[()])
+
+
+@functools.lru_cache(maxsize=32)
+def _scale_table(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per biased binary exponent f of |A(0)/a_lead| (0 … 2047): w = 2^round((f − 1023)/n) and 1/w;
+    1 for f = 0 (zero, subnormal) and f = 2047 (inf, NaN)."""
+    w = np.ones(2048)
+    e = np.arange(1, 2047) - 1023  # the normal numbers: 2^-1022 … 2^1023
+    w[1:2047] = np.ldexp(1.0, np.floor(e / n + 0.5).astype(int))
+    return w, 1.0 / w
 
 
 def _all_positive(pivots: Sequence[Any], shape: tuple[int, ...]) -> NDArray[np.bool_]:
@@ -138,7 +165,9 @@ def _numeric(c: Any) -> Any:
     return c if isinstance(c, np.ndarray) else np.float64(c)
 
 
-def h2_integrals(nums: Sequence[Sequence[Any]], den: Sequence[Any], work: Workspace | None = None) -> list[NDArray[np.float64]]:
+def h2_integrals(
+    nums: Sequence[Sequence[Any]], den: Sequence[Any], work: Workspace | None = None, factor: float | None = None
+) -> list[NDArray[np.float64]]:
     """:func:`h2_integral` of several numerators B_j over one denominator A, from coefficient lists.
 
     Parameters
@@ -152,11 +181,13 @@ def h2_integrals(nums: Sequence[Sequence[Any]], den: Sequence[Any], work: Worksp
     work : Workspace, optional
         With 1-D float arrays of one length (scalars allowed), the recursion writes into the
         workspace's rows (no allocation per operation; a batch's chunks share one workspace).
+    factor : float, optional
+        A factor applied to every finite integral (e.g. a road level, to return variances).
 
     Returns
     -------
     list of array (...)
-        One integral per numerator over the broadcast batch shape, with :func:`h2_integral`'s
+        One integral per numerator (times ``factor``) over the broadcast batch shape, with :func:`h2_integral`'s
         values, inf and NaN rules; the arithmetic is the same, operation by operation.
 
     Notes
@@ -167,55 +198,120 @@ def h2_integrals(nums: Sequence[Sequence[Any]], den: Sequence[Any], work: Worksp
     reduction of A and its pivots) is shared by the numerators, structural zeros of B cost
     nothing, and replaying it costs one NumPy operation per arithmetic operation.
     """
+    if len(den) < 2:
+        raise ValueError("h2_integral: the denominator must have degree >= 1")
+    if not any(getattr(c, "ndim", 0) for c in den) and not any(getattr(c, "ndim", 0) for num in nums for c in num):
+        return _h2_one(nums, den, factor)
     with np.errstate(all="ignore"):
         a_c = [np.float64(0.0) if c is None else _numeric(c) for c in den]
         n = len(a_c) - 1
-        if n < 1:
-            raise ValueError("h2_integral: the denominator must have degree >= 1")
-        shapes = [np.shape(c) for c in a_c] + [np.shape(c) for num in nums for c in num if c is not None]
-        batch = np.broadcast_shapes(*shapes)
+        arrays = [c for c in a_c if c.ndim] + [c for num in nums for c in num if getattr(c, "ndim", 0)]
+        shapes = {c.shape for c in arrays}
+        batch = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*shapes)
+        buffered = work is not None and len(batch) == 1 and not shapes
         lead = a_c[n]
         ok = np.isfinite(lead) & (lead != 0) & (a_c[0] != 0)  # regular(A)
         for c in a_c[:n]:
             ok &= np.isfinite(c)
-        # the frequency scale (see h2_integral): 1 where it is not finite or 0
-        w = np.abs(a_c[0] / lead) ** (1.0 / n)
-        w = np.where((w > 0) & np.isfinite(w), w, 1.0)
-        leaves: list[Any] = a_c + [w if np.ndim(w) else w[()]]
+        w, inv_w = _frequency_scale(a_c[0], lead, n)
+        leaves: list[Any] = a_c + [inv_w]
         present: list[tuple[bool, ...]] = []
         direct: list[Any] = []
-        bad: list[Any] = []
+        coefs: list[list[Any]] = []
         for num in nums:
             c = [None if x is None else _numeric(x) for x in num]
-            drop = np.zeros((), dtype=bool)
+            drop: Any = False
             for x in c[n:]:  # a direct term makes the integral infinite unless it vanishes for that design
                 if x is not None:
                     drop = drop | (x != 0.0)
             c = c[:n] + [None] * (n - len(c))
-            not_computable = ~ok
-            for x in c:
-                if x is not None:
-                    not_computable = not_computable | ~np.isfinite(x)
             present.append(tuple(x is not None for x in c))
             leaves += [x for x in c if x is not None]
             direct.append(drop)
-            bad.append(not_computable)
-        buffered = work is not None and len(batch) == 1 and all(np.ndim(v) in (0, 1) for v in leaves)
+            coefs.append(c)
         if buffered:
-            scalars = frozenset(i for i, v in enumerate(leaves) if np.ndim(v) == 0)
-            program = _h2_program(n, tuple(present), scalars)
             assert work is not None
+            scalars = frozenset(i for i, v in enumerate(leaves) if not getattr(v, "ndim", 0))
+            program = _h2_program(n, tuple(present), scalars)
             totals, pivots = program.function(leaves, work.rows(program.registers, batch[0]))
         else:
             totals, pivots = _h2_program(n, tuple(present), None).function(leaves)
         stable = pivots[0] > 0
         for p in pivots[1:]:
-            stable = stable & (p > 0)
+            stable &= p > 0  # a NaN pivot is not > 0
+        unstable = ~stable
+        not_regular = ~ok
         out = []
-        for total, drop, nan in zip(totals, direct, bad):
-            value = np.where(nan, np.nan, np.where(stable & ~drop, total * w, np.inf))
-            out.append(value if value.shape == batch else np.broadcast_to(value, batch).copy())
+        for total, drop, c in zip(totals, direct, coefs):
+            value = total * w  # a new array (total may be a row of the workspace)
+            if not (isinstance(value, np.ndarray) and value.shape == batch):
+                value = np.array(np.broadcast_to(value, batch), dtype=np.float64)
+            if factor is not None:
+                value *= factor
+            infinite = unstable if drop is False else unstable | drop
+            if np.any(infinite):
+                value[np.broadcast_to(infinite, batch)] = np.inf
+            # a non-finite coefficient of B makes the total non-finite (IEEE arithmetic keeps NaN and
+            # inf through the recursion), so only those designs need the check that tells NaN from inf
+            suspect = ~np.isfinite(value) | not_regular
+            if np.any(suspect):
+                nan = np.array(np.broadcast_to(not_regular, batch))
+                for x in c:
+                    if x is not None:
+                        nan |= ~np.isfinite(x)
+                value[nan] = np.nan
+            out.append(value)
         return out
+
+
+def _h2_one(nums: Sequence[Sequence[Any]], den: Sequence[Any], factor: float | None) -> list[NDArray[np.float64]]:
+    """:func:`h2_integrals` for one design (every coefficient a scalar): the same program and the
+    same rules, run on Python floats (a NumPy call per scalar would cost more than the integral).
+
+    Python floats follow IEEE arithmetic like NumPy's (overflow to inf, inf − inf = NaN) except
+    that a division by zero raises; then the program is run again on NumPy scalars.
+    """
+    a_c = [0.0 if c is None else float(c) for c in den]
+    n = len(a_c) - 1
+    lead, a0 = a_c[n], a_c[0]
+    regular_den = all(math.isfinite(c) for c in a_c) and lead != 0.0 and a0 != 0.0
+    x = abs(a0 / lead) if lead != 0.0 else math.inf
+    w_of, inv_of = _scale_table(n)
+    field = math.frexp(x)[1] + 1022 if 0.0 < x <= _MAX_FLOAT else 0  # the biased binary exponent
+    w, inv_w = (float(w_of[field]), float(inv_of[field])) if field > 0 else (1.0, 1.0)
+    leaves: list[Any] = a_c + [inv_w]
+    present: list[tuple[bool, ...]] = []
+    infinite: list[bool] = []
+    finite_num: list[bool] = []
+    for num in nums:
+        c = [None if v is None else float(v) for v in num]
+        infinite.append(any(v is not None and v != 0.0 for v in c[n:]))
+        c = c[:n] + [None] * (n - len(c))
+        present.append(tuple(v is not None for v in c))
+        leaves += [v for v in c if v is not None]
+        finite_num.append(all(math.isfinite(v) for v in c if v is not None))
+    program = _h2_program(n, tuple(present), None)
+    try:
+        totals, pivots = program.function(leaves)
+    except ZeroDivisionError:
+        with np.errstate(all="ignore"):
+            totals, pivots = program.function([np.float64(v) for v in leaves])
+    stable = all(p > 0 for p in pivots)
+    out = []
+    for total, drop, finite in zip(totals, infinite, finite_num):
+        if not (regular_den and finite):
+            value = math.nan
+        elif not stable or drop:
+            value = math.inf
+        else:
+            value = float(total) * w
+            if factor is not None:
+                value = value * factor
+        out.append(np.array(value))
+    return out
+
+
+_MAX_FLOAT = float(np.finfo(np.float64).max)
 
 
 @functools.lru_cache(maxsize=128)
@@ -223,15 +319,16 @@ def _h2_program(n: int, present: tuple[tuple[bool, ...], ...], scalars: frozense
     """The recorded H2 recursion for a denominator of degree ``n`` and numerators whose ascending
     coefficients 0..n−1 are present (True) or structural zeros (False).
 
-    Leaves: A's coefficients (ascending, n + 1), the frequency scale w, then each numerator's
-    present coefficients (ascending). Returns ``(totals, pivots)``: per numerator Σ β_k²/(2α_k)
-    (the integral over w, for a Hurwitz A), and the Routh pivots of A.
+    Leaves: A's coefficients (ascending, n + 1), 1/w (w the frequency scale, a power of two, so
+    that multiplying by 1/w is dividing by w exactly), then each numerator's present coefficients
+    (ascending). Returns ``(totals, pivots)``: per numerator Σ β_k²/(2α_k) (the integral over w,
+    for a Hurwitz A), and the Routh pivots of A.
     """
     tape = Tape()
     den = [tape.leaf() for _ in range(n + 1)]
-    w = tape.leaf()
+    inv_w = tape.leaf()
     nums = [[tape.leaf() if p else None for p in pattern] for pattern in present]
-    a, bs = rescaled_descending(den, nums, 1.0 / den[n], w)
+    a, bs = rescaled_descending(den, nums, 1.0 / den[n], inv_w, multiply=True)
     totals = []
     _, pivots = astrom_recursion(a, [None] * (n + 1))
     for b in bs:
@@ -240,12 +337,14 @@ def _h2_program(n: int, present: tuple[tuple[bool, ...], ...], scalars: frozense
     return tape.compile((totals, pivots), "h2", scalars)
 
 
-def rescaled_descending(den: Sequence[Any], nums: Sequence[Sequence[Any]], scale: Any, w: Any) -> tuple[list[Any], list[list[Any]]]:
+def rescaled_descending(
+    den: Sequence[Any], nums: Sequence[Sequence[Any]], scale: Any, w: Any, multiply: bool = False
+) -> tuple[list[Any], list[list[Any]]]:
     """Åström's coefficient lists for A(wσ)·scale/wⁿ and each B_j(wσ)·scale/wⁿ (any arithmetic).
 
     ``den`` (n+1) and each of ``nums`` (n) are ascending coefficients (None: a structural zero);
     returns ``a`` = [a_0 … a_n] and per numerator ``b`` = [None, b_1 … b_n] in descending powers,
-    as :func:`astrom_recursion` takes them.
+    as :func:`astrom_recursion` takes them. With ``multiply``, ``w`` is given as its reciprocal.
     """
     n = len(den) - 1
     a: list[Any] = []
@@ -255,7 +354,7 @@ def rescaled_descending(den: Sequence[Any], nums: Sequence[Sequence[Any]], scale
         if i >= 1:
             for b, num in zip(bs, nums):
                 b.append(None if num[n - i] is None else num[n - i] * scale)
-        scale = scale / w
+        scale = scale * w if multiply else scale / w
     return a, bs
 
 
@@ -269,7 +368,7 @@ def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:
     positive.
     """
     n = len(a) - 1
-    total: Any = 0.0
+    total: Any = None
     pivots: list[Any] = []
     for k in range(n, 0, -1):
         a1 = a[1]
@@ -277,13 +376,14 @@ def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:
         alpha = a[0] / a1
         beta = None if b[1] is None else b[1] / a1
         if beta is not None:
-            total = total + beta * beta / (2.0 * alpha)
+            term = beta * beta / (2.0 * alpha)
+            total = term if total is None else total + term
         a, b = (
             [a[i + 1] if i % 2 == 0 or i + 2 > k else a[i + 1] - alpha * a[i + 2] for i in range(k)],
             [b[0]] + [b[i + 1] if i % 2 == 1 or beta is None else _minus(b[i + 1], beta * a[i + 1]) for i in range(1, k)],
         )
     pivots.append(a[0])
-    return total, pivots
+    return (0.0 if total is None else total), pivots
 
 
 def _minus(x: Any, y: Any) -> Any:
@@ -351,14 +451,28 @@ def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str
     """:func:`exact_variance` without the spectrum check, ``chunk`` designs at a time (shapes and
     values as there; the chunking is for the cache only)."""
     net = car.network()
-    outs = chosen_outputs(car, names, net)
+    return _network_variances(net, chosen_outputs(car, names, net), spectrum, names, chunk)
+
+
+def _network_variances(
+    net: Network, outs: Sequence[Output], spectrum: RoadSpectrum, names: Sequence[str], chunk: int = 16384
+) -> dict[str, NDArray[np.float64]]:
+    """:func:`_exact_variance` for the car's network ``net`` and its outputs ``outs`` (chosen for
+    ``names``: :func:`~mounttune.metrics.selection.chosen_outputs`)."""
     batch, chunks = net.transfer_chunks(outs, min(chunk, _CHUNK), buffered=True)
-    size = int(np.prod(batch)) if batch else 1
-    out = {n: np.empty(size) for n in names}
     work = Workspace()  # the recursion's rows, shared by the chunks
-    for sl, tr in chunks:
+
+    def integrals(nums: list[Poly], den: Poly, level: float) -> list[Any]:
         # h2_integrals itself returns inf for a design whose numerator keeps a direct term
-        part = _variances(tr.velocity_numerator, tr.den, names, spectrum, lambda nums, den: h2_integrals([p.c for p in nums], den.c, work), np.inf)
+        return h2_integrals([p.c for p in nums], den.c, work, level)
+
+    if math.prod(batch) == 1:  # one design: scalar coefficients
+        _, tr = next(chunks)
+        part = _variances(tr.velocity_numerator, tr.den, names, spectrum, integrals, np.inf)
+        return {n: np.asarray(part[n], dtype=np.float64).reshape(batch) for n in names}
+    out = {n: np.empty(math.prod(batch)) for n in names}
+    for sl, tr in chunks:
+        part = _variances(tr.velocity_numerator, tr.den, names, spectrum, integrals, np.inf)
         for n in names:
             out[n][sl] = np.ravel(part[n]) if np.ndim(part[n]) else part[n]
     return {n: v.reshape(batch) for n, v in out.items()}
@@ -374,14 +488,15 @@ def _variances(
     den: Poly,
     names: Sequence[str],
     spectrum: RoadSpectrum,
-    integrals: Callable[[list[Poly], Poly], list[Any]],
+    integrals: Callable[[list[Poly], Poly, float], list[Any]],
     infinite: Any,
 ) -> dict[str, Any]:
     """The one loop behind the numeric and the casadi variances: ``(S_u/2)·‖H‖₂²`` per output.
 
     ``numerator(name)`` is the output's numerator over road velocity, or None where its variance
-    under white road velocity is infinite (then ``infinite`` is returned); ``integrals(nums, den)``
-    are the H2 integrals of the numerators over one denominator in the caller's arithmetic.
+    under white road velocity is infinite (then ``infinite`` is returned); ``integrals(nums, den,
+    level)`` are ``level`` times the H2 integrals of the numerators over one denominator, in the
+    caller's arithmetic.
     ``body_accel_wk`` is the body acceleration with the ISO 2631-1 Wk filter appended (numerator
     and denominator multiplied by the filter's).
     """
@@ -399,8 +514,8 @@ def _variances(
             plain.append((n, num))
     for group, d in ((plain, den), (weighted, den * wk_polynomials()[1] if weighted else den)):
         if group:
-            for (n, _), value in zip(group, integrals([p for _, p in group], d)):
-                out[n] = level * value
+            for (n, _), value in zip(group, integrals([p for _, p in group], d, level)):
+                out[n] = value
     return {n: out[n] for n in names}
 
 
@@ -448,4 +563,4 @@ def symbolic_variances(car: QuarterCar, nominal: QuarterCar, spectrum: RoadSpect
         # this topology (checked on the nominal design): drop them before the recursion
         return Poly(num.c[:deg])
 
-    return _variances(numerator, tr.den, names, spectrum, lambda nums, den: [h2_integral_casadi(list(p.c), list(den.c)) for p in nums], math.inf)
+    return _variances(numerator, tr.den, names, spectrum, lambda nums, den, level: [level * h2_integral_casadi(list(p.c), list(den.c)) for p in nums], math.inf)

@@ -26,6 +26,7 @@ the ISO band at 20 m/s.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -36,7 +37,7 @@ from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, comfort_reaction
 from .derived import dynamic_load_ratio, lift_off_probability
-from .exact import EXACT, exact_variance
+from .exact import EXACT, _network_variances
 from .quadrature import QUADRATURE, quadrature_variance
 from .selection import batch_shape, chosen_outputs, design_chunks
 
@@ -165,21 +166,22 @@ def rms(
     (679.041, '0.002943')
     """
     names = list(outputs) if outputs is not None else car.output_names() + [WK_OUTPUT]
-    outs = chosen_outputs(car, names)
+    net = car.network()
+    outs = chosen_outputs(car, names, net)
     units = {o.name: o.unit for o in outs} | {WK_OUTPUT: "m/s²"}
     shape = batch_shape(car)
-    values = {n: np.empty(int(np.prod(shape)) if shape else 1) for n in names}
     rel_error = {n: 0.0 for n in names}
     if spectrum.is_white_velocity:  # one call: the structure once, the designs in cache-sized chunks
-        part = exact_variance(car, spectrum, names, chunk)
-        for n in names:
-            values[n][:] = np.sqrt(np.ravel(np.broadcast_to(part[n], shape)))
+        part = _network_variances(net, outs, spectrum, names, chunk)
+        # a new array of the car's batch shape (a NumPy float for one design)
+        out = {n: np.sqrt(part[n] if part[n].shape == shape else np.broadcast_to(part[n], shape)) for n in names}
     else:
+        values = {n: np.empty(math.prod(shape)) for n in names}
         for sl, sub in design_chunks(car, chunk):
             part, err = quadrature_variance(sub, spectrum, names, rtol)
             for n in names:
                 rel_error[n] = max(rel_error[n], err[n])
                 values[n][sl] = np.sqrt(np.ravel(part[n]))
+        out = {n: v.reshape(shape) if shape else v[0] for n, v in values.items()}
     method = {n: EXACT if spectrum.is_white_velocity else QUADRATURE for n in names}
-    out = {n: v.reshape(shape) if shape else v[0] for n, v in values.items()}
     return RmsResult(out, {n: units[n] for n in names}, method, rel_error, spectrum, np.asarray(car.static_load))

@@ -7,6 +7,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..models.linalg import broadcast_shape
 from ..models.network import Network, Output, Transfer
 from ..models.quarter import QuarterCar
 from .comfort import WK_OUTPUT, WK_SOURCE
@@ -16,7 +17,7 @@ __all__ = ["batch_shape", "chosen_outputs", "design_chunks", "select_outputs", "
 
 # ----- helpers ----------------------------------------------------------------------------------
 def batch_shape(car: QuarterCar) -> tuple[int, ...]:
-    return np.broadcast_shapes(*(np.shape(v) for v in car.params().values()))
+    return broadcast_shape(car.params().values())
 
 
 def with_frequency_axis(car: QuarterCar, axes: int = 1) -> QuarterCar:
@@ -34,17 +35,16 @@ def select_outputs(car: QuarterCar, names: Sequence[str] | None) -> tuple[list[O
 def chosen_outputs(car: QuarterCar, names: Sequence[str] | None, net: Network | None = None) -> list[Output]:
     """The car's outputs named in ``names`` (all for None), in the car's order; ``body_accel_wk``
     stands for its source ``body_accel``. Raises InputError naming an unknown output."""
-    outs = car.outputs(net)
-    if names is not None:
-        known = {o.name for o in outs}
-        wanted = [n for n in names if n != WK_OUTPUT]
-        if WK_OUTPUT in names and WK_SOURCE not in wanted:
-            wanted.append(WK_SOURCE)
-        for n in wanted:
-            if n not in known:
-                raise InputError("output", n, f"be one of {', '.join(sorted(known | {WK_OUTPUT}))} for the {car.motor} motor")
-        outs = [o for o in outs if o.name in wanted]
-    return outs
+    if names is None:
+        return car.outputs(net)
+    known = set(car.output_names())
+    wanted = [n for n in names if n != WK_OUTPUT]
+    if WK_OUTPUT in names and WK_SOURCE not in wanted:
+        wanted.append(WK_SOURCE)
+    for n in wanted:
+        if n not in known:
+            raise InputError("output", n, f"be one of {', '.join(sorted(known | {WK_OUTPUT}))} for the {car.motor} motor")
+    return car.outputs(net, set(wanted))
 
 
 def design_chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:

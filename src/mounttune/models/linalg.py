@@ -20,17 +20,32 @@ array([[0.5 , 0.25],
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["batched_eig", "batched_eigvals", "batched_inv", "batched_solve", "MAX_CONDITION", "stable_matrix"]
+__all__ = ["batched_eig", "batched_eigvals", "batched_inv", "batched_solve", "broadcast_shape", "MAX_CONDITION", "stable_matrix"]
 
 MAX_CONDITION = 1e13
 """Condition number (2-norm) above which a matrix counts as singular. A solve loses about
 log10(cond) of the 16 significant digits of double precision, so beyond 1e13 fewer than three
 digits would remain; mounttune reports NaN rather than such a number."""
+
+
+def broadcast_shape(values: Iterable[Any]) -> tuple[int, ...]:
+    """The broadcast shape of ``values`` (arrays, scalars, anything :func:`numpy.shape` takes):
+    ``np.broadcast_shapes`` of their shapes, without a NumPy call per Python scalar."""
+    shapes = set()
+    for v in values:
+        if isinstance(v, (np.ndarray, np.generic)):
+            shapes.add(v.shape)
+        elif not isinstance(v, (float, int)):
+            shapes.add(np.shape(v))
+    shapes.discard(())
+    if len(shapes) <= 1:
+        return shapes.pop() if shapes else ()
+    return np.broadcast_shapes(*shapes)
 
 
 def _flat(a: NDArray[Any], tail: int) -> tuple[NDArray[Any], tuple[int, ...]]:

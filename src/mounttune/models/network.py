@@ -32,13 +32,14 @@ spring and a damper in series), and the state space keeps its position as a firs
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Iterator, Literal, Mapping, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .linalg import batched_solve, stable_matrix
+from .linalg import batched_solve, broadcast_shape, stable_matrix
 from .polynomials import Poly, adjugate_columns, determinant
 from .straightline import Program, Tape, Workspace
 
@@ -216,8 +217,7 @@ class Network:
         return list(self.coordinates)
 
     def batch_shape(self) -> tuple[int, ...]:
-        vals = [np.shape(v) for v in self.coordinates.values()] + [np.shape(lk.value) for lk in self.links]
-        return np.broadcast_shapes(*vals) if vals else ()
+        return broadcast_shape([*self.coordinates.values(), *(lk.value for lk in self.links)])
 
     def _vectors(self, point: Mapping[str, float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         idx = {n: i for i, n in enumerate(self.coordinates)}
@@ -452,15 +452,16 @@ class Network:
         Returns ``(batch, chunks)``: the batch shape (the broadcast shape of every inertia, link
         value and output coefficient) and an iterator of ``(sl, transfer)``, ``sl`` a slice of the
         flattened batch and ``transfer`` that of its designs (one Transfer with scalar or
-        broadcast coefficients when the batch has at most ``chunk`` designs and at most one axis).
+        broadcast coefficients when the batch has at most ``chunk`` designs and at most one axis;
+        with scalar coefficients for a batch of one design).
         The topology's work is done once; a chunk costs the replay of the recorded arithmetic on
         its values. With ``buffered`` the replay writes into rows allocated once for the whole
         batch (:meth:`Tape.compile <mounttune.models.straightline.Tape.compile>`): each chunk's
         coefficient arrays are then valid only until the next chunk is drawn.
         """
         structure, values = _structure(self, outputs, road)
-        batch = np.broadcast_shapes(*(np.shape(v) for v in values))
-        size = int(np.prod(batch)) if batch else 1
+        batch = broadcast_shape(values)
+        size = math.prod(batch)
         stationary = dict(zip((o.name for o in outputs), structure.stationary))
         units = {o.name: o.unit for o in outputs}
 
@@ -468,11 +469,23 @@ class Network:
             return Transfer(Poly(tuple(den)), {o.name: Poly(tuple(c)) for o, c in zip(outputs, nums)}, stationary, units)
 
         def chunks() -> Iterator[tuple[slice, Transfer]]:
-            if size <= chunk and len(batch) <= 1 and not (buffered and batch):
+            if size == 1 and batch:  # one design in arrays: its scalars (a NumPy call per operation costs more)
+                one = [float(np.ravel(v)[0]) if np.ndim(v) else v for v in values]
                 with np.errstate(all="ignore"):
-                    yield slice(None), make(*structure.polynomials(values))
+                    coefs = structure.polynomials(one)
+                yield slice(None), make(*coefs)
                 return
-            flat = [v if np.ndim(v) == 0 else np.broadcast_to(np.asarray(v, dtype=float), batch).reshape(-1) for v in values]
+            if size <= chunk and len(batch) <= 1 and not (buffered and batch):
+                if all(type(v) is float for v in values):  # + − × on Python floats never warn
+                    yield slice(None), make(*structure.polynomials(values))
+                else:
+                    with np.errstate(all="ignore"):
+                        coefs = structure.polynomials(values)
+                    yield slice(None), make(*coefs)
+                return
+            # contiguous 1-D float arrays (a column of a design matrix is strided: copied once here,
+            # not read with a stride by every operation)
+            flat = [v if np.ndim(v) == 0 else np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), batch).reshape(-1)) for v in values]
             scalars = frozenset(i for i, v in enumerate(flat) if np.ndim(v) == 0)
             program = structure.buffered(scalars) if buffered else None
             work = Workspace()

@@ -21,7 +21,7 @@ seed's definitions: ``Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0)`` (contact-force fl
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
-from typing import TYPE_CHECKING, Any, Callable, Union
+from typing import TYPE_CHECKING, Any, Callable, Collection, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,6 +38,9 @@ __all__ = ["CarSpec", "G", "MOTOR_POSITIONS", "preset", "PRESET_NOTES", "PRESETS
 MOTOR_POSITIONS: tuple[str, ...] = ("integral", "detached", "suspended")
 Value = Union[float, NDArray[np.float64]]
 G = 9.80665  # standard gravity, m/s² (ISO 80000-3)
+
+_DESCRIPTIONS = {name: q.description for name, q in QUANTITIES.items()}
+
 
 @dataclass(frozen=True)
 class QuarterCar:
@@ -213,32 +216,44 @@ class QuarterCar:
         """The car with ``mount``, and k3, c3 set to the values that reproduce it as written."""
         return replace(self, mount=mount.validated()).with_(**mount.nominal())
 
-    def outputs(self, net: Network | None = None) -> list[Output]:
-        """The quarter car's named outputs (descriptions from :data:`mounttune.units.QUANTITIES`)."""
+    def outputs(self, net: Network | None = None, names: Collection[str] | None = None) -> list[Output]:
+        """The quarter car's named outputs (descriptions from :data:`mounttune.units.QUANTITIES`),
+        in the order of :meth:`output_names`; with ``names``, only those (unknown names are skipped)."""
         net = net or self.network()
-        d = {name: q.description for name, q in QUANTITIES.items()}
-        ft = net.link_force("tyre_spring")
-        fc = net.link_force("tyre_damper")
-        fs = net.link_force("suspension_spring")
-        fd = net.link_force("suspension_damper")
+        d = _DESCRIPTIONS
         motor_point = {"integral": "x1", "detached": "x2", "suspended": "x3"}[self.motor]
-        outs = [
-            Output("contact_force", "N", ft.terms, d["contact_force"]),
-            Output("contact_force_total", "N", ft.terms + fc.terms, d["contact_force_total"]),
-            Output("body_accel", "m/s²", (Term({"x2": 1.0}, 2),), d["body_accel"]),
-            Output("body_force", "N", fs.terms + fd.terms, d["body_force"]),
-            Output("suspension_travel", "m", (Term({"x2": 1.0, "x1": -1.0}, 0),), d["suspension_travel"]),
-            Output("wheel_accel", "m/s²", (Term({"x1": 1.0}, 2),), d["wheel_accel"]),
-            Output("motor_accel", "m/s²", (Term({motor_point: 1.0}, 2),), d["motor_accel"]),
-            Output("tyre_deflection", "m", (Term({"x1": 1.0, "road": -1.0}, 0),), d["tyre_deflection"]),
+
+        def force(*links: str) -> tuple[Term, ...]:
+            return tuple(t for name in links for t in net.link_force(name).terms)
+
+        terms: dict[str, Callable[[], tuple[Term, ...]]] = {
+            "contact_force": lambda: force("tyre_spring"),
+            "contact_force_total": lambda: force("tyre_spring", "tyre_damper"),
+            "body_accel": lambda: (Term({"x2": 1.0}, 2),),
+            "body_force": lambda: force("suspension_spring", "suspension_damper"),
+            "suspension_travel": lambda: (Term({"x2": 1.0, "x1": -1.0}, 0),),
+            "motor_rattle": lambda: (Term({"x3": 1.0, "x1": -1.0}, 0),),
+            "mount_force": lambda: self.mount_force_terms(net),
+            "wheel_accel": lambda: (Term({"x1": 1.0}, 2),),
+            "motor_accel": lambda: (Term({motor_point: 1.0}, 2),),
+            "tyre_deflection": lambda: (Term({"x1": 1.0, "road": -1.0}, 0),),
+        }
+        return [
+            Output(name, _UNITS[name], terms[name](), d[name])
+            for name in self.output_names()
+            if names is None or name in names
         ]
-        if self.motor == "suspended":
-            outs.insert(5, Output("motor_rattle", "m", (Term({"x3": 1.0, "x1": -1.0}, 0),), d["motor_rattle"]))
-            outs.insert(6, Output("mount_force", "N", self.mount_force_terms(net), d["mount_force"]))
-        return outs
 
     def output_names(self) -> list[str]:
-        return [o.name for o in self.outputs()]
+        """Names of the structure's outputs (:meth:`outputs`), without forming them."""
+        return list(_SUSPENDED_OUTPUTS if self.motor == "suspended" else _RIGID_OUTPUTS)
+
+
+_RIGID_OUTPUTS = ("contact_force", "contact_force_total", "body_accel", "body_force", "suspension_travel",
+                  "wheel_accel", "motor_accel", "tyre_deflection")
+_SUSPENDED_OUTPUTS = _RIGID_OUTPUTS[:5] + ("motor_rattle", "mount_force") + _RIGID_OUTPUTS[5:]
+_UNITS = {"contact_force": "N", "contact_force_total": "N", "body_accel": "m/s²", "body_force": "N", "suspension_travel": "m",
+          "motor_rattle": "m", "mount_force": "N", "wheel_accel": "m/s²", "motor_accel": "m/s²", "tyre_deflection": "m"}
 
 
 @dataclass(frozen=True)

@@ -236,14 +236,22 @@ class Tape:
         on the scalars. The results are then views of ``rows``, valid until the next call.
         """
         kept = self._flatten(results)
-        needed: set[int] = set()
-        stack = list(kept)
-        while stack:
-            i = stack.pop()
-            if i not in needed:
-                needed.add(i)
-                stack += self._operands(i)
-        order = sorted(needed)  # creation order is a topological order
+        # demand order: each value computed right before its first use (a depth-first post-order
+        # from the results), which keeps few values alive at a time (few rows, in cache)
+        order: list[int] = []
+        done: set[int] = set()
+        for root in kept:
+            stack = [(root, False)]
+            while stack:
+                i, expanded = stack.pop()
+                if i in done:
+                    continue
+                if expanded:
+                    done.add(i)
+                    order.append(i)
+                    continue
+                stack.append((i, True))
+                stack += [(j, False) for j in reversed(self._operands(i)) if j not in done]
         last_use: dict[int, int] = {}
         for i in order:
             for j in self._operands(i):
@@ -283,7 +291,7 @@ class Tape:
                 else:
                     row, rows = rows, rows + 1
                 row_of[i] = row
-                lines.append(f"    v{i} = {_UFUNC[kind]}({args}, out=rows[{row}])")
+                lines.append(f"    v{i} = {_UFUNC[kind]}({args}, rows[{row}])")
             elif kind == _NEG:
                 lines.append(f"    v{i} = -v{a}")
             else:

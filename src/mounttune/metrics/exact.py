@@ -10,13 +10,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
-from ..models.network import Network, Output
 from ..models.polynomials import Poly
 from ..models.straightline import Program, Tape, Workspace
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
-from .selection import chosen_outputs
+from .selection import CarStructure, car_structure
 
 __all__ = ["astrom_recursion", "EXACT", "exact_variance", "h2_integral", "h2_integrals", "h2_integral_casadi", "hurwitz", "regular", "rescaled_descending", "steady_or_unbounded", "symbolic_variances"]
 
@@ -450,16 +449,16 @@ def exact_variance(car: QuarterCar, spectrum: RoadSpectrum, outputs: Sequence[st
 def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str], chunk: int = 16384) -> dict[str, NDArray[np.float64]]:
     """:func:`exact_variance` without the spectrum check, ``chunk`` designs at a time (shapes and
     values as there; the chunking is for the cache only)."""
-    net = car.network()
-    return _network_variances(net, chosen_outputs(car, names, net), spectrum, names, chunk)
+    return structure_variances(car_structure(car, names), spectrum, names, chunk)
 
 
-def _network_variances(
-    net: Network, outs: Sequence[Output], spectrum: RoadSpectrum, names: Sequence[str], chunk: int = 16384
+def structure_variances(
+    car: CarStructure, spectrum: RoadSpectrum, names: Sequence[str], chunk: int = 16384
 ) -> dict[str, NDArray[np.float64]]:
-    """:func:`_exact_variance` for the car's network ``net`` and its outputs ``outs`` (chosen for
-    ``names``: :func:`~mounttune.metrics.selection.chosen_outputs`)."""
-    batch, chunks = net.transfer_chunks(outs, min(chunk, _CHUNK), buffered=True)
+    """:func:`exact_variance` of the car given by its :func:`~mounttune.metrics.selection.car_structure`
+    for ``names``."""
+    structure, values, outs, units = car
+    batch, chunks = structure.chunks(values, outs, units, min(chunk, _CHUNK), buffered=True)
     work = Workspace()  # the recursion's rows, shared by the chunks
 
     def integrals(nums: list[Poly], den: Poly, level: float) -> list[Any]:

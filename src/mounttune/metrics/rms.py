@@ -37,9 +37,9 @@ from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, comfort_reaction
 from .derived import dynamic_load_ratio, lift_off_probability
-from .exact import EXACT, _network_variances
+from .exact import EXACT, structure_variances
 from .quadrature import QUADRATURE, quadrature_variance
-from .selection import batch_shape, chosen_outputs, design_chunks
+from .selection import batch_shape, car_structure, design_chunks
 
 __all__ = ["rms", "RmsResult"]
 
@@ -166,13 +166,12 @@ def rms(
     (679.041, '0.002943')
     """
     names = list(outputs) if outputs is not None else car.output_names() + [WK_OUTPUT]
-    net = car.network()
-    outs = chosen_outputs(car, names, net)
-    units = {o.name: o.unit for o in outs} | {WK_OUTPUT: "m/s²"}
+    structure = car_structure(car, names)
+    units = structure[3] | {WK_OUTPUT: "m/s²"}
     shape = batch_shape(car)
     rel_error = {n: 0.0 for n in names}
     if spectrum.is_white_velocity:  # one call: the structure once, the designs in cache-sized chunks
-        part = _network_variances(net, outs, spectrum, names, chunk)
+        part = structure_variances(structure, spectrum, names, chunk)
         # a new array of the car's batch shape (a NumPy float for one design)
         out = {n: np.sqrt(part[n] if part[n].shape == shape else np.broadcast_to(part[n], shape)) for n in names}
     else:

@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Iterator, Sequence
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 
 from ..errors import InputError
 from ..models.linalg import broadcast_shape
-from ..models.network import Network, Output, Transfer
+from ..models.network import Network, Output, Transfer, TransferStructure, _is_zero, transfer_structure
 from ..models.quarter import QuarterCar
+from ..models.straightline import Program, Tape
 from .comfort import WK_OUTPUT, WK_SOURCE
 
-__all__ = ["batch_shape", "chosen_outputs", "design_chunks", "select_outputs", "with_frequency_axis"]
+__all__ = ["batch_shape", "car_structure", "chosen_outputs", "design_chunks", "select_outputs", "with_frequency_axis"]
 
 
 # ----- helpers ----------------------------------------------------------------------------------
@@ -45,6 +46,64 @@ def chosen_outputs(car: QuarterCar, names: Sequence[str] | None, net: Network | 
         if n not in known:
             raise InputError("output", n, f"be one of {', '.join(sorted(known | {WK_OUTPUT}))} for the {car.motor} motor")
     return car.outputs(net, set(wanted))
+
+
+CarStructure = tuple[TransferStructure, list[Any], list[str], dict[str, str]]
+_CAR_PLANS: dict[Any, tuple[TransferStructure, Program, list[str], dict[str, str]]] = {}
+_MAX_CAR_PLANS = 256
+
+
+def car_structure(car: QuarterCar, names: Sequence[str] | None) -> CarStructure:
+    """``(structure, values, outputs, units)``: the transfer structure of the car's outputs ``names``
+    (:func:`chosen_outputs`; :func:`~mounttune.models.network.transfer_structure`), the values
+    of its slots, the outputs' names and units.
+
+    What depends on the car's structure only (its network and outputs) is formed once per motor
+    position, mount, set of parameters and output names, on symbols
+    (:mod:`mounttune.models.straightline`); a call maps the parameter values to the slots with
+    the recorded program (for the Kelvin–Voigt mount: the values themselves). A car with a
+    parameter that is a scalar zero (a structural zero, e.g. a massless motor) is formed as
+    written, every time.
+    """
+    params = car.params()
+    key: Any = None
+    try:
+        if not any(_is_zero(v) for v in params.values()):
+            key = (type(car), car.motor, car.mount, tuple(params), None if names is None else tuple(names))
+            plan = _CAR_PLANS.get(key)
+            if plan is None:
+                plan = _record_car(car, names)
+                if plan is not None:
+                    if len(_CAR_PLANS) >= _MAX_CAR_PLANS:
+                        _CAR_PLANS.pop(next(iter(_CAR_PLANS)))
+                    _CAR_PLANS[key] = plan
+            if plan is not None:
+                structure, program, outs, units = plan
+                return structure, list(program.function(list(params.values()))), outs, units
+    except TypeError:  # an unhashable mount: formed as written
+        pass
+    net = car.network()
+    chosen = chosen_outputs(car, names, net)
+    structure, values = transfer_structure(net, chosen)
+    return structure, values, [o.name for o in chosen], {o.name: o.unit for o in chosen}
+
+
+def _record_car(car: QuarterCar, names: Sequence[str] | None) -> tuple[TransferStructure, Program, list[str], dict[str, str]] | None:
+    """The plan of :func:`car_structure`, or None where the car's network cannot be formed on
+    symbols (a mount that needs numeric values)."""
+    tape = Tape()
+    params = car.params()
+    symbolic = car.with_(**{k: tape.leaf() for k in params})
+    try:
+        net = symbolic.network()
+        chosen = chosen_outputs(symbolic, names, net)
+        structure, values = transfer_structure(net, chosen)
+        program = tape.compile(tuple(values), "slots")
+    except InputError:
+        raise
+    except Exception:  # noqa: BLE001 (any failure on symbols: the numeric path decides, and reports)
+        return None
+    return structure, program, [o.name for o in chosen], {o.name: o.unit for o in chosen}
 
 
 def design_chunks(car: QuarterCar, size: int) -> Iterator[tuple[slice, QuarterCar]]:

@@ -43,7 +43,7 @@ from .linalg import batched_solve, broadcast_shape, stable_matrix
 from .polynomials import Poly, adjugate_columns, determinant
 from .straightline import Program, Tape, Workspace
 
-__all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "steady_state_only", "Term", "Transfer", "Value"]
+__all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "steady_state_only", "Term", "Transfer", "transfer_structure", "TransferStructure", "Value"]
 
 PointLike = Union[str, Mapping[str, float]]
 Value = Union[float, NDArray[np.float64]]
@@ -460,46 +460,7 @@ class Network:
         coefficient arrays are then valid only until the next chunk is drawn.
         """
         structure, values = _structure(self, outputs, road)
-        batch = broadcast_shape(values)
-        size = math.prod(batch)
-        stationary = dict(zip((o.name for o in outputs), structure.stationary))
-        units = {o.name: o.unit for o in outputs}
-
-        def make(den: Sequence[Any], nums: Sequence[Sequence[Any]]) -> Transfer:
-            return Transfer(Poly(tuple(den)), {o.name: Poly(tuple(c)) for o, c in zip(outputs, nums)}, stationary, units)
-
-        def chunks() -> Iterator[tuple[slice, Transfer]]:
-            if size == 1 and batch:  # one design in arrays: its scalars (a NumPy call per operation costs more)
-                one = [float(np.ravel(v)[0]) if np.ndim(v) else v for v in values]
-                with np.errstate(all="ignore"):
-                    coefs = structure.polynomials(one)
-                yield slice(None), make(*coefs)
-                return
-            if size <= chunk and len(batch) <= 1 and not (buffered and batch):
-                if all(type(v) is float for v in values):  # + − × on Python floats never warn
-                    yield slice(None), make(*structure.polynomials(values))
-                else:
-                    with np.errstate(all="ignore"):
-                        coefs = structure.polynomials(values)
-                    yield slice(None), make(*coefs)
-                return
-            # contiguous 1-D float arrays (a column of a design matrix is strided: copied once here,
-            # not read with a stride by every operation)
-            flat = [v if np.ndim(v) == 0 else np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), batch).reshape(-1)) for v in values]
-            scalars = frozenset(i for i, v in enumerate(flat) if np.ndim(v) == 0)
-            program = structure.buffered(scalars) if buffered else None
-            work = Workspace()
-            for start in range(0, size, chunk):
-                sl = slice(start, min(size, start + chunk))
-                part = [v if np.ndim(v) == 0 else v[sl] for v in flat]
-                with np.errstate(all="ignore"):
-                    if program is None:
-                        coefs = structure.polynomials(part)
-                    else:
-                        coefs = program.function(part, work.rows(program.registers, sl.stop - sl.start))
-                yield sl, make(*coefs)
-
-        return batch, chunks()
+        return structure.chunks(values, [o.name for o in outputs], {o.name: o.unit for o in outputs}, chunk, buffered)
 
     def _transfer(
         self, outputs: Sequence[Output], road: str | None = None, stationary: Mapping[str, bool] | None = None
@@ -701,7 +662,7 @@ class Network:
 
 # ----- structure of a network: cached per topology ---------------------------------------------
 _GOLDEN = 0.6180339887498949  # the generic design's values 1 + frac(k·φ) are distinct, in [1, 2)
-_STRUCTURES: dict[Any, "_Structure"] = {}
+_STRUCTURES: dict[Any, "TransferStructure"] = {}
 _MAX_STRUCTURES = 256
 
 
@@ -753,23 +714,34 @@ def _rebuild(key: Any, values: Sequence[Any]) -> tuple[Network, list[Output]]:
     return net, outputs
 
 
-def _structure(net: Network, outputs: Sequence[Output], road: str | None) -> tuple["_Structure", list[Any]]:
-    """The cached :class:`_Structure` of the topology of ``net`` with ``outputs``, and the values."""
+def transfer_structure(net: Network, outputs: Sequence[Output], road: str | None = None) -> tuple["TransferStructure", list[Any]]:
+    """The cached :class:`TransferStructure` of the topology of ``net`` with ``outputs``, and the
+    parameter values of its slots (inertias, link values, output coefficients)."""
+    return _structure(net, outputs, road)
+
+
+def _structure(net: Network, outputs: Sequence[Output], road: str | None) -> tuple["TransferStructure", list[Any]]:
+    """The cached :class:`TransferStructure` of the topology of ``net`` with ``outputs``, and the values."""
     key, values = _slots(net, outputs, road)
     try:
         found = _STRUCTURES.get(key)
     except TypeError:  # an unhashable point coefficient: a structure of its own, not cached
-        return _Structure(key, len(values)), values
+        return TransferStructure(key, len(values)), values
     if found is None:
         if len(_STRUCTURES) >= _MAX_STRUCTURES:
             _STRUCTURES.pop(next(iter(_STRUCTURES)))
-        found = _STRUCTURES[key] = _Structure(key, len(values))
+        found = _STRUCTURES[key] = TransferStructure(key, len(values))
     return found, values
 
 
-class _Structure:
+class TransferStructure:
     """What depends on a network's topology only: its transfer polynomials as a straight-line
-    program, and the stationarity of its outputs (both formed on first use)."""
+    program, and the stationarity of its outputs (both formed on first use).
+
+    Built and cached by :func:`transfer_structure` (keyed on the topology: coordinates and their
+    structural zeros, inputs, links' kinds and points, outputs' terms), used by
+    :meth:`Network.transfer`, :meth:`Network.transfer_chunks` and :meth:`Network.stationary_flags`.
+    """
 
     def __init__(self, key: Any, slots: int) -> None:
         self.key = key
@@ -806,6 +778,52 @@ class _Structure:
         net, outputs = _rebuild(self.key, [tape.leaf() for _ in range(self.slots)])
         tr = net._transfer(outputs, self.key[2], {o.name: True for o in outputs})
         return tape.compile((tr.den.c, tuple(tr.num[o.name].c for o in outputs)), "transfer", scalars)
+
+    def chunks(
+        self, values: Sequence[Any], names: Sequence[str], units: Mapping[str, str], chunk: int, buffered: bool = False
+    ) -> tuple[tuple[int, ...], Iterator[tuple[slice, "Transfer"]]]:
+        """:meth:`Network.transfer_chunks` for the slot ``values`` of this topology; ``names`` and
+        ``units`` are its outputs' (in order)."""
+        structure = self
+        batch = broadcast_shape(values)
+        size = math.prod(batch)
+        stationary = dict(zip(names, self.stationary))
+
+        def make(den: Sequence[Any], nums: Sequence[Sequence[Any]]) -> Transfer:
+            return Transfer(Poly(tuple(den)), {n: Poly(tuple(c)) for n, c in zip(names, nums)}, stationary, dict(units))
+
+        def chunks() -> Iterator[tuple[slice, Transfer]]:
+            if size == 1 and batch:  # one design in arrays: its scalars (a NumPy call per operation costs more)
+                one = [float(v.flat[0]) if isinstance(v, np.ndarray) and v.ndim else v for v in values]
+                with np.errstate(all="ignore"):
+                    coefs = structure.polynomials(one)
+                yield slice(None), make(*coefs)
+                return
+            if size <= chunk and len(batch) <= 1 and not (buffered and batch):
+                if all(type(v) is float for v in values):  # + − × on Python floats never warn
+                    yield slice(None), make(*structure.polynomials(values))
+                else:
+                    with np.errstate(all="ignore"):
+                        coefs = structure.polynomials(values)
+                    yield slice(None), make(*coefs)
+                return
+            # contiguous 1-D float arrays (a column of a design matrix is strided: copied once here,
+            # not read with a stride by every operation)
+            flat = [v if np.ndim(v) == 0 else np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), batch).reshape(-1)) for v in values]
+            scalars = frozenset(i for i, v in enumerate(flat) if np.ndim(v) == 0)
+            program = structure.buffered(scalars) if buffered else None
+            work = Workspace()
+            for start in range(0, size, chunk):
+                sl = slice(start, min(size, start + chunk))
+                part = [v if np.ndim(v) == 0 else v[sl] for v in flat]
+                with np.errstate(all="ignore"):
+                    if program is None:
+                        coefs = structure.polynomials(part)
+                    else:
+                        coefs = program.function(part, work.rows(program.registers, sl.stop - sl.start))
+                yield sl, make(*coefs)
+
+        return batch, chunks()
 
     def polynomials(self, values: Sequence[Any]) -> tuple[tuple[Any, ...], tuple[tuple[Any, ...], ...]]:
         """Coefficients (ascending; None for structural zeros) of Δ(s) and of each output's P_y(s)."""

@@ -1,4 +1,12 @@
-"""Exact variances under white road velocity: the H2 integral by Åström's recursion, numeric and casadi."""
+"""Exact variances under white road velocity: the H2 integral by Åström's recursion, numeric and casadi.
+
+Speed: a call forms nothing that depends only on the structure. The car's network and outputs
+(:func:`~mounttune.metrics.selection.car_structure`), the transfer polynomials
+(:class:`~mounttune.models.network.TransferStructure`) and the recursion for the denominator's
+degree and the numerators' structural zeros (:func:`_h2_program`) are recorded once as
+straight-line programs (:mod:`mounttune.models.straightline`) and cached; a batch is replayed in
+chunks of 8192 designs into rows allocated once per call, one design on Python floats.
+"""
 
 from __future__ import annotations
 
@@ -137,9 +145,12 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
 
     Notes
     -----
-    The frequency axis is first rescaled per design by ``ω_s = |A(0)/a_lead|^(1/n)`` (the geometric mean
-    of the pole magnitudes) so that every coefficient is of order one; this keeps the recursion
-    accurate to ~1e-13 relative for the degree-14 systems of the Wk-weighted 3-DOF quarter car.
+    The frequency axis is first rescaled per design by ω_s, the power of two nearest (on a log
+    scale) to ``|A(0)/a_lead|^(1/n)``, the geometric mean of the pole magnitudes, so that every
+    coefficient is of order one; a power of two makes the rescaling itself exact. This keeps the
+    recursion accurate to ~1e-13 relative for the degree-14 systems of the Wk-weighted 3-DOF
+    quarter car (the 3-DOF car's variances equal an exact rational Lyapunov solution to ~2e-16,
+    ``tests/test_exact_kernel.py``). Many designs at once: :func:`h2_integrals`.
 
     Examples
     --------

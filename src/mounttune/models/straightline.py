@@ -1,21 +1,30 @@
 """Straight-line programs: arithmetic recorded once on symbolic values, replayed as generated code.
 
 The transfer polynomials of a network (:meth:`mounttune.models.network.Network.transfer`) are
-formed by cofactor expansion with structural zeros tracked. Which products and sums that takes
-depends only on the network's topology, not on its parameter values, yet running the expansion
-with :class:`~mounttune.models.polynomials.Poly` objects costs thousands of Python calls per
-batch. So the expansion is run **once per topology** on :class:`Symbol` values: every ``+``,
-``−`` and ``×`` is recorded in a :class:`Tape`; constants are folded, unit factors and double
+formed by cofactor expansion with structural zeros tracked, and the H2 integral of each output by
+Åström's recursion (:func:`mounttune.metrics.exact.h2_integrals`). Which products, sums and
+quotients that takes depends only on the network's topology (and the structural zeros of the
+polynomials), not on its parameter values, yet running it with
+:class:`~mounttune.models.polynomials.Poly` objects and Python lists costs thousands of Python
+calls per batch. So it is run **once per topology** on :class:`Symbol` values: every ``+``, ``−``,
+``×`` and ``÷`` is recorded in a :class:`Tape`; constants are folded, unit factors and double
 negations dropped, common subexpressions shared, unused results dropped. :meth:`Tape.compile`
-turns the tape into one Python function of the parameter values, whose body is the recorded
-operations in order (``v7 = v3 * v5``), so that replaying it costs one bytecode-level operation
-per recorded one: it works on NumPy arrays over any batch shape, NumPy or Python scalars and
-casadi expressions alike.
+turns the tape into one Python function of the parameter values whose body is the recorded
+operations (``v7 = v3 * v5``), each value computed right before its first use and its name
+dropped after its last, so that a replay costs one NumPy call per recorded operation. It works on
+NumPy arrays over any batch shape, NumPy or Python scalars and casadi expressions alike.
 
-Exactness: every simplification is an IEEE identity (``x·1 = x``, ``x·(−1) = −x``,
-``x + (−y) = x − y``, ``(−x)·y = −(x·y)``, ``x + y = y + x``, ``x·y = y·x``), so the replay
-returns bit for bit what the recorded arithmetic returns on the same values, NaN and inf
-included. Products by a constant 0 are kept (``NaN·0`` is NaN, not 0).
+The *buffered* form (``compile(..., scalars=...)``) is for 1-D float arrays of one length (a chunk
+of a batch): every operation on arrays writes into a row of a :class:`Workspace` allocated once
+(``np.multiply(a, b, row)``), rows being reused as soon as their value is dead. No array is
+allocated per operation and the working set is one row per live value, which keeps a chunk of a
+few thousand designs in the cache.
+
+Exactness: every simplification is an IEEE identity (``x·1 = x``, ``x·(−1) = −x``, ``x/1 = x``,
+``x + (−y) = x − y``, ``(−x)·y = −(x·y)``, ``(−x)/y = −(x/y)``, ``x + y = y + x``, ``x·y = y·x``)
+and the four operations are correctly rounded, so a replay returns bit for bit what the recorded
+arithmetic returns on the same values, NaN and inf included. Products by a constant 0 are kept
+(``NaN·0`` is NaN, not 0).
 """
 
 from __future__ import annotations

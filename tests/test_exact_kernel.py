@@ -229,3 +229,45 @@ def test_shared_denominator_integrals_equal_one_at_a_time() -> None:
     residues = [1.0 / np.prod([p - q for q in poles if q != p]) for p in poles]
     ref = sum(-ri * rj / (pi + pj) for ri, pi in zip(residues, poles) for rj, pj in zip(residues, poles))
     assert float(h2_integral(np.array([1.0]), coefs)) == pytest.approx(ref, rel=1e-12)
+
+
+def test_random_polynomials_with_bad_coefficients_follow_the_rules() -> None:
+    """2400 random B/A of degrees 1–8 with 0, ±inf and NaN sprinkled over the coefficients, in one
+    batch per degree: each integral is NaN, inf or finite by the rules of h2_integral decided here
+    (finiteness, A's leading and constant coefficients, numpy's roots of A, B's direct term), and
+    a finite one equals the Lyapunov value of A's companion realisation (scipy)."""
+    rng = np.random.default_rng(7)
+    specials = np.array([0.0, np.inf, -np.inf, np.nan])
+    checked = {"nan": 0, "inf": 0, "finite": 0}
+    for n in range(1, 9):
+        den = rng.uniform(0.2, 5.0, (300, n + 1)) * np.where(rng.uniform(size=(300, n + 1)) < 0.1, -1.0, 1.0)
+        num = rng.normal(size=(300, n + 1))
+        num[:, n] = np.where(rng.uniform(size=300) < 0.8, 0.0, num[:, n])  # mostly strictly proper
+        for arr, share in ((den, 0.04), (num, 0.03)):
+            mask = rng.uniform(size=arr.shape) < share
+            arr[mask] = rng.choice(specials, mask.sum())
+        with np.errstate(all="ignore"):
+            got = h2_integral(num, den)
+        for i in range(300):
+            d, b = den[i], num[i]
+            if not (np.all(np.isfinite(d)) and d[-1] != 0 and d[0] != 0 and np.all(np.isfinite(b[:n]))):
+                assert np.isnan(got[i]), (n, i)
+                checked["nan"] += 1
+                continue
+            roots = np.roots(d[::-1])
+            if -1e-6 * np.abs(roots).max() < roots.real.max() < 0:
+                continue  # too close to the imaginary axis to decide numerically here
+            if roots.real.max() >= 0 or b[n] != 0:  # on the axis (a zero coefficient) or beyond
+                assert got[i] == np.inf, (n, i)
+                checked["inf"] += 1
+                continue
+            a = np.zeros((n, n))  # companion form of the monic A: x' = a x + e_n u, y = c x
+            a[:-1, 1:] = np.eye(n - 1)
+            a[-1] = -d[:n] / d[n]
+            bb = np.zeros((n, 1))
+            bb[-1] = 1.0
+            c = b[:n] / d[n]
+            ref = float(c @ la.solve_continuous_lyapunov(a, -bb @ bb.T) @ c)
+            assert got[i] == pytest.approx(ref, rel=1e-7, abs=1e-12 * abs(ref)), (n, i)
+            checked["finite"] += 1
+    assert min(checked.values()) > 100, checked  # every branch is exercised

@@ -46,24 +46,40 @@ def _routh(den: NDArray[np.float64]) -> tuple[list[Any], Any, Any, Any]:
 def _frequency_scale(a0: Any, lead: Any, n: int) -> tuple[Any, Any]:
     """``(w, 1/w)``: the frequency scale w (rad/s) per design, the power of two nearest
     ``|A(0)/a_lead|^(1/n)`` (the geometric mean of the pole magnitudes) on a log scale; 1 where
-    ``A(0)/a_lead`` is 0, subnormal or not finite.
+    ``A(0)/a_lead`` is 0 or not finite.
 
     A power of two makes the rescaling of the coefficients exact (no rounding); being off the
     geometric mean by at most a factor √2·2^(1/n) costs nothing in accuracy. It is looked up by
     the binary exponent of the ratio (:func:`_scale_table`), ~5× cheaper than a fractional power.
     """
     x = np.asarray(np.abs(a0 / lead), dtype=np.float64)
+    if x.ndim == 0:
+        v = float(x)
+        one = _scale_of(v, n) if 0.0 < v <= _MAX_FLOAT else 1.0
+        return np.float64(one), np.float64(1.0 / one)
     w_of, inv_of = _scale_table(n)
     field = x.view(np.int64) >> 52  # the biased exponent (and the sign bit of a negative NaN: masked)
     field &= 0x7FF
     w, inv_w = w_of[field], inv_of[field]
-    return (w, inv_w) if w.ndim else (w[()], inv_w[()])
+    tiny = (field == 0) & (x > 0)  # a subnormal ratio (rare): its exponent from frexp
+    if np.any(tiny):
+        w[tiny] = [_scale_of(float(v), n) for v in x[tiny]]
+        inv_w[tiny] = 1.0 / w[tiny]
+    return w, inv_w
+
+
+def _scale_of(x: float, n: int) -> float:
+    """The frequency scale of one positive finite ratio ``x`` (:func:`_frequency_scale`), as a
+    normal power of two."""
+    e = math.frexp(x)[1] - 1  # floor(log2 x)
+    return math.ldexp(1.0, max(-1022, math.floor(e / n + 0.5)))
 
 
 @functools.lru_cache(maxsize=32)
 def _scale_table(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per biased binary exponent f of |A(0)/a_lead| (0 … 2047): w = 2^round((f − 1023)/n) and 1/w;
-    1 for f = 0 (zero, subnormal) and f = 2047 (inf, NaN)."""
+    1 for f = 0 (zero; a subnormal ratio is handled by :func:`_frequency_scale`) and f = 2047
+    (inf, NaN)."""
     w = np.ones(2048)
     e = np.arange(1, 2047) - 1023  # the normal numbers: 2^-1022 … 2^1023
     w[1:2047] = np.ldexp(1.0, np.floor(e / n + 0.5).astype(int))
@@ -220,9 +236,6 @@ def h2_integrals(
         batch = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*shapes)
         buffered = work is not None and len(batch) == 1 and not shapes
         lead = a_c[n]
-        ok = np.isfinite(lead) & (lead != 0) & (a_c[0] != 0)  # regular(A)
-        for c in a_c[:n]:
-            ok &= np.isfinite(c)
         w, inv_w = _frequency_scale(a_c[0], lead, n)
         leaves: list[Any] = a_c + [inv_w]
         present: list[tuple[bool, ...]] = []
@@ -247,10 +260,16 @@ def h2_integrals(
         else:
             totals, pivots = _h2_program(n, tuple(present), None).function(leaves)
         stable = pivots[0] > 0
+        total_pivots = pivots[0]
         for p in pivots[1:]:
             stable &= p > 0  # a NaN pivot is not > 0
-        unstable = ~stable
-        not_regular = ~ok
+            total_pivots = total_pivots + p
+        # Designs that pass this cheap screen need no further check: a non-finite coefficient of A
+        # reaches the Routh table as a non-finite pivot (or a zero one), a zero leading coefficient
+        # makes every pivot NaN and A(0) = 0 the last pivot 0; a non-finite coefficient of B makes
+        # the total non-finite (IEEE arithmetic keeps NaN and inf through the recursion). The others
+        # (few: the screen is conservative) get the rules of h2_integral one by one.
+        screened = stable & np.isfinite(total_pivots)
         out = []
         for total, drop, c in zip(totals, direct, coefs):
             value = total * w  # a new array (total may be a row of the workspace)
@@ -258,20 +277,30 @@ def h2_integrals(
                 value = np.array(np.broadcast_to(value, batch), dtype=np.float64)
             if factor is not None:
                 value *= factor
-            infinite = unstable if drop is False else unstable | drop
-            if np.any(infinite):
-                value[np.broadcast_to(infinite, batch)] = np.inf
-            # a non-finite coefficient of B makes the total non-finite (IEEE arithmetic keeps NaN and
-            # inf through the recursion), so only those designs need the check that tells NaN from inf
-            suspect = ~np.isfinite(value) | not_regular
-            if np.any(suspect):
-                nan = np.array(np.broadcast_to(not_regular, batch))
-                for x in c:
-                    if x is not None:
-                        nan |= ~np.isfinite(x)
-                value[nan] = np.nan
+            good = screened & np.isfinite(value)
+            if drop is not False:
+                good &= ~drop
+            if not np.all(good):
+                _classify(value, ~np.broadcast_to(good, batch), a_c, c, stable, drop)
             out.append(value)
         return out
+
+
+def _classify(value: NDArray[np.float64], rows: NDArray[np.bool_], den: Sequence[Any], num: Sequence[Any], stable: Any, drop: Any) -> None:
+    """Set ``value[rows]`` by :func:`h2_integral`'s rules: NaN where A is not :func:`regular` or a
+    coefficient of B (``num``, its first n) is not finite, else inf where A is not Hurwitz
+    (``stable`` False) or B has a direct term (``drop``), else the value as it is."""
+    shape = value.shape
+
+    def at(x: Any) -> Any:
+        return np.broadcast_to(x, shape)[rows]
+
+    lead, a0 = at(den[-1]), at(den[0])
+    nan = ~((lead != 0) & (a0 != 0))
+    for c in list(den) + [x for x in num if x is not None]:
+        nan |= ~np.isfinite(at(c))
+    infinite = ~at(stable) | at(drop)
+    value[rows] = np.where(nan, np.nan, np.where(infinite, np.inf, value[rows]))
 
 
 def _h2_one(nums: Sequence[Sequence[Any]], den: Sequence[Any], factor: float | None) -> list[NDArray[np.float64]]:
@@ -286,9 +315,8 @@ def _h2_one(nums: Sequence[Sequence[Any]], den: Sequence[Any], factor: float | N
     lead, a0 = a_c[n], a_c[0]
     regular_den = all(math.isfinite(c) for c in a_c) and lead != 0.0 and a0 != 0.0
     x = abs(a0 / lead) if lead != 0.0 else math.inf
-    w_of, inv_of = _scale_table(n)
-    field = math.frexp(x)[1] + 1022 if 0.0 < x <= _MAX_FLOAT else 0  # the biased binary exponent
-    w, inv_w = (float(w_of[field]), float(inv_of[field])) if field > 0 else (1.0, 1.0)
+    w = _scale_of(x, n) if 0.0 < x <= _MAX_FLOAT else 1.0
+    inv_w = 1.0 / w
     leaves: list[Any] = a_c + [inv_w]
     present: list[tuple[bool, ...]] = []
     infinite: list[bool] = []

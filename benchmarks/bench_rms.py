@@ -4,7 +4,8 @@ Measures, in one run on one core (BLAS threads pinned to 1):
 
 * ``designs_per_s``: exact RMS of contact force and body acceleration of the 3-DOF suspended-motor
   quarter car, batches of 1e5 random designs (mounttune.metrics.rms: transfer polynomials +
-  Åström's H2 recursion, vectorised over designs);
+  Åström's H2 recursion, vectorised over designs), best wall time of 3; ``designs_per_cpu_s`` the
+  same by the process's CPU time (the machine is shared: wall time depends on the others' load);
 * ``kernel_designs_per_s``: the same variances through ``exact_variance`` (no RMS wrapper), and
   ``problem_designs_per_s``: the same designs through ``QuarterCarProblem.evaluate`` (a study with
   the six parameters as variables and the two outputs as objectives, no constraints);
@@ -120,6 +121,17 @@ def grid(designs: dict[str, np.ndarray], count: int, points: int = 2000) -> dict
     return {n: np.sqrt(np.trapezoid(fr.amplitude[n] ** 2 * psd, f, axis=-1)) for n in OUTPUTS}
 
 
+def cpu_seconds(fn: Callable[..., Any], *args: Any, repeat: int = 3) -> float:
+    """Best process CPU time (s) of ``repeat`` calls: what the call costs this process, less
+    sensitive than wall time to the other processes sharing the machine's two cores."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn(*args)
+        best = min(best, time.process_time() - t0)
+    return best
+
+
 def per_call_us(calls: dict[str, Callable[[], Any]], count: int, rounds: int) -> dict[str, float]:
     """µs per call of each function: the best over ``rounds`` of the mean of ``count`` calls, the
     functions interleaved within each round (so that they share the machine's load)."""
@@ -231,6 +243,7 @@ def main() -> None:
     X = np.column_stack([designs[v.name] for v in prob.variables])
     prob.evaluate(X[:1000])
     t_exact, fast = timed(exact, designs)
+    cpu_exact = cpu_seconds(exact, designs)
     t_kernel, var = timed(kernel, designs)
     t_problem, ev = timed(prob.evaluate, X)
     t_naive, slow = timed(naive, designs, args.naive, repeat=1)
@@ -247,6 +260,7 @@ def main() -> None:
         "designs_per_s": rate,
         "batch": args.batch,
         "seconds_per_batch": t_exact,
+        "designs_per_cpu_s": args.batch / cpu_exact,
         "kernel_designs_per_s": args.batch / t_kernel,
         "problem_designs_per_s": args.batch / t_problem,
         "paths_max_rel_difference": same,

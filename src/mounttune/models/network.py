@@ -32,16 +32,18 @@ spring and a damper in series), and the state space keeps its position as a firs
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Literal, Mapping, Sequence, Union
+from typing import Any, Iterator, Literal, Mapping, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .linalg import batched_solve, stable_matrix
+from .linalg import batched_solve, broadcast_shape, stable_matrix
 from .polynomials import Poly, adjugate_columns, determinant
+from .straightline import Program, Tape, Workspace
 
-__all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "steady_state_only", "Term", "Transfer", "Value"]
+__all__ = ["Link", "Network", "Output", "PointLike", "StateSpace", "steady_state_only", "Term", "Transfer", "transfer_structure", "TransferStructure", "Value"]
 
 PointLike = Union[str, Mapping[str, float]]
 Value = Union[float, NDArray[np.float64]]
@@ -215,8 +217,7 @@ class Network:
         return list(self.coordinates)
 
     def batch_shape(self) -> tuple[int, ...]:
-        vals = [np.shape(v) for v in self.coordinates.values()] + [np.shape(lk.value) for lk in self.links]
-        return np.broadcast_shapes(*vals) if vals else ()
+        return broadcast_shape([*self.coordinates.values(), *(lk.value for lk in self.links)])
 
     def _vectors(self, point: Mapping[str, float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         idx = {n: i for i, n in enumerate(self.coordinates)}
@@ -301,21 +302,30 @@ class Network:
 
         That holds for relative quantities: the order-0 part of the output must vanish when the
         network follows the road quasi-statically (DC gain zero). The topology, not the parameter
-        values, decides it, so it is checked on one regular design of the batch
-        (:meth:`representative_design`): a singular or NaN design elsewhere in the batch cannot
-        change the answer for the others.
+        values, decides it, so it is decided once per topology (cached, :func:`_structure`) on the
+        topology's *generic design*, every inertia, link value and output coefficient set to a
+        fixed value in [1, 2) (:meth:`_generic_flags`): no design of the batch, singular, NaN or
+        unstable, can change the answer for the others, and the check costs nothing per call.
         """
-        net = self.representative_design()
+        if not outputs:
+            return []
+        structure, _ = _structure(self, outputs, None)
+        return list(structure.stationary)
+
+    def _generic_flags(self, outputs: Sequence[Output]) -> list[bool]:
+        """:meth:`stationary_flags` computed on this network (scalar values, the generic design)."""
+        net = self
         springless = net.springless()
         free = np.zeros(len(net.coordinates), dtype=bool)
-        if springless:  # their rows of K are zero: the gain of the stiff ones (their positions are no outputs)
-            ri, _, _ = net._reduced_sets()
-            free[:] = True
-            free[ri] = False
-            g = np.zeros((len(net.coordinates), len(net.inputs)))
-            g[ri] = net._stiff_gain()
-        else:
-            g = net.quasi_static_gain()
+        with np.errstate(all="ignore"):
+            if springless:  # their rows of K are zero: the gain of the stiff ones (their positions are no outputs)
+                ri, _, _ = net._reduced_sets()
+                free[:] = True
+                free[ri] = False
+                g = np.zeros((len(net.coordinates), len(net.inputs)))
+                g[ri] = net._stiff_gain()
+            else:
+                g = net.quasi_static_gain()
         flags = []
         for out in outputs:
             res = np.zeros(len(self.inputs))
@@ -418,9 +428,39 @@ class Network:
         stationary : per output name, whether it has finite variance under white road velocity;
             by default computed by :meth:`stationary_flags`. Give it when the parameter values are
             symbolic (casadi), taken from a numeric design of the same topology.
+
+        Notes
+        -----
+        The cofactor expansion (:meth:`_transfer`) depends only on the topology: it is recorded once
+        per topology as a straight-line program (:mod:`mounttune.models.straightline`, cached by
+        :func:`_structure`) and replayed on the parameter values, bit for bit the same arithmetic.
         """
+        structure, values = _structure(self, outputs, road)
         with np.errstate(all="ignore"):  # NaN/inf parameters stay NaN/inf for their design, silently
-            return self._transfer(outputs, road, stationary)
+            den, nums = structure.polynomials(values)
+        if stationary is None:
+            flags = dict(zip((o.name for o in outputs), structure.stationary))
+        else:
+            flags = {o.name: bool(stationary[o.name]) for o in outputs}
+        return Transfer(Poly(den), {o.name: Poly(c) for o, c in zip(outputs, nums)}, flags, {o.name: o.unit for o in outputs})
+
+    def transfer_chunks(
+        self, outputs: Sequence[Output], chunk: int, road: str | None = None, buffered: bool = False
+    ) -> tuple[tuple[int, ...], Iterator[tuple[slice, "Transfer"]]]:
+        """:meth:`transfer` of the batch flattened, ``chunk`` designs at a time (numeric values).
+
+        Returns ``(batch, chunks)``: the batch shape (the broadcast shape of every inertia, link
+        value and output coefficient) and an iterator of ``(sl, transfer)``, ``sl`` a slice of the
+        flattened batch and ``transfer`` that of its designs (one Transfer with scalar or
+        broadcast coefficients when the batch has at most ``chunk`` designs and at most one axis;
+        with scalar coefficients for a batch of one design).
+        The topology's work is done once; a chunk costs the replay of the recorded arithmetic on
+        its values. With ``buffered`` the replay writes into rows allocated once for the whole
+        batch (:meth:`Tape.compile <mounttune.models.straightline.Tape.compile>`): each chunk's
+        coefficient arrays are then valid only until the next chunk is drawn.
+        """
+        structure, values = _structure(self, outputs, road)
+        return structure.chunks(values, [o.name for o in outputs], {o.name: o.unit for o in outputs}, chunk, buffered)
 
     def _transfer(
         self, outputs: Sequence[Output], road: str | None = None, stationary: Mapping[str, bool] | None = None
@@ -618,6 +658,177 @@ class Network:
                 else:
                     raise ValueError(f"output {out.name!r}: derivative order {term.order} > 2")
         return c, d, e
+
+
+# ----- structure of a network: cached per topology ---------------------------------------------
+_GOLDEN = 0.6180339887498949  # the generic design's values 1 + frac(k·φ) are distinct, in [1, 2)
+_STRUCTURES: dict[Any, "TransferStructure"] = {}
+_MAX_STRUCTURES = 256
+
+
+def _slots(net: Network, outputs: Sequence[Output], road: str | None) -> tuple[Any, list[Any]]:
+    """``(key, values)``: the topology of ``net`` with ``outputs`` and every parameter value replaced
+    by its slot number in ``values`` (inertias that are not structural zeros, link values, output
+    coefficients that are neither a link's value object nor the literal 1.0)."""
+    values: list[Any] = []
+    coords = []
+    for q, m in net.coordinates.items():
+        if _is_zero(m):
+            coords.append((q, -1))  # a structural zero: part of the topology
+        else:
+            coords.append((q, len(values)))
+            values.append(m)
+    links = []
+    by_identity: dict[int, int] = {}
+    for lk in net.links:
+        by_identity.setdefault(id(lk.value), len(values))
+        links.append((lk.kind, tuple(lk.a.items()), tuple(lk.b.items())))
+        values.append(lk.value)
+    outs = []
+    for out in outputs:
+        terms = []
+        for term in out.terms:
+            coef = term.coef
+            slot = by_identity.get(id(coef))  # a link's force: its value (the same object, alive)
+            if slot is None:
+                if type(coef) is float and coef == 1.0:
+                    slot = -1
+                else:
+                    slot = len(values)
+                    values.append(coef)
+            terms.append((tuple(term.point.items()), term.order, slot))
+        outs.append((out.name, tuple(terms)))
+    return (tuple(coords), tuple(net.inputs), road or net.inputs[0], tuple(links), tuple(outs)), values
+
+
+def _rebuild(key: Any, values: Sequence[Any]) -> tuple[Network, list[Output]]:
+    """The network and outputs of topology ``key`` with parameter values ``values`` (by slot)."""
+    coords, inputs, _, links, outs = key
+    net = Network({q: 0.0 if slot < 0 else values[slot] for q, slot in coords}, inputs)
+    first = sum(1 for _, slot in coords if slot >= 0)
+    net.links = [Link(f"link{i}", kind, dict(a), dict(b), values[first + i]) for i, (kind, a, b) in enumerate(links)]
+    outputs = [
+        Output(name, "", tuple(Term(dict(p), order, 1.0 if slot < 0 else values[slot]) for p, order, slot in terms))
+        for name, terms in outs
+    ]
+    return net, outputs
+
+
+def transfer_structure(net: Network, outputs: Sequence[Output], road: str | None = None) -> tuple["TransferStructure", list[Any]]:
+    """The cached :class:`TransferStructure` of the topology of ``net`` with ``outputs``, and the
+    parameter values of its slots (inertias, link values, output coefficients)."""
+    return _structure(net, outputs, road)
+
+
+def _structure(net: Network, outputs: Sequence[Output], road: str | None) -> tuple["TransferStructure", list[Any]]:
+    """The cached :class:`TransferStructure` of the topology of ``net`` with ``outputs``, and the values."""
+    key, values = _slots(net, outputs, road)
+    try:
+        found = _STRUCTURES.get(key)
+    except TypeError:  # an unhashable point coefficient: a structure of its own, not cached
+        return TransferStructure(key, len(values)), values
+    if found is None:
+        if len(_STRUCTURES) >= _MAX_STRUCTURES:
+            _STRUCTURES.pop(next(iter(_STRUCTURES)))
+        found = _STRUCTURES[key] = TransferStructure(key, len(values))
+    return found, values
+
+
+class TransferStructure:
+    """What depends on a network's topology only: its transfer polynomials as a straight-line
+    program, and the stationarity of its outputs (both formed on first use).
+
+    Built and cached by :func:`transfer_structure` (keyed on the topology: coordinates and their
+    structural zeros, inputs, links' kinds and points, outputs' terms), used by
+    :meth:`Network.transfer`, :meth:`Network.transfer_chunks` and :meth:`Network.stationary_flags`.
+    """
+
+    def __init__(self, key: Any, slots: int) -> None:
+        self.key = key
+        self.slots = slots
+        self._program: Program | None = None
+        self._stationary: tuple[bool, ...] | None = None
+        self._buffered: dict[frozenset[int], Program] = {}
+
+    @property
+    def stationary(self) -> tuple[bool, ...]:
+        """Per output, :meth:`Network.stationary_flags` on the generic design."""
+        if self._stationary is None:
+            generic = [1.0 + ((k + 1) * _GOLDEN) % 1.0 for k in range(self.slots)]
+            net, outputs = _rebuild(self.key, generic)
+            self._stationary = tuple(net._generic_flags(outputs))
+        return self._stationary
+
+    @property
+    def program(self) -> Program:
+        """``program.function(values)`` → (denominator coefficients, numerator coefficients per output)."""
+        if self._program is None:
+            self._program = self._record(None)
+        return self._program
+
+    def buffered(self, scalars: frozenset[int]) -> Program:
+        """The buffered form of :attr:`program` for 1-D float arrays at every slot but ``scalars``."""
+        found = self._buffered.get(scalars)
+        if found is None:
+            found = self._buffered[scalars] = self._record(scalars)
+        return found
+
+    def _record(self, scalars: frozenset[int] | None) -> Program:
+        tape = Tape()
+        net, outputs = _rebuild(self.key, [tape.leaf() for _ in range(self.slots)])
+        tr = net._transfer(outputs, self.key[2], {o.name: True for o in outputs})
+        return tape.compile((tr.den.c, tuple(tr.num[o.name].c for o in outputs)), "transfer", scalars)
+
+    def chunks(
+        self, values: Sequence[Any], names: Sequence[str], units: Mapping[str, str], chunk: int, buffered: bool = False
+    ) -> tuple[tuple[int, ...], Iterator[tuple[slice, "Transfer"]]]:
+        """:meth:`Network.transfer_chunks` for the slot ``values`` of this topology; ``names`` and
+        ``units`` are its outputs' (in order)."""
+        structure = self
+        batch = broadcast_shape(values)
+        size = math.prod(batch)
+        stationary = dict(zip(names, self.stationary))
+
+        def make(den: Sequence[Any], nums: Sequence[Sequence[Any]]) -> Transfer:
+            return Transfer(Poly(tuple(den)), {n: Poly(tuple(c)) for n, c in zip(names, nums)}, stationary, dict(units))
+
+        def chunks() -> Iterator[tuple[slice, Transfer]]:
+            if size == 1 and batch:  # one design in arrays: its scalars (a NumPy call per operation costs more)
+                one = [float(v.flat[0]) if isinstance(v, np.ndarray) and v.ndim else v for v in values]
+                with np.errstate(all="ignore"):
+                    coefs = structure.polynomials(one)
+                yield slice(None), make(*coefs)
+                return
+            if size <= chunk and len(batch) <= 1 and not (buffered and batch):
+                if all(type(v) is float for v in values):  # + − × on Python floats never warn
+                    yield slice(None), make(*structure.polynomials(values))
+                else:
+                    with np.errstate(all="ignore"):
+                        coefs = structure.polynomials(values)
+                    yield slice(None), make(*coefs)
+                return
+            # contiguous 1-D float arrays (a column of a design matrix is strided: copied once here,
+            # not read with a stride by every operation)
+            flat = [v if np.ndim(v) == 0 else np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), batch).reshape(-1)) for v in values]
+            scalars = frozenset(i for i, v in enumerate(flat) if np.ndim(v) == 0)
+            program = structure.buffered(scalars) if buffered else None
+            work = Workspace()
+            for start in range(0, size, chunk):
+                sl = slice(start, min(size, start + chunk))
+                part = [v if np.ndim(v) == 0 else v[sl] for v in flat]
+                with np.errstate(all="ignore"):
+                    if program is None:
+                        coefs = structure.polynomials(part)
+                    else:
+                        coefs = program.function(part, work.rows(program.registers, sl.stop - sl.start))
+                yield sl, make(*coefs)
+
+        return batch, chunks()
+
+    def polynomials(self, values: Sequence[Any]) -> tuple[tuple[Any, ...], tuple[tuple[Any, ...], ...]]:
+        """Coefficients (ascending; None for structural zeros) of Δ(s) and of each output's P_y(s)."""
+        den, nums = self.program.function(values)
+        return den, nums
 
 
 def _is_zero(value: object) -> bool:

@@ -199,7 +199,7 @@ def test_shipped_vehicle_study():
 
 def _cli(*args, cwd):
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    return subprocess.run([sys.executable, "-m", "mounttune.cli", *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "mounttune.cli", *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=1200)  # a hang guard, not a timing check: IPOPT on the vehicle takes minutes on a loaded 2-core machine
 
 
 def test_cli_vehicle_pareto_end_to_end_with_report(tmp_path):

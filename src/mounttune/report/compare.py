@@ -23,7 +23,7 @@ from ..review.results import __version__
 from ..units import PARAMETERS
 from .decision_text import summary_block
 from .files import atomic_write_text
-from .html import METHODS, _num, _pct, _prob, _spread, _unit, frequency_figure, quantity, run_cells, run_figure
+from .html import METHODS, _num, _pct, _prob, _spread, _unit, quantity, response_figures
 from .pages import render_page
 
 __all__ = ["DECISION_FILE", "REPORT_FILE", "build_compare_context", "render_compare", "write_compare"]
@@ -74,16 +74,7 @@ def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None 
         })
     figures: list[dict[str, Any]] = []
     fig_data: dict[str, Any] = {}
-    if ev.frequency is not None:
-        fig, fd = frequency_figure(ev.frequency, "compared designs")
-        figures.append(fig)
-        fig_data["fig-frf"] = fd
-    vrows = []
-    for run in ev.runs:
-        fig, fd = run_figure(run, "each design", "Compared")
-        figures.append(fig)
-        fig_data[run.figure_id] = fd
-        vrows += [{"road": run.road.description, "design": tr.label, "cells": run_cells(tr)} for tr in run.traces]
+    vrows = response_figures(ev.frequency, ev.runs, figures, fig_data, "compared designs", "each design", "Compared")
     spectrum = point.spectrum()
     params = []
     for d in comp.designs:

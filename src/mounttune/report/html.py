@@ -38,7 +38,7 @@ from .decision_text import limits_of, summary_block
 from .figures_svg import axis_label, design_space_figure, pairs_figure, pareto_figure, response_figure, trace_figure
 from .files import atomic_write_text
 
-__all__ = ["METHODS", "build_context", "frequency_figure", "quantity", "render", "run_cells", "run_figure", "write_report"]
+__all__ = ["METHODS", "build_context", "frequency_figure", "quantity", "render", "response_figures", "run_cells", "run_figure", "write_report"]
 
 VEHICLE_ABSENT = ("Frequency-response overlays and whole-vehicle jump and sine runs are not shown for a vehicle study: the "
                   "frequency responses of this report are the quarter car's, and the time-domain vehicle runs of this "
@@ -292,17 +292,25 @@ def _figures(ev: Evidence, limit: dict[str, Any] | None) -> tuple[list[dict[str,
                         "caption": f"All {len(front)} front designs projected on each pair of the {front.F.shape[1]} objectives "
                         "(a design non-dominated in all of them may look dominated in one projection)."})
         fig_data["fig-pareto-pairs"] = fd
-    if ev.frequency is not None:
-        fig, fd = frequency_figure(ev.frequency, "chosen designs")
+    rows = response_figures(ev.frequency, ev.runs, figures, fig_data, "chosen designs", "the study car", "Chosen")
+    return figures, fig_data, rows
+
+
+def response_figures(frequency: FrequencyCurves | None, runs: list[RoadRun], figures: list[dict[str, Any]],
+                     fig_data: dict[str, Any], frf_subject: str, run_subject: str, solid: str) -> list[dict[str, Any]]:
+    """Append the frequency-response and vehicle-run figures (and their data) of a report; returns the
+    vehicle table's rows (peak and RMS per road and design)."""
+    if frequency is not None:
+        fig, fd = frequency_figure(frequency, frf_subject)
         figures.append(fig)
         fig_data["fig-frf"] = fd
     rows = []
-    for run in ev.runs:
-        fig, fd = run_figure(run, "the study car", "Chosen")
+    for run in runs:
+        fig, fd = run_figure(run, run_subject, solid)
         figures.append(fig)
         fig_data[run.figure_id] = fd
         rows += [{"road": run.road.description, "design": tr.label, "cells": run_cells(tr)} for tr in run.traces]
-    return figures, fig_data, rows
+    return rows
 
 
 def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiveFront | None = None,

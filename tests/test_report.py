@@ -467,7 +467,8 @@ def test_report_in_headless_chromium(results, chromium: str, tmp_path: Path) -> 
     assert {f[0] for f in figures} == {"fig-pareto", "fig-design-space", "fig-frf", "fig-jump", "fig-sine10", "fig-sine15"}
     assert all(w > 100 and h > 100 for _, w, h in figures), figures
     assert images and all(w > 0 for w in images)  # rasterised clouds and bands are drawn
-    assert labels and all(role == "img" and label == title == heading for role, label, title, heading in labels), labels
+    # every figure is an image with a title that says what it plots (the figure's own, e.g. its axes' quantities)
+    assert labels and all(role == "img" and label and label == title and heading for role, label, title, heading in labels), labels
     assert len(rows) == len(expected_chosen(front)) + len(front["baselines"])
     assert len(links) >= 8 and missing == []
     assert shot.stat().st_size > 10_000

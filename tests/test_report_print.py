@@ -253,3 +253,19 @@ def test_pdf_holds_every_column_header_and_numbers_every_page(report, browser, k
     for n, text_n in enumerate(pages, 1):
         assert re.search(rf"\bpage {n} of {len(pages)}\b", text_n), f"page {n} has no page number"
         assert _flat(title) in _flat(text_n) and re.search(r"printed \d{4}-\d\d-\d\d", text_n), f"page {n} has no title or date"
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_no_nan_none_path_or_source_file_in_the_text_and_every_script_is_json(report, kind: str) -> None:
+    """What a colleague reads: no NaN or None, no absolute path of the machine that wrote it, no
+    reference to a source file, and the embedded figure data parses as strict JSON (no bare NaN)."""
+    import json
+
+    html, _ = report(kind)
+    text = html.read_text(encoding="utf-8")
+    for script in re.findall(r"<script[^>]*>(.*?)</script>", text, re.S):
+        json.loads(script, parse_constant=lambda c: pytest.fail(f"{kind}: {c} in the figure data"))
+    body = re.sub(r"<[^>]+>", " ", re.sub(r"<script.*?</script>|<style.*?</style>", "", text, flags=re.S))
+    for pattern in (r"\bNaN\b", r"\bNone\b", r"(?<![\w.])/(?:tmp|work|root|home|usr|opt)/", r"\b\w+\.py\b"):
+        found = re.findall(rf".{{0,40}}{pattern}.{{0,40}}", body)
+        assert not found, (kind, pattern, found[:3])

@@ -1,4 +1,4 @@
-"""Rendering helpers shared by the compare and paper reports (the design report keeps its own in html.py).
+"""Rendering helpers shared by the design, compare and paper reports.
 
 :func:`render_page` fills one of the package's jinja2 templates (autoescaped, strict) whose figures
 carry SVG text; :func:`reprefix` renames the element ids of an inline SVG so that several figures
@@ -10,6 +10,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 from typing import Any
+
+from .tables import jsonable
 
 __all__ = ["render_page", "reprefix", "write_page"]
 
@@ -36,6 +38,8 @@ def render_page(template: str, context: dict[str, Any]) -> str:
     env.filters["figure_svg"] = figure_svg
     ctx = dict(context)
     ctx["figures"] = [dict(f, svg=Markup(f["svg"])) for f in context.get("figures", [])]
+    if "figure_data" in ctx:  # strict JSON in the page: a value that does not apply (NaN) is null
+        ctx["figure_data"] = jsonable(ctx["figure_data"])
     return env.get_template(template).render(**ctx)
 
 

@@ -327,12 +327,18 @@ def test_normalised_constraint_written_once() -> None:
     import mounttune.optimizers.contract as contract
 
     folder = Path(contract.__file__).parent
-    for f in folder.glob("*.py"):
+    for f in folder.rglob("*.py"):  # the optimisers' modules and packages (optuna/)
         text = f.read_text(encoding="utf-8")
-        if f.name != "constraints.py":
+        if f != folder / "constraints.py":
             assert "limits != 0" not in text and "np.abs(limits)" not in text, f.name
+
+    def source(name: str) -> str:  # a module, or every module of a package
+        files = [folder / f"{name}.py"] if (folder / f"{name}.py").exists() else sorted((folder / name).glob("*.py"))
+        assert files, name
+        return "".join(f.read_text(encoding="utf-8") for f in files)
+
     for name in ("front", "ipopt", "optuna", "scipy"):
-        assert "normalised_constraints(" in (folder / f"{name}.py").read_text(encoding="utf-8"), name
+        assert "normalised_constraints(" in source(name), name
 
 
 def test_front_index_limits_which_candidates_may_enter() -> None:

@@ -1,0 +1,121 @@
+"""Opening a study on its storage: the journal file, a database URL or memory (:func:`open_study`)."""
+
+from __future__ import annotations
+
+import random
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ...errors import InputError
+from .journal import _journal_lock_class, _warn, repair_journal
+from .rdb import OPEN_WINDOW, _is_transient, _rdb_storage
+from .settings import GRACE_PERIOD_S, HEARTBEAT_INTERVAL_S, JOURNAL
+
+
+@dataclass
+class StoredStudy:
+    """An open optuna study and how it is stored: ``kind`` is ``journal``, ``rdb`` or ``memory``."""
+
+    study: Any
+    storage: Any
+    where: str
+    kind: str
+    journal: Path | None = None
+    grace_period: float = GRACE_PERIOD_S
+
+
+def _storage_errors() -> tuple[type[BaseException], ...]:
+    """What opening a storage raises when the storage, not mounttune, is at fault."""
+    import sqlalchemy.exc
+
+    # URL, dialect and server errors (sqlalchemy); a missing database driver (ImportError); a
+    # journal file that cannot be created or opened (OSError); optuna's schema-version mismatch;
+    # a journal optuna cannot replay (ValueError, KeyError)
+    return (sqlalchemy.exc.SQLAlchemyError, ImportError, OSError, RuntimeError, ValueError, KeyError)
+
+
+def open_study(
+    name: str,
+    directions: int,
+    storage: str | None = None,
+    results_dir: Path | None = None,
+    storage_field: str = "optimizer.optuna.storage",
+    create: bool = True,
+    heartbeat_interval: int = HEARTBEAT_INTERVAL_S,
+    grace_period: int = GRACE_PERIOD_S,
+    warn: Callable[[str], None] = _warn,
+) -> StoredStudy:
+    """Create (``create``) or load the optuna study ``name`` with ``directions`` minimised objectives.
+
+    ``storage`` is an optuna storage URL; without it the journal ``results_dir/optuna.journal``
+    (absolute path, ``flock`` lock, a cut tail repaired); without either, in memory. Any failure of
+    the storage raises :class:`InputError` naming it (``storage_field`` for a URL).
+    """
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    journal: Path | None = None
+    if storage:
+        field_name, where, kind = storage_field, storage, "rdb"
+    elif results_dir is not None:
+        journal = (Path(results_dir) / JOURNAL).absolute()
+        field_name, where, kind = "optuna journal", str(journal), "journal"
+    else:
+        field_name, where, kind = "optuna storage", "in-memory", "memory"
+    def connect() -> tuple[Any, Any]:
+        if storage:
+            store: Any = _rdb_storage(storage, heartbeat_interval, grace_period)
+        elif journal is not None:
+            journal.parent.mkdir(parents=True, exist_ok=True)
+            legacy = Path(str(journal) + ".lock")  # optuna's symlink lock, left by a crash of an older run
+            if legacy.is_symlink() and not legacy.exists():
+                legacy.unlink()
+            lock = _journal_lock_class()(str(journal))
+            lock.check_tail = False
+            lock.acquire()
+            try:
+                repair_journal(journal, warn)
+            finally:
+                lock.release()
+                lock.check_tail = True
+            store = JournalStorage(JournalFileBackend(str(journal), lock_obj=lock))
+        else:
+            store = optuna.storages.InMemoryStorage()
+        if create:
+            study = optuna.create_study(
+                study_name=name,
+                storage=store,
+                directions=["minimize"] * directions,
+                load_if_exists=True,
+                sampler=optuna.samplers.RandomSampler(seed=0),
+            )
+        else:
+            study = optuna.load_study(study_name=name, storage=store, sampler=optuna.samplers.RandomSampler(seed=0))
+        return study, store
+
+    try:
+        # a database that is restarting refuses connections for a moment: retry for OPEN_WINDOW s
+        deadline, delay = time.monotonic() + OPEN_WINDOW, 0.05
+        while True:
+            try:
+                study, store = connect()
+                break
+            except Exception as exc:
+                if kind != "rdb" or not _is_transient(exc) or time.monotonic() > deadline:
+                    raise
+                time.sleep(delay * random.uniform(0.5, 1.5))
+                delay = min(2 * delay, 2.0)
+    except InputError:
+        raise
+    except KeyError as exc:
+        if not create:
+            raise InputError(field_name, where, f"hold the optuna study {name!r} (create it with `mounttune study create`)") from None
+        raise InputError(field_name, where, f"be a readable optuna storage (KeyError: {exc})") from None
+    except _storage_errors() as exc:
+        raise InputError(field_name, where, f"be a reachable optuna storage ({type(exc).__name__}: {exc})") from None
+    return StoredStudy(study, store, where, kind, journal, grace_period)

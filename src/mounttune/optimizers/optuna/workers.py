@@ -1,0 +1,76 @@
+"""The registry of a journal's live workers: a kernel lock per worker, its in-flight trials listed beside it."""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import fcntl
+import os
+import socket
+import uuid
+from pathlib import Path
+
+
+class _JournalWorkers:
+    """The live workers of a journal: each holds ``flock`` on ``<dir>/<id>.lock`` while it lives and
+    lists its in-flight trial numbers in ``<dir>/<id>.trials`` (replaced atomically)."""
+
+    def __init__(self, journal: Path) -> None:
+        self.dir = Path(str(journal) + ".workers")
+        self.dir.mkdir(exist_ok=True)
+        self.id = f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+        tmp = self.dir / f".{self.id}.new"
+        self._fd = os.open(tmp, os.O_RDWR | os.O_CREAT, 0o644)
+        fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.replace(tmp, self.dir / f"{self.id}.lock")  # visible only once locked
+        self._list = self.dir / f"{self.id}.trials"
+        self.owned: set[int] = set()
+
+    def own(self, numbers: set[int]) -> None:
+        self.owned = set(numbers)
+        tmp = self.dir / f".{self.id}.trials.tmp"
+        tmp.write_text(" ".join(map(str, sorted(numbers))))
+        os.replace(tmp, self._list)
+
+    def close(self) -> None:
+        for p in (self._list, self.dir / f"{self.id}.lock"):
+            with contextlib.suppress(OSError):
+                p.unlink()
+        with contextlib.suppress(OSError):
+            os.close(self._fd)
+
+    @staticmethod
+    def _numbers(path: Path) -> set[int]:
+        try:
+            return {int(x) for x in path.read_text().split()}
+        except (OSError, ValueError):
+            return set()
+
+    def survey(self) -> tuple[set[int], set[int], int]:
+        """(trials listed by live workers, trials listed by dead ones, number of other live workers);
+        a dead worker's files are removed."""
+        live, dead, others = set(self.owned), set(), 0
+        for lock in self.dir.glob("*.lock"):
+            wid = lock.name[: -len(".lock")]
+            if wid == self.id:
+                continue
+            try:
+                fd = os.open(lock, os.O_RDWR)
+            except OSError:
+                continue
+            try:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except OSError as exc:
+                    if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
+                        others += 1
+                        live |= self._numbers(self.dir / f"{wid}.trials")
+                        continue
+                    raise
+                dead |= self._numbers(self.dir / f"{wid}.trials")
+                for p in (self.dir / f"{wid}.trials", lock):
+                    with contextlib.suppress(OSError):
+                        p.unlink()
+            finally:
+                os.close(fd)
+        return live, dead, others

@@ -37,7 +37,7 @@ Many workers (processes on one or many machines) may run one study at once:
 * a storage that stops answering (a database restart) is retried with exponential backoff for up to
   :data:`RETRY_WINDOW_S` seconds; trials evaluated meanwhile are told once it is back;
 * SIGINT and SIGTERM stop a worker after its current batch (a second signal stops at once): its
-  evaluated trials are told, the others are told FAIL, none is left RUNNING; :class:`Interrupted`
+  evaluated trials are stored or told, the others are told FAIL, none is left RUNNING; :class:`Interrupted`
   (a :class:`KeyboardInterrupt`) is raised afterwards with the signal's number.
 
 The journal file is written under an ``flock`` lock (``optuna.journal.flock``), which the kernel
@@ -47,21 +47,42 @@ forever with a relative path). A journal whose last record was cut (full disk, i
 repaired up to its last complete record, with a one-line warning and a copy of the damaged file
 kept beside it; a journal damaged anywhere else is refused with a message saying where.
 
-Speed: trials are asked in batches of ``batch`` (by default one NSGA-II generation), evaluated
-together by the vectorised exact H2 path, then told one by one, so a batch is never lost to an
-interruption after it was evaluated. A trial's cost is the storage's, so the round trips are cut
-with optuna's public API. The sampler draws on an in-memory copy of the study's trials counted
-before each batch (:class:`_Mirror`; NSGA-II is given the problem's search space instead of
+Speed: trials are asked in batches of ``batch`` (by default one NSGA-II generation) and evaluated
+together by the vectorised exact H2 path. A trial's cost is the storage's, so the round trips are
+cut with optuna's public API. The sampler draws on an in-memory copy of the study's trials
+(:class:`_Mirror`: this worker's draws told there in place, as in optuna's own batched loop, other
+workers' completed trials copied once each; NSGA-II is given the problem's search space instead of
 inferring it, :func:`_fixed_space`), so no draw reads the stored trials — on a database every
-worker's batch in flight — back. Each draw becomes a RUNNING trial written through the storage
-(``create_new_trial``: one journal record with its parameters and the sampler's attributes; on a
-database a bare trial, its heartbeat, then its parameters, outside the lock optuna holds on the
-study while numbering a trial), and is told through the storage by its id (the constraints with
-``set_trial_system_attr`` in the format ``FrozenTrial.set_constraint`` produces, then
-``set_trial_state_values``): optuna's ask, suggest and tell read the trial back several times.
-The drawn trials are optuna's own: tests compare every store and sampler against optuna's own
-batched ask/tell loop. Each count reads the study once; a database worker re-beats a trial only as
-it nears the grace period (:class:`_Heartbeats`).
+worker's batch in flight — back, and nothing is deep-copied in the loop. The drawn trials are
+optuna's own: tests compare every store and sampler against optuna's own batched ask/tell loop.
+
+How a batch is stored is chosen by its measured evaluation time (``FAST_BATCH_FRACTION``):
+
+* **whole trials** — when the previous batch evaluated in under half the heartbeat interval (1 s at
+  the default ``heartbeat_interval`` of 2 s): nothing is written before the evaluation; then each
+  trial is stored as one finished trial with optuna's ``study.add_trial(create_trial(...))`` — its
+  parameters, the sampler's system attributes, the constraints as ``Trial.set_constraint`` stores
+  them and the objectives (or FAIL and its ``fail_reason``), started at the batch's ask. On the
+  journal the batch's records are appended together (:func:`_held_backend`: one lock, one write,
+  one ``fsync``); on a database each is one transaction. Nothing of the batch is RUNNING in the
+  storage, so there is nothing to beat, list, fail or retry: a worker killed mid-evaluation leaves
+  no trace, and its designs are drawn anew rather than re-evaluated; other workers do not count the
+  batch while it is evaluated (the overshoot rule above still holds: each worker asks at most one
+  batch past the total);
+* **the RUNNING protocol** — for the first batch of a run (no evaluation time is known yet) and after
+  a batch that took longer: each draw becomes a RUNNING trial written through the storage before it
+  is evaluated (``create_new_trial``: one journal record with its parameters and the sampler's
+  attributes; on a database a bare trial, its heartbeat, then its parameters, outside the lock
+  optuna holds on the study while numbering a trial), listed (journal) or beating (database) while
+  it is evaluated, and told through the storage by its id (the constraints with
+  ``set_trial_system_attr``, then ``set_trial_state_values``: optuna's ask, suggest and tell read
+  the trial back several times), so that a slow batch is seen in flight by other workers and a dead
+  worker's trials are failed and retried with their designs. Enqueued (WAITING) trials always take
+  this path.
+
+Either way a trial counts once it is stored finished, and no finished trial is ever lost. Each
+count reads the study once; a database worker re-beats a trial only as it nears the grace period
+(:class:`_Heartbeats`).
 Trials with non-finite objectives (unstable designs) and trials
 whose evaluation raised are told FAIL with their parameters and a ``fail_reason`` user attribute;
 after ``max(100, trials)`` failures in a row the run stops with an :class:`InputError` (every design
@@ -73,12 +94,13 @@ from __future__ import annotations
 from ..contract import Optimizer
 from .callbacks import _fail_and_retry, _retry_callback
 from .heartbeat import _Heartbeats, _sweep
-from .journal import _cut_partial_tail, _journal_lock_class, repair_journal
+from .journal import _cut_partial_tail, _held_backend, _journal_lock_class, repair_journal
 from .mirror import _Mirror
 from .rdb import OPEN_WINDOW, _is_transient, _rdb_storage
 from .retry import _Retry
 from .samplers import _distributions, _fixed_space, _sampler, _sbx
 from .settings import (
+    FAST_BATCH_FRACTION,
     GRACE_PERIOD_S,
     HEARTBEAT_INTERVAL_S,
     JOURNAL,
@@ -98,6 +120,7 @@ from .worker import _evaluate, run
 from .workers import _JournalWorkers
 
 __all__ = [
+    "FAST_BATCH_FRACTION",
     "HEARTBEAT_INTERVAL_S",
     "GRACE_PERIOD_S",
     "Interrupted",

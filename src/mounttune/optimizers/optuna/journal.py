@@ -1,7 +1,8 @@
-"""The journal file: a lock the kernel releases (``flock``), and repair of a cut tail."""
+"""The journal file: a lock the kernel releases (``flock``), repair of a cut tail, appends written together."""
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import fcntl
 import json
@@ -9,8 +10,9 @@ import os
 import shutil
 import sys
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
+from typing import Any
 
 from ...errors import InputError
 
@@ -136,3 +138,45 @@ def _cut_partial_tail(journal: Path) -> None:
             f.truncate(keep)
     except FileNotFoundError:
         return
+
+
+def _held_backend(inner: Any) -> Any:
+    """optuna's journal ``inner`` backend with appends that can be held and written together.
+
+    Inside :meth:`held` every record the journal storage appends (each a complete record of optuna's
+    own format, one line) is kept, and at its end all are appended at once: one lock, one write, one
+    ``fsync`` for a batch instead of one per record. The records of one call land together in the
+    file (other workers' records never between them); a writer killed mid-write leaves a partial
+    last line, cut under the lock by the next writer (:func:`_cut_partial_tail`) — the complete
+    records before it are kept. Reads go to ``inner`` unchanged. Only records that need nothing
+    read back (finished trials written whole) are held: optuna numbers them when it replays them.
+    """
+    from optuna.storages.journal import BaseJournalBackend
+
+    class HeldJournalBackend(BaseJournalBackend):  # type: ignore[misc]
+        def __init__(self) -> None:
+            self.inner = inner
+            self._held: list[dict[str, Any]] | None = None
+
+        def read_logs(self, log_number_from: int) -> Iterable[dict[str, Any]]:
+            return self.inner.read_logs(log_number_from)  # type: ignore[no-any-return]
+
+        def append_logs(self, logs: list[dict[str, Any]]) -> None:
+            if self._held is not None:
+                self._held.extend(logs)
+            else:
+                self.inner.append_logs(logs)
+
+        @contextlib.contextmanager
+        def held(self) -> Iterator[None]:
+            """Hold the appends made inside; write them in one append at the end (also on an error:
+            the records held are complete trials)."""
+            self._held = []
+            try:
+                yield
+            finally:
+                logs, self._held = self._held, None
+                if logs:
+                    self.inner.append_logs(logs)
+
+    return HeldJournalBackend()

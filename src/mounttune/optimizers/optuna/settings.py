@@ -16,6 +16,7 @@ RETRY_WINDOW_S = 120.0  # how long a worker keeps retrying a storage that stoppe
 WORKER_ATTR = "mounttune.worker:"  # study attribute prefix of a worker's record (``record_worker``)
 ORPHAN_FACTOR = 3  # database: a RUNNING trial older than this many grace periods is taken as lost
 MAX_RETRY = 3  # a failed-by-heartbeat trial is retried this many times (RetryFailedTrialCallback)
+FAST_BATCH_FRACTION = 0.5  # a batch is stored whole once evaluated when the last one evaluated in under this × the heartbeat interval
 
 
 @dataclass(frozen=True)

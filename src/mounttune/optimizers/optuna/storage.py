@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import random
 import time
 from collections.abc import Callable
@@ -10,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ...errors import InputError
-from .journal import _journal_lock_class, _warn, repair_journal
+from .journal import _held_backend, _journal_lock_class, _warn, repair_journal
 from .rdb import OPEN_WINDOW, _is_transient, _rdb_storage
 from .settings import GRACE_PERIOD_S, HEARTBEAT_INTERVAL_S, JOURNAL
 
@@ -25,6 +26,15 @@ class StoredStudy:
     kind: str
     journal: Path | None = None
     grace_period: float = GRACE_PERIOD_S
+    backend: Any = None  # the journal's backend (:func:`_held_backend`): appends written together
+
+    def add_finished(self, trials: list[Any]) -> None:
+        """Store the finished ``trials`` (:func:`optuna.trial.create_trial`) with optuna's
+        ``study.add_trial``: one record each, on the journal all in one append (one ``fsync``); on
+        a database one transaction each."""
+        with self.backend.held() if self.backend is not None else contextlib.nullcontext():
+            for t in trials:
+                self.study.add_trial(t)
 
 
 def _storage_errors() -> tuple[type[BaseException], ...]:
@@ -67,7 +77,8 @@ def open_study(
         field_name, where, kind = "optuna journal", str(journal), "journal"
     else:
         field_name, where, kind = "optuna storage", "in-memory", "memory"
-    def connect() -> tuple[Any, Any]:
+    def connect() -> tuple[Any, Any, Any]:
+        backend = None
         if storage:
             store: Any = _rdb_storage(storage, heartbeat_interval, grace_period)
         elif journal is not None:
@@ -83,7 +94,8 @@ def open_study(
             finally:
                 lock.release()
                 lock.check_tail = True
-            store = JournalStorage(JournalFileBackend(str(journal), lock_obj=lock))
+            backend = _held_backend(JournalFileBackend(str(journal), lock_obj=lock))
+            store = JournalStorage(backend)
         else:
             store = optuna.storages.InMemoryStorage()
         if create:
@@ -96,14 +108,14 @@ def open_study(
             )
         else:
             study = optuna.load_study(study_name=name, storage=store, sampler=optuna.samplers.RandomSampler(seed=0))
-        return study, store
+        return study, store, backend
 
     try:
         # a database that is restarting refuses connections for a moment: retry for OPEN_WINDOW s
         deadline, delay = time.monotonic() + OPEN_WINDOW, 0.05
         while True:
             try:
-                study, store = connect()
+                study, store, backend = connect()
                 break
             except Exception as exc:
                 if kind != "rdb" or not _is_transient(exc) or time.monotonic() > deadline:
@@ -118,4 +130,4 @@ def open_study(
         raise InputError(field_name, where, f"be a readable optuna storage (KeyError: {exc})") from None
     except _storage_errors() as exc:
         raise InputError(field_name, where, f"be a reachable optuna storage ({type(exc).__name__}: {exc})") from None
-    return StoredStudy(study, store, where, kind, journal, grace_period)
+    return StoredStudy(study, store, where, kind, journal, grace_period, backend)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import functools
 import os
 import socket
 import time
@@ -26,6 +27,7 @@ from .samplers import _distributions, _sampler
 from .settings import (
     GRACE_PERIOD_S,
     HEARTBEAT_INTERVAL_S,
+    FAST_BATCH_FRACTION,
     ORPHAN_FACTOR,
     RETRY_WINDOW_S,
     WORKER_ATTR,
@@ -132,6 +134,8 @@ def run(
         study_id = retry(lambda: stored.storage.get_study_id_from_name(name))
         storage = stored.storage
         mirror: _Mirror  # set below, once the storage's trials are counted
+        eval_s: float | None = None  # how long the last batch took to evaluate (s)
+        fast_limit = FAST_BATCH_FRACTION * heartbeat_interval  # s: below it a batch is written whole
         # this worker's trials asked and not yet told: storage id → parameters (and, on the journal,
         # → number: other workers learn from the listing which RUNNING trials are alive)
         inflight: dict[int, dict[str, float]] = {}
@@ -153,16 +157,29 @@ def run(
             retry(op)
             forget(tid)
 
-        def tell_complete(tid: int, f: np.ndarray, g: np.ndarray) -> None:
+        def tell_complete(tid: int, values: list[float], constraints: dict[str, float]) -> None:
             def op() -> None:
                 # through the storage: optuna's Trial.set_constraint and study.tell read the trial back
                 with contextlib.suppress(optuna.exceptions.UpdateFinishedTrialError):  # taken for dead and closed by another worker
-                    for attr, value in _constraint_attrs(names, g).items():
+                    for attr, value in constraints.items():
                         storage.set_trial_system_attr(tid, attr, value)
-                    storage.set_trial_state_values(tid, TrialState.COMPLETE, [float(x) for x in f])
+                    storage.set_trial_state_values(tid, TrialState.COMPLETE, values)
 
             retry(op)
             forget(tid)
+
+        def whole_trial(
+            params: dict[str, float], attrs: dict[str, Any], values: list[float] | None, constraints: dict[str, float], reason: str | None, started: Any, ended: Any
+        ) -> Any:
+            """An evaluated draw as one finished trial: what the RUNNING protocol's records leave
+            stored (parameters, the sampler's attributes, the constraints and values, or FAIL with
+            its reason), with the batch's ask and evaluation times."""
+            if values is None:
+                t = create_trial(state=TrialState.FAIL, params=params, distributions=space, system_attrs=attrs, user_attrs={"fail_reason": reason})
+            else:
+                t = create_trial(state=TrialState.COMPLETE, values=values, params=params, distributions=space, system_attrs={**attrs, **constraints})
+            t.datetime_start, t.datetime_complete = started, ended
+            return t
 
         seen: list[Any] = []  # the study's trials at the last count
         waiting: list[Any] = []  # ... of them WAITING: failed trials enqueued again, asked first
@@ -248,17 +265,28 @@ def run(
                     done, running, total = retry(counts)
                     continue
                 k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)
-                asked: list[int] = []
+                # the rule (module docstring): a batch whose evaluation is expected well under the
+                # heartbeat interval is written once evaluated, each trial one finished record; the
+                # first batch of a run, and any after a slow one, takes the RUNNING protocol
+                whole = eval_s is not None and eval_s < fast_limit
+                # (storage id or None: stored once evaluated, parameters, the sampler's attributes, the draw in the copy)
+                asked: list[tuple[int | None, dict[str, float], dict[str, Any], int | None]] = []
                 mirror.sync(seen)
+                started = _dt.datetime.now()
                 for _ in range(k):
                     got = retry(pop_waiting) if waiting else None
                     if got is None:
                         params, attrs = mirror.draw()
+                        if whole:  # stored only once evaluated
+                            asked.append((None, params, attrs, mirror.last))
+                            continue
                         got = create_drawn(params, attrs), params
-                    elif beats is not None:
-                        retry(lambda: beats.add(got[0]))
+                        asked.append((got[0], params, attrs, mirror.last))
+                    else:
+                        if beats is not None:
+                            retry(lambda: beats.add(got[0]))
+                        asked.append((got[0], got[1], {}, None))  # an enqueued trial: no draw of the copy
                     inflight[got[0]] = got[1]
-                    asked.append(got[0])
                     if workers is not None:
                         numbers[got[0]] = int(storage.get_trial_number_from_id(got[0]))
                 # listed once per batch: a trial asked but not yet listed is left alone by other live
@@ -267,17 +295,34 @@ def run(
                     workers.own(set(numbers.values()))
                 if on_batch is not None:
                     on_batch(len(asked))
-                X = np.array([[inflight[tid][v.name] for v in problem.variables] for tid in asked]).reshape(len(asked), len(problem.variables))
+                X = np.array([[xs[v.name] for v in problem.variables] for _, xs, _, _ in asked]).reshape(len(asked), len(problem.variables))
+                t_eval = time.perf_counter()
                 F, C, reasons = _evaluate(problem, X)
+                eval_s = time.perf_counter() - t_eval
                 G = normalised_constraints(C, limits)
-                for tid, f, g, reason in zip(asked, F, G, reasons):
-                    if reason is not None:
-                        tell_fail(tid, reason)
+                finished = []  # the batch's trials stored only now: whole, in draw order
+                ended = _dt.datetime.now()
+                for (tid, xs, drawn_attrs, draw), f, g, reason in zip(asked, F, G, reasons):
+                    values = None if reason is not None else [float(x) for x in f]
+                    constraints = _constraint_attrs(names, g) if values is not None else {}
+                    if draw is not None:
+                        mirror.finish(draw, values, constraints)
+                    if values is None:
                         failed_in_row += 1
-                        last_reason = reason
-                        continue
-                    tell_complete(tid, f, g)
-                    failed_in_row = 0
+                        last_reason = reason or ""
+                    else:
+                        failed_in_row = 0
+                    if tid is None:
+                        finished.append(whole_trial(xs, drawn_attrs, values, constraints, reason, started, ended))
+                    elif values is None:
+                        tell_fail(tid, reason)
+                    else:
+                        tell_complete(tid, values, constraints)
+                if stored.kind == "rdb":  # one transaction each, each retried on its own
+                    for t in finished:
+                        retry(functools.partial(stored.add_finished, [t]))
+                elif finished:  # the journal: one append
+                    retry(functools.partial(stored.add_finished, finished))
                 new += k
                 if workers is not None:
                     workers.own(set(numbers.values()))

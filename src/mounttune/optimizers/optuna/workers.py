@@ -27,6 +27,8 @@ class _JournalWorkers:
         self.owned: set[int] = set()
 
     def own(self, numbers: set[int]) -> None:
+        if numbers == self.owned:
+            return  # listed already (no list file reads as none listed)
         self.owned = set(numbers)
         tmp = self.dir / f".{self.id}.trials.tmp"
         tmp.write_text(" ".join(map(str, sorted(numbers))))

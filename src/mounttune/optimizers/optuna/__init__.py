@@ -58,27 +58,30 @@ optuna's own: tests compare every store and sampler against optuna's own batched
 
 How a batch is stored is chosen by its measured evaluation time (``FAST_BATCH_FRACTION``):
 
-* **whole trials** — when the previous batch evaluated in under half the heartbeat interval (1 s at
-  the default ``heartbeat_interval`` of 2 s): nothing is written before the evaluation; then each
-  trial is stored as one finished trial with optuna's ``study.add_trial(create_trial(...))`` — its
-  parameters, the sampler's system attributes, the constraints as ``Trial.set_constraint`` stores
-  them and the objectives (or FAIL and its ``fail_reason``), started at the batch's ask. On the
-  journal the batch's records are appended together (:func:`_held_backend`: one lock, one write,
-  one ``fsync``); on a database each is one transaction. Nothing of the batch is RUNNING in the
-  storage, so there is nothing to beat, list, fail or retry: a worker killed mid-evaluation leaves
-  no trace, and its designs are drawn anew rather than re-evaluated; other workers do not count the
-  batch while it is evaluated (the overshoot rule above still holds: each worker asks at most one
-  batch past the total);
-* **the RUNNING protocol** — for the first batch of a run (no evaluation time is known yet) and after
-  a batch that took longer: each draw becomes a RUNNING trial written through the storage before it
-  is evaluated (``create_new_trial``: one journal record with its parameters and the sampler's
-  attributes; on a database a bare trial, its heartbeat, then its parameters, outside the lock
-  optuna holds on the study while numbering a trial), listed (journal) or beating (database) while
-  it is evaluated, and told through the storage by its id (the constraints with
-  ``set_trial_system_attr``, then ``set_trial_state_values``: optuna's ask, suggest and tell read
-  the trial back several times), so that a slow batch is seen in flight by other workers and a dead
-  worker's trials are failed and retried with their designs. Enqueued (WAITING) trials always take
-  this path.
+* **whole trials** — on the journal and in memory, when the previous batch evaluated in under half
+  the heartbeat interval (1 s at the default ``heartbeat_interval`` of 2 s): nothing is written
+  before the evaluation; then each trial is stored as one finished trial with optuna's
+  ``study.add_trial(create_trial(...))`` — its parameters, the sampler's system attributes, the
+  constraints as ``Trial.set_constraint`` stores them and the objectives (or FAIL and its
+  ``fail_reason``), started at the batch's ask. On the journal the batch's records are appended
+  together (:func:`_held_backend`: one lock, one write, one ``fsync``). Nothing of the batch is
+  RUNNING in the storage, so there is nothing to list, fail or retry: a worker killed
+  mid-evaluation leaves no trace, and its designs are drawn anew rather than re-evaluated; other
+  workers do not count the batch while it is evaluated (the overshoot rule above still holds: each
+  worker asks at most one batch past the total);
+* **the RUNNING protocol** — for the first batch of a run (no evaluation time is known yet), after a
+  batch that took longer, and always on a database (optuna's ``RDBStorage`` writes a finished
+  template trial row by row, a query per attribute, inside one transaction that holds the study's
+  lock while it numbers the trial: measured with PostgreSQL at full load, one worker ran 2.1× faster
+  but two workers at 0.55× the rate of this protocol, whose lock covers only a bare trial): each
+  draw becomes a RUNNING trial written through the storage before it is evaluated
+  (``create_new_trial``: one journal record with its parameters and the sampler's attributes; on a
+  database a bare trial, its heartbeat, then its parameters, outside the lock), listed (journal) or
+  beating (database) while it is evaluated, and told through the storage by its id (the
+  constraints with ``set_trial_system_attr``, then ``set_trial_state_values``: optuna's ask,
+  suggest and tell read the trial back several times), so that a slow batch is seen in flight by
+  other workers and a dead worker's trials are failed and retried with their designs. Enqueued
+  (WAITING) trials always take this path.
 
 Either way a trial counts once it is stored finished, and no finished trial is ever lost. Each
 count reads the study once; a database worker re-beats a trial only as it nears the grace period

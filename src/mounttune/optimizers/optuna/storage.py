@@ -30,8 +30,9 @@ class StoredStudy:
 
     def add_finished(self, trials: list[Any]) -> None:
         """Store the finished ``trials`` (:func:`optuna.trial.create_trial`) with optuna's
-        ``study.add_trial``: one record each, on the journal all in one append (one ``fsync``); on
-        a database one transaction each."""
+        ``study.add_trial``: one record each, on the journal all in one append (one ``fsync``).
+        Not used on a database: there optuna writes a template trial row by row in one transaction
+        that holds the study's lock (module docstring)."""
         with self.backend.held() if self.backend is not None else contextlib.nullcontext():
             for t in trials:
                 self.study.add_trial(t)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
-import functools
 import os
 import socket
 import time
@@ -265,10 +264,11 @@ def run(
                     done, running, total = retry(counts)
                     continue
                 k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)
-                # the rule (module docstring): a batch whose evaluation is expected well under the
-                # heartbeat interval is written once evaluated, each trial one finished record; the
-                # first batch of a run, and any after a slow one, takes the RUNNING protocol
-                whole = eval_s is not None and eval_s < fast_limit
+                # the rule (module docstring): on the journal and in memory a batch whose evaluation is
+                # expected well under the heartbeat interval is written once evaluated, each trial one
+                # finished record; the first batch of a run, any after a slow one and every batch on a
+                # database take the RUNNING protocol
+                whole = stored.kind != "rdb" and eval_s is not None and eval_s < fast_limit
                 # (storage id or None: stored once evaluated, parameters, the sampler's attributes, the draw in the copy)
                 asked: list[tuple[int | None, dict[str, float], dict[str, Any], int | None]] = []
                 mirror.sync(seen)
@@ -318,11 +318,8 @@ def run(
                         tell_fail(tid, reason)
                     else:
                         tell_complete(tid, values, constraints)
-                if stored.kind == "rdb":  # one transaction each, each retried on its own
-                    for t in finished:
-                        retry(functools.partial(stored.add_finished, [t]))
-                elif finished:  # the journal: one append
-                    retry(functools.partial(stored.add_finished, finished))
+                if finished:  # the journal: one append (in memory: optuna's add_trial each)
+                    stored.add_finished(finished)
                 new += k
                 if workers is not None:
                     workers.own(set(numbers.values()))

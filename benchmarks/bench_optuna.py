@@ -120,8 +120,9 @@ def run_case(case: str, src: Path, trials: int) -> dict[str, Any]:
                 raise RuntimeError(f"vehicle ({src}): exit status {p.returncode}: {p.stderr[-2000:]}")
             journal = out / "vehicle" / "optuna.journal"
             records = journal.read_bytes().count(b"\n")
-            complete = json.loads(p.stdout)["provenance"]["evaluations"]
-            return {"wall_s": wall, "records": records, "complete": complete, "front_csv": (out / "vehicle" / "front.csv").read_text(), "loadavg_1min_at_start": load}
+            provenance = json.loads(p.stdout)["provenance"]
+            complete, optimiser = provenance["evaluations"], provenance["wall_time_s"]
+            return {"wall_s": wall, "optimiser_s": optimiser, "records": records, "complete": complete, "front_csv": (out / "vehicle" / "front.csv").read_text(), "loadavg_1min_at_start": load}
         p = subprocess.run([sys.executable, "-c", CASE, case, str(DEFAULT), str(out), str(trials)], env=env, capture_output=True, text=True, cwd=tmp)
         if p.returncode != 0:
             raise RuntimeError(f"{case} ({src}): exit status {p.returncode}: {p.stderr[-2000:]}")
@@ -146,14 +147,17 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=TRIALS, help="trials of the default-study cases (default 2000)")
     ap.add_argument("--baseline-src", help="also run the journal, memory and vehicle cases importing mounttune from this src tree")
     ap.add_argument("--no-vehicle", action="store_true", help="skip the vehicle study (its run takes ~15-40 s per tree)")
+    ap.add_argument("--vehicle-only", action="store_true", help="only the vehicle study (more repetitions of the noisiest case)")
     args = ap.parse_args()
     import optuna
 
     trees = {"after": ROOT / "src"}
     if args.baseline_src:
         trees["before"] = Path(args.baseline_src).resolve()
-    cases = [("own_loop", "after"), ("evaluate", "after")]
-    for case in ("memory", "journal") + (() if args.no_vehicle else ("vehicle",)):
+    default_cases = () if args.vehicle_only else ("memory", "journal")
+    vehicle_cases = () if args.no_vehicle else ("vehicle",)
+    cases = [] if args.vehicle_only else [("own_loop", "after"), ("evaluate", "after")]
+    for case in default_cases + vehicle_cases:
         cases += [(case, label) for label in trees]
     out: dict[str, Any] = {
         "cpus": os.cpu_count(),
@@ -177,35 +181,37 @@ def main() -> None:
     out["wall_s"] = wall
     out["loadavg_1min_at_case_start"] = {k: [r["loadavg_1min_at_start"] for r in v] for k, v in runs.items()}
     n = args.trials
-    out["ms_per_trial"] = {k: 1000 * med[k] / n for k in med if not k.startswith("vehicle")}
-    journal = runs["journal/after"][0]
-    out["journal_records_per_trial"] = {label: runs[f"journal/{label}"][0]["records"] / n for label in trees}
-    out["journal_fsyncs_per_trial"] = {label: runs[f"journal/{label}"][0]["fsyncs"] / n for label in trees}
-    out["journal_over_memory"] = med["journal/after"] / med["memory/after"]
-    # pairs of one repetition (run back to back): the spread of the ratio under the machine's load
-    out["journal_over_memory_per_repeat"] = [j["wall_s"] / m["wall_s"] for j, m in zip(runs["journal/after"], runs["memory/after"])]
-    out["sampler_ms_per_trial"] = 1000 * (med["own_loop/after"] - med["evaluate/after"]) / n  # optuna's NSGA-II itself
-    out["evaluate_ms_per_trial"] = 1000 * med["evaluate/after"] / n
-    out["loop_over_own_loop_memory"] = med["memory/after"] / med["own_loop/after"]  # mounttune's worker loop vs optuna's own
-    targets: dict[str, bool] = {
-        "journal<=2x_memory": bool(out["journal_over_memory"] <= 2.0),
-        "journal_records_per_trial<=1.5": bool(out["journal_records_per_trial"]["after"] <= 1.5),
-    }
-    if not args.no_vehicle:
+    targets: dict[str, bool] = {}
+    if not args.vehicle_only:
+        out["ms_per_trial"] = {k: 1000 * med[k] / n for k in med if not k.startswith("vehicle")}
+        out["journal_records_per_trial"] = {label: runs[f"journal/{label}"][0]["records"] / n for label in trees}
+        out["journal_fsyncs_per_trial"] = {label: runs[f"journal/{label}"][0]["fsyncs"] / n for label in trees}
+        out["journal_over_memory"] = med["journal/after"] / med["memory/after"]
+        # pairs of one repetition (run back to back): the spread of the ratio under the machine's load
+        out["journal_over_memory_per_repeat"] = [j["wall_s"] / m["wall_s"] for j, m in zip(runs["journal/after"], runs["memory/after"])]
+        out["sampler_ms_per_trial"] = 1000 * (med["own_loop/after"] - med["evaluate/after"]) / n  # optuna's NSGA-II itself
+        out["evaluate_ms_per_trial"] = 1000 * med["evaluate/after"] / n
+        out["loop_over_own_loop_memory"] = med["memory/after"] / med["own_loop/after"]  # mounttune's worker loop vs optuna's own
+        targets["journal<=2x_memory"] = bool(out["journal_over_memory"] <= 2.0)
+        targets["journal_records_per_trial<=1.5"] = bool(out["journal_records_per_trial"]["after"] <= 1.5)
+    if vehicle_cases:
         out["vehicle_journal_records_per_trial"] = {label: runs[f"vehicle/{label}"][0]["records"] / runs[f"vehicle/{label}"][0]["complete"] for label in trees}
+        # the optimiser's own wall time inside the vehicle run (its provenance): the part this path controls
+        out["vehicle_optimiser_s"] = {label: _summary([r["optimiser_s"] for r in runs[f"vehicle/{label}"]]) for label in trees}
     if "before" in trees:
-        out["speedup_vs_baseline"] = {case: med[f"{case}/before"] / med[f"{case}/after"] for case in ("memory", "journal") + (() if args.no_vehicle else ("vehicle",))}
-        out["speedup_vs_baseline_per_repeat"] = {
-            case: [b["wall_s"] / a["wall_s"] for a, b in zip(runs[f"{case}/after"], runs[f"{case}/before"])]
-            for case in ("memory", "journal") + (() if args.no_vehicle else ("vehicle",))
-        }
-        same = {k: journal["candidates"][k] == runs["journal/before"][0]["candidates"][k] for k in ("X", "F", "C")}
-        out["default_candidates_identical_to_baseline"] = same
-        out["default_memory_candidates_identical_to_baseline"] = all(
-            runs["memory/after"][0]["candidates"][k] == runs["memory/before"][0]["candidates"][k] for k in ("X", "F", "C")
-        )
-        if not args.no_vehicle:
-            out["vehicle_front_csv_identical_to_baseline"] = runs["vehicle/after"][0]["front_csv"] == runs["vehicle/before"][0]["front_csv"]
+        compared = default_cases + vehicle_cases
+        out["speedup_vs_baseline"] = {case: med[f"{case}/before"] / med[f"{case}/after"] for case in compared}
+        out["speedup_vs_baseline_per_repeat"] = {case: [b["wall_s"] / a["wall_s"] for a, b in zip(runs[f"{case}/after"], runs[f"{case}/before"])] for case in compared}
+        if default_cases:
+            out["default_candidates_identical_to_baseline"] = {k: runs["journal/after"][0]["candidates"][k] == runs["journal/before"][0]["candidates"][k] for k in ("X", "F", "C")}
+            out["default_memory_candidates_identical_to_baseline"] = all(
+                runs["memory/after"][0]["candidates"][k] == runs["memory/before"][0]["candidates"][k] for k in ("X", "F", "C")
+            )
+        if vehicle_cases:
+            out["vehicle_optimiser_speedup_vs_baseline"] = out["vehicle_optimiser_s"]["before"]["median"] / out["vehicle_optimiser_s"]["after"]["median"]
+            out["vehicle_front_csv_identical_to_baseline"] = all(
+                a["front_csv"] == b["front_csv"] for a, b in zip(runs["vehicle/after"], runs["vehicle/before"])
+            )
             targets["vehicle_end_to_end>=1.7x_baseline"] = bool(out["speedup_vs_baseline"]["vehicle"] >= 1.7)
     out["targets_met"] = targets
     emit(out, args.json)

@@ -66,9 +66,9 @@ How a batch is stored is chosen by its measured evaluation time (``FAST_BATCH_FR
   ``fail_reason``), started at the batch's ask. On the journal the batch's records are appended
   together (:func:`_held_backend`: one lock, one write, one ``fsync``). Nothing of the batch is
   RUNNING in the storage, so there is nothing to list, fail or retry: a worker killed
-  mid-evaluation leaves no trace, and its designs are drawn anew rather than re-evaluated; other
-  workers do not count the batch while it is evaluated (the overshoot rule above still holds: each
-  worker asks at most one batch past the total);
+  mid-evaluation leaves no trace, and its designs are drawn anew rather than re-evaluated. Other
+  journal workers count the batch as in flight from its draw to its append through the worker's
+  ``<journal>.workers/<id>.pending`` file (:class:`_JournalWorkers`), so they do not ask it again;
 * **the RUNNING protocol** — for the first batch of a run (no evaluation time is known yet), after a
   batch that took longer, and always on a database (optuna's ``RDBStorage`` writes a finished
   template trial row by row, a query per attribute, inside one transaction that holds the study's

@@ -192,7 +192,9 @@ def run(
             seen[:] = ts
             waiting[:] = sorted((t for t in ts if t.state == TrialState.WAITING), key=lambda t: t.number)
             done = sum(t.state == TrialState.COMPLETE for t in ts)
-            return done, sum(t.state == TrialState.RUNNING for t in ts), len(ts)
+            # in flight: RUNNING trials, and other live journal workers' whole-trial draws being evaluated
+            pending = workers.others_pending if workers is not None else 0
+            return done, sum(t.state == TrialState.RUNNING for t in ts) + pending, len(ts)
 
         def pop_waiting() -> tuple[int, dict[str, float]] | None:
             """A WAITING trial made this worker's, as optuna's ask does (whoever sets it RUNNING owns
@@ -269,6 +271,8 @@ def run(
                 # finished record; the first batch of a run, any after a slow one and every batch on a
                 # database take the RUNNING protocol
                 whole = stored.kind != "rdb" and eval_s is not None and eval_s < fast_limit
+                if whole and workers is not None:  # in flight for other workers' counts from now on (drawing takes longest)
+                    workers.pending(k)
                 # (storage id or None: stored once evaluated, parameters, the sampler's attributes, the draw in the copy)
                 asked: list[tuple[int | None, dict[str, float], dict[str, Any], int | None]] = []
                 mirror.sync(seen)
@@ -320,6 +324,8 @@ def run(
                         tell_complete(tid, values, constraints)
                 if finished:  # the journal: one append (in memory: optuna's add_trial each)
                     stored.add_finished(finished)
+                if workers is not None:  # after the append: a count in between counts them twice, never not at all
+                    workers.pending(0)
                 new += k
                 if workers is not None:
                     workers.own(set(numbers.values()))

@@ -12,8 +12,10 @@ from pathlib import Path
 
 
 class _JournalWorkers:
-    """The live workers of a journal: each holds ``flock`` on ``<dir>/<id>.lock`` while it lives and
-    lists its in-flight trial numbers in ``<dir>/<id>.trials`` (replaced atomically)."""
+    """The live workers of a journal: each holds ``flock`` on ``<dir>/<id>.lock`` while it lives,
+    lists its in-flight trial numbers in ``<dir>/<id>.trials`` and the number of its whole-trial
+    draws being evaluated (not in the journal yet) in ``<dir>/<id>.pending`` (both replaced
+    atomically): other workers count those as in flight, so that they do not ask them again."""
 
     def __init__(self, journal: Path) -> None:
         self.dir = Path(str(journal) + ".workers")
@@ -24,7 +26,10 @@ class _JournalWorkers:
         fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         os.replace(tmp, self.dir / f"{self.id}.lock")  # visible only once locked
         self._list = self.dir / f"{self.id}.trials"
+        self._pending = self.dir / f"{self.id}.pending"
         self.owned: set[int] = set()
+        self.pending_count = 0  # this worker's whole-trial draws being evaluated
+        self.others_pending = 0  # ... and other live workers', at the last survey
 
     def own(self, numbers: set[int]) -> None:
         if numbers == self.owned:
@@ -34,8 +39,17 @@ class _JournalWorkers:
         tmp.write_text(" ".join(map(str, sorted(numbers))))
         os.replace(tmp, self._list)
 
+    def pending(self, count: int) -> None:
+        """Publish ``count`` draws being evaluated, stored only once evaluated (0: none)."""
+        if count == self.pending_count:
+            return
+        self.pending_count = count
+        tmp = self.dir / f".{self.id}.pending.tmp"
+        tmp.write_text(str(count))
+        os.replace(tmp, self._pending)
+
     def close(self) -> None:
-        for p in (self._list, self.dir / f"{self.id}.lock"):
+        for p in (self._list, self._pending, self.dir / f"{self.id}.lock"):
             with contextlib.suppress(OSError):
                 p.unlink()
         with contextlib.suppress(OSError):
@@ -48,10 +62,19 @@ class _JournalWorkers:
         except (OSError, ValueError):
             return set()
 
+    @staticmethod
+    def _count(path: Path) -> int:
+        try:
+            return max(0, int(path.read_text()))
+        except (OSError, ValueError):
+            return 0
+
     def survey(self) -> tuple[set[int], set[int], int]:
         """(trials listed by live workers, trials listed by dead ones, number of other live workers);
-        a dead worker's files are removed."""
+        :attr:`others_pending` is set to the other live workers' draws being evaluated; a dead
+        worker's files are removed."""
         live, dead, others = set(self.owned), set(), 0
+        self.others_pending = 0
         for lock in self.dir.glob("*.lock"):
             wid = lock.name[: -len(".lock")]
             if wid == self.id:
@@ -67,10 +90,11 @@ class _JournalWorkers:
                     if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
                         others += 1
                         live |= self._numbers(self.dir / f"{wid}.trials")
+                        self.others_pending += self._count(self.dir / f"{wid}.pending")
                         continue
                     raise
                 dead |= self._numbers(self.dir / f"{wid}.trials")
-                for p in (self.dir / f"{wid}.trials", lock):
+                for p in (self.dir / f"{wid}.trials", self.dir / f"{wid}.pending", lock):
                     with contextlib.suppress(OSError):
                         p.unlink()
             finally:

@@ -410,3 +410,27 @@ def test_stray_os_error_is_one_line_exit_2(monkeypatch: pytest.MonkeyPatch, caps
     monkeypatch.setattr(rms_command, "run", refuse)
     assert main(["rms"]) == 2
     assert capsys.readouterr().err == "mounttune: error: /somewhere/file: Permission denied\n"
+
+
+@pytest.mark.parametrize("message, attempts", [("unable to open database file", 1), ("database is locked", 3)])
+def test_sqlite_refusal_is_final_but_its_lock_is_waited_for(monkeypatch: pytest.MonkeyPatch, message: str, attempts: int) -> None:
+    """Found by the hostile-input audit: an SQLite file that cannot be opened took the 60 s retry
+    window of a restarting database server to refuse. An SQLite file has no server: it is refused at
+    the first attempt; only its lock (another worker writing) is retried — here it frees on the third."""
+    import sqlalchemy.exc
+
+    from mounttune.optimizers.optuna import storage as st
+
+    calls = []
+
+    def connect(url: str, *args: object) -> object:
+        calls.append(url)
+        if message == "unable to open database file" or len(calls) < 3:
+            raise sqlalchemy.exc.OperationalError("connect", {}, Exception(message))
+        raise KeyError("stop here: the storage answered")  # opened; the study lookup is the next step
+
+    monkeypatch.setattr(st, "_rdb_storage", connect)
+    monkeypatch.setattr(st.time, "sleep", lambda s: None)
+    with pytest.raises(InputError):
+        st.open_study("s", 2, storage="sqlite:////nonexistent-dir/x/s.db", create=False)
+    assert len(calls) == attempts

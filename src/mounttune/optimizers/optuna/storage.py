@@ -112,7 +112,10 @@ def open_study(
         return study, store, backend
 
     try:
-        # a database that is restarting refuses connections for a moment: retry for OPEN_WINDOW s
+        # a database server that is restarting refuses connections for a moment: retry for OPEN_WINDOW s;
+        # an SQLite file has no server to restart: only its lock is worth waiting for (another worker
+        # writing), a file that cannot be opened is refused at once (no 60 s wait to say so)
+        sqlite = str(storage).lower().startswith("sqlite")
         deadline, delay = time.monotonic() + OPEN_WINDOW, 0.05
         while True:
             try:
@@ -120,6 +123,8 @@ def open_study(
                 break
             except Exception as exc:
                 if kind != "rdb" or not _is_transient(exc) or time.monotonic() > deadline:
+                    raise
+                if sqlite and "locked" not in str(exc):
                     raise
                 time.sleep(delay * random.uniform(0.5, 1.5))
                 delay = min(2 * delay, 2.0)

@@ -97,6 +97,8 @@ def test_transient_limit_fires_above_and_stays_silent_below_each_limit() -> None
     # the non-smooth run's evidence is there and physical: end-stops hit (force > 0) and the tyre lifts off
     assert check.nonsmooth["end_stop_force"] >= 0.0 and check.nonsmooth["airborne_time"] > 0.0
     assert math.isfinite(check.nonsmooth["peak_motor_rattle"])
+    # and the warning's sentence says the airborne time in milliseconds (a factor 1000 slip fails here)
+    assert f"airborne for {1e3 * check.nonsmooth['airborne_time']:.3g} ms" in check.peaks[0].note
 
 
 def test_no_transient_check_for_a_motor_without_mount() -> None:

@@ -67,6 +67,11 @@ class TransientCheck:
         return {"run": JUMP_RUN, "linear": self.linear, "limits": self.limits, "nonsmooth": self.nonsmooth}
 
 
+def _milliseconds(t: float) -> str:
+    """A short duration (s) in ms to 3 significant figures (``n/a`` when not finite)."""
+    return f"{show(1e3 * t)} ms" if np.isfinite(t) else "n/a"
+
+
 def _limit(study: Study, metric: str) -> float | None:
     found = [c.limit for c in study.constraints if c.metric == metric]
     return min(found) if found else None
@@ -118,7 +123,7 @@ def transient_check(study: Study, car: QuarterCar, design: str) -> TransientChec
     also = {f"nonsmooth_{k}": v for k, v in nonsmooth.items()}
     note = ("with end-stops, bump stops and tyre lift-off (non-smooth run) the motor rattle peaks at "
             f"{show(nonsmooth['peak_motor_rattle'], 'm')}, the end-stop force at {show(nonsmooth['end_stop_force'], 'N')}, "
-            f"the tyre is airborne for {show(nonsmooth['airborne_time'], 's')}")
+            f"the tyre is airborne for {_milliseconds(nonsmooth['airborne_time'])}")
     peaks = [
         TransientPeak(design, f"{JUMP_RUN}, linear", shown[q], linear[q], lim, "N" if q == "contact_force_total" else "m", also, note)
         for q, lim in limits.items() if lim is not None and q in shown and q in linear

@@ -170,6 +170,18 @@ class Tape:
             return Symbol(self, p)
         return self._node(_NEG, a.index)
 
+    def _signs_out(self, a: Symbol, b: Symbol) -> tuple[Symbol, Symbol, bool]:
+        """The operands without their negations and whether the result flips sign: (−x)·y = −(x·y)
+        and (−x)/y = −(x/y), so the sign moves out, where it may fold into a difference."""
+        sign = False
+        ka = self._nodes[a.index]
+        if ka[0] == _NEG:
+            a, sign = Symbol(self, ka[1]), not sign
+        kb = self._nodes[b.index]
+        if kb[0] == _NEG:
+            b, sign = Symbol(self, kb[1]), not sign
+        return a, b, sign
+
     def mul(self, x: Any, y: Any) -> Symbol:
         a, b = self._as_symbol(x), self._as_symbol(y)
         ca, cb = self._const(a), self._const(b)
@@ -181,13 +193,7 @@ class Tape:
             return a
         if cb == -1.0:
             return self.neg(a)
-        sign = False
-        ka = self._nodes[a.index]
-        if ka[0] == _NEG:  # (−x)·y = −(x·y): the sign moves out, where it may fold into a difference
-            a, sign = Symbol(self, ka[1]), not sign
-        kb = self._nodes[b.index]
-        if kb[0] == _NEG:
-            b, sign = Symbol(self, kb[1]), not sign
+        a, b, sign = self._signs_out(a, b)
         prod = self._node(_MUL, min(a.index, b.index), max(a.index, b.index))
         return self.neg(prod) if sign else prod
 
@@ -201,13 +207,7 @@ class Tape:
             return a
         if cb == -1.0:
             return self.neg(a)
-        sign = False
-        ka = self._nodes[a.index]
-        if ka[0] == _NEG:  # (−x)/y = −(x/y)
-            a, sign = Symbol(self, ka[1]), not sign
-        kb = self._nodes[b.index]
-        if kb[0] == _NEG:
-            b, sign = Symbol(self, kb[1]), not sign
+        a, b, sign = self._signs_out(a, b)
         quot = self._node(_DIV, a.index, b.index)
         return self.neg(quot) if sign else quot
 

@@ -19,7 +19,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ..review.designs import ACTIVE_TOL, ReviewedDesign
+from ..review.designs import ACTIVE_TOL, ReviewedDesign, json_value
 from ..review.evidence import OVERLAY_POINTS, Evidence, gather_evidence
 from ..review.limit import LimitFront, LimitReview, SemiActiveFront
 from ..review.methods import METHODS, SINE_AMPLITUDE, VEHICLE_NOTE, is_rms
@@ -85,11 +85,6 @@ def _prob(p: Any) -> dict[str, Any]:
 def _unit(name: str) -> str:
     """The display unit of a quantity's SI unit (kN/m for N/m, mm for m)."""
     return display_unit(quantity(name)[0])[0]
-
-
-def _value(v: Any) -> float:
-    """A number read back from front.json, where a metric that does not apply (NaN) is stored as null."""
-    return math.nan if v is None else float(v)
 
 
 def _pct(v: float | None, ref: float | None) -> dict[str, Any]:
@@ -247,7 +242,7 @@ def _figures(ev: Evidence, limit: dict[str, Any] | None) -> tuple[list[dict[str,
     fig_data: dict[str, Any] = {}
     if front.F.shape[1] >= 2 and len(front):
         bands = {lab: (rb.F.min(axis=0).tolist(), rb.F.max(axis=0).tolist()) for lab, rb in ev.robust.items()}
-        baselines = {k: [_value(b[o]) for o in objectives] for k, b in data.get("baselines", {}).items()}
+        baselines = {k: [json_value(b[o]) for o in objectives] for k, b in data.get("baselines", {}).items()}
         mount_only = ev.overlay
         svg, fd = pareto_figure(front, labels, baselines, ev.chosen, bands, data.get("reference_point"),
                                 limit["F"] if with_limit and limit else None,

@@ -25,7 +25,7 @@ from ..metrics.vehicle_rms import COMFORT_OUTPUT, vehicle_rms
 from ..models.quarter import CarSpec, QuarterCar
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, small_ev_body
 
-__all__ = ["ACTIVE_TOL", "ReviewedDesign", "axle_of", "reviewed_designs", "small_ev"]
+__all__ = ["ACTIVE_TOL", "ReviewedDesign", "axle_of", "json_value", "reviewed_designs", "small_ev"]
 
 ACTIVE_TOL = 0.02  # a constraint is active when its value is within 2 % of its limit
 
@@ -80,7 +80,7 @@ class ReviewedDesign:
     active: list[str] = field(default_factory=list)
 
 
-def _value(v: Any) -> float:
+def json_value(v: Any) -> float:
     """A number read back from front.json, where a metric that does not apply (NaN) is stored as null."""
     return math.nan if v is None else float(v)
 
@@ -172,8 +172,8 @@ def reviewed_designs(study: Study, problem: Any, data: Mapping[str, Any], chosen
     bcars = baseline_cars(study) if not vehicle else {}
     bvehicles = baseline_vehicles(study) if vehicle else {}
     for name, b in baseline_data.items():
-        F = {o: _value(b[o]) for o in objectives}
-        C = {k: _value(v) for k, v in b.get("constraints", {}).items()}
+        F = {o: json_value(b[o]) for o in objectives}
+        C = {k: json_value(v) for k, v in b.get("constraints", {}).items()}
         if vehicle:
             spec, motor = bvehicles[name]
             vals: dict[str, float | None] = {

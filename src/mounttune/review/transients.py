@@ -63,9 +63,6 @@ class TransientCheck:
     nonsmooth: dict[str, float]
     peaks: list[TransientPeak]
 
-    def as_dict(self) -> dict[str, Any]:
-        return {"run": JUMP_RUN, "linear": self.linear, "limits": self.limits, "nonsmooth": self.nonsmooth}
-
 
 def _milliseconds(t: float) -> str:
     """A short duration (s) in ms to 3 significant figures (``n/a`` when not finite)."""

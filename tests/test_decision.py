@@ -353,3 +353,35 @@ def test_compare_writes_decision_json_and_opens_with_the_decision(tmp_path: Path
         [f"{w['kind']} ({w['design']}): {w['message']}" for w in decision["warnings"]]
     html = (tmp_path / "c" / "compare.html").read_text()
     assert html.index('<section id="summary">') < html.index("<nav>")
+
+
+# ----- the report's cells (report/html.py on review/numbers.py), expectations written by hand ---------
+@pytest.mark.parametrize("p, text", [(9.3512e-09, "< 1e-06"), (1e-6, "1.00e-06"), (0.0123456, "0.0123"), (float("nan"), "n/a")])
+def test_probability_cells(p: float, text: str) -> None:
+    from mounttune.review.numbers import probability
+
+    assert probability(p) == text
+
+
+def test_a_simulated_value_carries_the_digits_its_error_earns() -> None:
+    """±1σ to 2 significant figures and the value to the same decimal place: 658.2634 ± 0.9137 →
+    658.26 ± 0.91; ± 12.3 → 658 ± 12; an exact value (error ≤ 1e-9 of it) keeps 3 figures."""
+    from mounttune.report.html import _with_error
+
+    cell = _with_error(658.2634, 0.9137, "N")
+    assert (cell["value"]["text"], cell["error"]["text"], cell["exact"]) == ("658.26", "0.91", False)
+    cell = _with_error(658.2634, 12.3, "N")
+    assert (cell["value"]["text"], cell["error"]["text"]) == ("658", "12")
+    cell = _with_error(0.0112, 0.00031, "m")  # shown in mm: 11.20 ± 0.31
+    assert (cell["value"]["text"], cell["error"]["text"]) == ("11.20", "0.31")
+    assert _with_error(658.2634, 0.0, "N")["exact"] and _with_error(658.2634, 0.0, "N")["value"]["text"] == "658"
+
+
+def test_a_range_gets_the_digits_that_tell_its_ends_apart() -> None:
+    """7.64812 / 7.64807 / 7.64815 read '7.65' three times at 3 figures; 6 figures tell them apart."""
+    from mounttune.report.html import _spread
+
+    cells = _spread(7.64812, 7.64807, 7.64815, "")
+    assert [cells[k]["text"] for k in ("nominal", "best", "worst")] == ["7.64812", "7.64807", "7.64815"]
+    cells = _spread(662.66, 650.1, 690.4, "N")
+    assert [cells[k]["text"] for k in ("nominal", "best", "worst")] == ["663", "650", "690"]

@@ -39,7 +39,8 @@ from mounttune.road.spectrum import RoadSpectrum
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "studies" / "default.toml"
 EXE = Path(sys.executable).with_name("mounttune")
-PRIOR = {"front.json": b'{"prior": true}\n', "front.csv": b"k3,c3\n1.0,2.0\n", "pareto.png": b"\x89PNG prior figure"}
+PRIOR = {"front.json": b'{"prior": true}\n', "front.csv": b"k3,c3\n1.0,2.0\n", "pareto.png": b"\x89PNG prior figure",
+         "pareto.svg": b"<svg>prior figure</svg>"}
 
 
 def _study_text(**replace: str) -> str:
@@ -357,13 +358,17 @@ def test_result_set_into_new_folders_removes_them_on_failure(tmp_path: Path) -> 
 
 
 def test_pareto_replaces_the_whole_set(work: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
-    """A run writes front.json, front.csv, pareto.png anew; with --no-plot the old figure goes too."""
+    """A run writes front.json, front.csv, pareto.svg anew and removes an older pareto.png it does not
+    replace; --png writes both figures; with --no-plot the old figures go too."""
     monkeypatch.chdir(work)
     out = work / "results" / "default"
     inputs = ["candidates.npz", "study.toml"]  # what the report reads beside front.json, same set
     assert main(["pareto", "--points", "8"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(["decision.json", "front.csv", "front.json", "pareto.png", "report.html", *inputs])
-    assert all((out / n).read_bytes() != data for n, data in PRIOR.items())
+    assert sorted(p.name for p in out.iterdir()) == sorted(["decision.json", "front.csv", "front.json", "pareto.svg", "report.html", *inputs])
+    assert all((out / n).read_bytes() != data for n, data in PRIOR.items() if n != "pareto.png")
+    assert main(["pareto", "--points", "8", "--png", "--no-report"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(["decision.json", "front.csv", "front.json", "pareto.png", "pareto.svg", *inputs])
+    assert (out / "pareto.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["pareto", "--points", "8", "--no-plot", "--no-report"]) == 0
     assert sorted(p.name for p in out.iterdir()) == sorted(["decision.json", "front.csv", "front.json", *inputs])  # no stale report
     written = "results/default/front.json, results/default/decision.json, results/default/front.csv, results/default/study.toml, results/default/candidates.npz"

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -66,7 +67,11 @@ def test_front_dominates_integral_motor(report: tuple[dict, Path]) -> None:
 
 def test_files_written(report: tuple[dict, Path]) -> None:
     r, out = report
-    assert (out / "pareto.png").stat().st_size > 10_000
+    svg = ElementTree.parse(out / "pareto.svg").getroot()  # a standalone, well-formed SVG document
+    assert svg.tag == "{http://www.w3.org/2000/svg}svg" and svg.get("role") == "img"
+    text = (out / "pareto.svg").read_text(encoding="utf-8")
+    assert "<title" in text and "knee" in text and all(name in text for name in r["baselines"])
+    assert not (out / "pareto.png").exists()  # a raster only with --png
     rows = list(csv.DictReader((out / "front.csv").open()))
     assert len(rows) == len(r["front"])
     assert float(rows[0]["k3"]) == pytest.approx(r["front"][0]["k3"], rel=1e-15)

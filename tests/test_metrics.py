@@ -197,6 +197,22 @@ def test_lift_off_probability_is_gaussian_tail() -> None:
     assert float(rh["lift_off_probability"]) == pytest.approx(norm.sf(static / sigma), rel=1e-10)
 
 
+def test_lift_off_probability_is_the_same_gaussian_tail_for_small_and_large_batches() -> None:
+    """Small batches use the C library's erfc, large ones scipy's: both against scipy.stats' normal tail.
+
+    Reference: ``norm.sf(F/σ)`` (scipy.stats, another implementation than either erfc path), over
+    F/σ from 0 to 37 (Φ down to ~1e-300), for a batch of 2001 (small path) and of 20 001 (large).
+    """
+    from mounttune.metrics.derived import lift_off_probability
+
+    for n in (2001, 20_001):
+        z = np.linspace(0.0, 37.0, n)
+        p = lift_off_probability(np.ones(n), z)
+        assert np.allclose(p, norm.sf(z), rtol=1e-12, atol=0.0)
+    assert lift_off_probability(0.0, 3.0) == 0.0 and lift_off_probability(np.inf, 3.0) == 0.5
+    assert np.isnan(lift_off_probability(np.nan, 3.0)) and np.isnan(lift_off_probability(np.full(3, np.nan), 3.0)).all()
+
+
 def test_peak_refinement_against_scalar_optimiser() -> None:
     """Peak value and frequency vs a bounded scalar maximisation of the state-space response."""
     car = preset("seed-low", "integral")

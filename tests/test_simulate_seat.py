@@ -133,3 +133,26 @@ def test_seat_flag_none_removes_a_file_seat_and_bad_value_is_one_line(tmp_path: 
     assert [line.split()[:2] for line in lines if line.startswith(("seat_", "pitch_accel_we", "roll_accel_we"))] == [
         ["seat_accel", "m/s²"], ["seat_travel", "m"], ["seat_accel_wk", "m/s²"], ["pitch_accel_we", "rad/s²"], ["roll_accel_we", "rad/s²"]]
     assert sum(line.startswith("ISO 2631-1 comfort at the seat (integral; simulated): a_v = ") for line in lines) == 1
+
+
+def test_a_run_of_some_outputs_equals_those_rows_of_the_full_run_and_names_an_unknown_one() -> None:
+    """``simulate_vehicle(..., outputs=...)`` (what a report draws: 3 of the outputs) gives the same
+    traces as the full run with the seat's weighting filters in its state, to rounding: the filters
+    are driven by the car and never drive it back, so leaving them out changes no other output."""
+    from mounttune.errors import InputError
+    from mounttune.road.profiles import Jump
+    from mounttune.simulate.vehicle_run import simulate_vehicle
+
+    from dataclasses import replace
+
+    spec = replace(vehicle_preset("small-ev", "seed-low", "suspended", k3=np.array([20000.0, 40000.0])), seat=SEAT_PRESETS["driver"])
+    full = simulate_vehicle(spec, "suspended", Jump(), 20.0, duration=2.0).result
+    names = ["motor_rattle_fl", "cg_accel", "contact_force_fl"]
+    some = simulate_vehicle(spec, "suspended", Jump(), 20.0, duration=2.0, outputs=names).result
+    assert some.names == tuple(names) and "seat_accel_wk" in full.names
+    for name in names:
+        ref = full.trace(name)
+        assert np.allclose(some.trace(name), ref, rtol=0.0, atol=1e-10 * float(np.max(np.abs(ref))))
+        assert np.allclose(some.peak[:, some.index(name)], full.peak[:, full.index(name)], rtol=1e-10)
+    with pytest.raises(InputError, match="outputs must be one of the car's outputs .*got 'motor_rattle'"):
+        simulate_vehicle(spec, "suspended", Jump(), 20.0, duration=0.1, outputs=["motor_rattle"])

@@ -76,12 +76,12 @@ def test_rms_json_imports_no_heavy_library() -> None:
     assert sorted(m for m in res["modules"] if m.startswith("mounttune.commands.")) == ["mounttune.commands._car", "mounttune.commands.rms"]
 
 
-def test_rms_table_imports_scipy_special_on_use() -> None:
-    """The table prints the lift-off probability, Φ by scipy's erfc: imported there (the probe can fail)."""
+def test_rms_table_prints_lift_off_without_scipy_special() -> None:
+    """The table prints the lift-off probability, Φ of one design by the C library's erfc: no scipy.special."""
     res = probe("rms", "--motor", "suspended")
     assert res["rc"] == 0, res["stderr"]
     assert "lift_off_probability" in res["stdout"]
-    assert loaded(res["modules"], HEAVY) == ["scipy.special"]
+    assert loaded(res["modules"], HEAVY) == []
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,7 @@
 """``mounttune pareto [STUDY.toml] [--optimizer ...] [--out DIR] [--json]``: tune the mount, show the trade-off.
 
 Writes ``front.csv``, ``front.json``, the decision (``decision.json``: the recommended design, rounded,
-re-evaluated and checked over its tolerance box, its gains and the warnings; :mod:`mounttune.review.decision`), ``pareto.png``, a copy of the study (``study.toml``; with the
+re-evaluated and checked over its tolerance box, its gains and the warnings; :mod:`mounttune.review.decision`), ``pareto.svg`` (``pareto.png`` with ``--png``), a copy of the study (``study.toml``; with the
 vehicle file it names as ``vehicle.toml``, see :mod:`mounttune.review.results`), every
 evaluated candidate (``candidates.npz``) and the HTML report ``report.html`` to ``results/<study>/``
 (or ``--out``; with ``--semi-active`` the report also shows the simulated semi-active front), prints the recommendation in one sentence and the warnings one line each, then a summary table with the baselines and the improvement over each, or with
@@ -54,7 +54,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, help="override the study's seed")
     parser.add_argument("--trials", type=int, help="optuna: total number of trials")
     parser.add_argument("--points", type=int, help="grid: points per variable; ipopt: points on the front")
-    parser.add_argument("--no-plot", action="store_true", help="do not write pareto.png")
+    parser.add_argument("--no-plot", action="store_true", help="do not write the front figure (pareto.svg, or pareto.png with --png)")
+    parser.add_argument("--png", action="store_true",
+                        help="also write pareto.png (matplotlib raster with every candidate; adds about a second; the only "
+                        "figure of a one-objective study)")
     parser.add_argument("--no-report", action="store_true", help="do not write report.html")
     parser.add_argument("--semi-active", action="store_true",
                         help="add the simulated semi-active front to report.html (two-objective quarter-car k3/c3 studies; a few seconds)")
@@ -150,20 +153,26 @@ def run(args: argparse.Namespace) -> int:
     report["wall_time_s"] = wall
     report.update(provenance_fields(copy))
     decision = decide_with_transients(study, problem, front, report)
-    figure: Callable[[Path], object] | None = None
+    figures: dict[str, Callable[[Path], object]] = {}
     if not args.no_plot and not front.empty:
-        from ..report.plots_pareto import save_front_figure
-
-        title = f"{study.name}: ISO {study.road[0].road_class} at {study.road[0].speed:g} m/s ({method})"
         knee = report["knee"]["index"] if report.get("knee") else None
         base_f = {k: v.F[0] for k, v in base.items()}
+        if front.F.shape[1] >= 2:
+            from ..report.figures_svg import front_svg_file
 
-        def draw(tmp: Path) -> None:
-            save_front_figure(str(tmp), front, base_f, title=title, knee=knee)
+            svg_text = front_svg_file(front, base_f, report.get("reference_point"), knee)
+            figures["pareto.svg"] = lambda tmp: tmp.write_text(svg_text, encoding="utf-8")
+        if args.png:
+            from ..report.plots_pareto import save_front_figure
 
-        figure = draw
+            title = f"{study.name}: ISO {study.road[0].road_class} at {study.road[0].speed:g} m/s ({method})"
+
+            def draw(tmp: Path) -> None:
+                save_front_figure(str(tmp), front, base_f, title=title, knee=knee)
+
+            figures["pareto.png"] = draw
     written = write_results(
-        out, report, front, figure, out_field,
+        out, report, front, figures, out_field,
         extra=input_writers(out, copy, front), decision=decision,
         # never a report of an older front: removed with the new set, so a report that then fails leaves none
         stale=("report.html",),

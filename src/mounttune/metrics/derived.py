@@ -40,12 +40,31 @@ def lift_off_probability(sigma: ArrayLike, static_load: ArrayLike) -> NDArray[np
 
     σ = 0 gives 0; σ = inf gives ½ (the limit of a load with unbounded spread); NaN stays NaN.
     """
-    from scipy.special import erfc  # here, not at the top: scipy.special is most of `mounttune rms --json`'s start-up
-
     s = np.asarray(sigma, dtype=float)
     f = np.asarray(static_load, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.asarray(0.5 * erfc(f / (s * math.sqrt(2.0))), dtype=np.float64)
+        x = np.asarray(f / (s * math.sqrt(2.0)), dtype=np.float64)
+    return np.asarray(0.5 * _erfc(x), dtype=np.float64)
+
+
+_SMALL = 10_000  # elements: below, math.erfc per element beats importing scipy.special (≈0.5 s)
+
+
+def _erfc(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """erfc elementwise: the C library's (``math.erfc``) for small arrays, scipy's (Cephes) for large.
+
+    Both are accurate to a few ulp (the tests compare them over the range a lift-off probability
+    spans); importing scipy.special costs more than a report's few hundred designs take per element.
+    """
+    if x.size <= _SMALL:
+        with np.errstate(invalid="ignore"):  # NaN in, NaN out
+            return np.asarray(_ERFC_EACH(x), dtype=np.float64)
+    from scipy.special import erfc  # here, not at the top: scipy.special is most of `mounttune rms --json`'s start-up
+
+    return np.asarray(erfc(x), dtype=np.float64)
+
+
+_ERFC_EACH = np.frompyfunc(lambda v: math.erfc(v) if v == v else math.nan, 1, 1)
 
 
 def mount_sag(car: QuarterCar) -> Any:

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ..optimizers.front import Front
 from ..review.design_space import DesignSpace
+from ..review.methods import is_rms
 from ..review.numbers import display_unit
 from ..units import describe, unit_of
 from ..units import title as title_of
@@ -27,7 +28,7 @@ from .contours import contour_lines
 from .svg import FONT, SMALL, Axes, Canvas, LegendEntry, marker_path, nice_ticks, num, padded, png_data_uri, tick_text
 
 __all__ = [
-    "BASELINE_COLOURS", "CHOSEN_COLOURS", "axis_label", "design_space_figure", "pairs_figure", "pareto_figure",
+    "BASELINE_COLOURS", "CHOSEN_COLOURS", "axis_label", "design_space_figure", "front_svg_file", "pairs_figure", "pareto_figure",
     "response_figure", "trace_figure", "variable_label",
 ]
 
@@ -102,6 +103,20 @@ def _zoom(core: NDArray[np.float64], extras: Sequence[NDArray[np.float64]]) -> t
     x = padded(float(lo[0]), float(hi[0]), pad=0.08)
     y = padded(float(lo[1]), float(hi[1]), pad=0.08)
     return x, y
+
+
+def front_svg_file(front: Front, baselines: Mapping[str, Sequence[float]], reference_point: Sequence[float] | None,
+                   knee: int | None) -> str:
+    """``pareto.svg`` of a results folder: the report's front figure (:func:`pareto_figure`) as a file.
+
+    The knee (front row ``knee``) is the one chosen design drawn; ``baselines`` maps a name to its
+    objective values (SI units); non-finite values are left out as in the report. Returns the
+    document text (XML prologue and one ``<svg>`` element with its title; no external resources).
+    """
+    labels = {o: axis_label(o, "RMS" if is_rms(o) else "") for o in front.objectives}
+    base = {k: [float(x) for x in v] for k, v in baselines.items()}
+    svg, _ = pareto_figure(front, labels, base, {} if knee is None else {"knee": knee}, {}, reference_point)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + svg + "\n"
 
 
 def pareto_figure(

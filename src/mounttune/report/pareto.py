@@ -20,9 +20,10 @@ from .files import atomic_write_text, write_set
 from ..review.results import DECISION_FILE, VEHICLE_FILE
 from .tables import format_table, jsonable
 
-__all__ = ["csv_text", "DECISION_FILE", "RESULT_FILES", "robust_lines", "summary", "write_csv", "write_results"]
+__all__ = ["csv_text", "DECISION_FILE", "FIGURE_FILES", "RESULT_FILES", "robust_lines", "summary", "write_csv", "write_results"]
 
-RESULT_FILES: tuple[str, ...] = ("front.json", DECISION_FILE, "front.csv", "pareto.png")  # one run's result set
+FIGURE_FILES: tuple[str, ...] = ("pareto.svg", "pareto.png")  # the front figure: SVG by default, PNG on request
+RESULT_FILES: tuple[str, ...] = ("front.json", DECISION_FILE, "front.csv", *FIGURE_FILES)  # one run's result set
 
 
 def csv_text(front: Front) -> str:
@@ -44,7 +45,7 @@ def write_results(
     out: Path,
     report: dict[str, Any],
     front: Front,
-    figure: Callable[[Path], object] | None,
+    figures: dict[str, Callable[[Path], object]] | None,
     field: str = "--out",
     extra: dict[Path, Callable[[Path], object]] | None = None,
     stale: tuple[str, ...] = (),
@@ -52,11 +53,11 @@ def write_results(
 ) -> list[Path]:
     """Write the result set of a run to folder ``out`` all-or-nothing: ``front.json``, with
     ``decision`` (:meth:`~mounttune.review.decision.Decision.as_dict`) ``decision.json``, ``front.csv``
-    and, when ``figure`` is given, ``pareto.png`` (``figure(path)`` writes it), plus the ``extra``
+    and the ``figures`` (file name of :data:`FIGURE_FILES` → ``writer(path)``), plus the ``extra``
     writers (the study file and candidates the report reads).
 
-    A ``pareto.png`` of an older run that this one does not replace (``--no-plot``, an infeasible
-    study) is removed with the commit, so the folder never holds a figure of another front; so are
+    A figure of an older run that this one does not replace (``--no-plot``, an infeasible study, no
+    ``--png``) is removed with the commit, so the folder never holds a figure of another front; so are
     an older ``decision.json`` when this set has none, the files named in ``stale`` (an older ``report.html`` when this run writes none) and an older
     ``vehicle.toml`` that this run's ``extra`` does not write.
     """
@@ -67,11 +68,14 @@ def write_results(
         decided = json.dumps(jsonable(decision), indent=2, allow_nan=False)
         writers[out / DECISION_FILE] = lambda tmp: tmp.write_text(decided, encoding="utf-8")
     writers[out / "front.csv"] = lambda tmp: tmp.write_text(table, encoding="utf-8")
-    if figure is not None:
-        writers[out / "pareto.png"] = figure
+    for name, write in (figures or {}).items():
+        if name not in FIGURE_FILES:
+            raise ValueError(f"figure file {name!r} is not one of {FIGURE_FILES}")
+        writers[out / name] = write
     writers.update(extra or {})
     # an older run's vehicle.toml goes with the commit unless this set writes one (write_set keeps targets)
-    return write_set(writers, field, remove=[out / "pareto.png", out / DECISION_FILE, out / VEHICLE_FILE, *(out / name for name in stale)])
+    old = [out / name for name in FIGURE_FILES] + [out / DECISION_FILE, out / VEHICLE_FILE, *(out / name for name in stale)]
+    return write_set(writers, field, remove=old)
 
 
 def validity_lines(report: dict[str, Any]) -> list[str]:
@@ -173,6 +177,6 @@ def summary(study: Study, front: Front, report: dict[str, Any], out: Path, writt
     lines += validity_lines(report)
     lines += robust_lines(report, objectives)
     lines.append("")
-    files = written if written is not None else [out / name for name in ("front.csv", "front.json", "pareto.png")]
+    files = written if written is not None else [out / name for name in ("front.csv", "front.json")]
     lines.append("wrote " + ", ".join(str(f) for f in files))
     return "\n".join(lines)

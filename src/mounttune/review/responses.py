@@ -199,7 +199,9 @@ def vehicle_runs(subjects: Sequence[ResponseSubject], speed: float) -> list[Road
         for s in with_vehicle:
             assert s.vehicle is not None
             if id(s.vehicle) not in done:
-                done[id(s.vehicle)] = simulate_vehicle(s.vehicle, s.motor, road, speed, dt=VEHICLE_DT).result
+                # only the drawn outputs (a motor rattle where the motor has its own mass): 3 of 29
+                outs = [o for o in VEHICLE_OUTPUTS if s.motor == "suspended" or not o.startswith("motor_")]
+                done[id(s.vehicle)] = simulate_vehicle(s.vehicle, s.motor, road, speed, dt=VEHICLE_DT, outputs=outs).result
             traces.append(_trace(s.label, s.kind, done[id(s.vehicle)], s.vehicle_rows))
         first = next(iter(done.values()))
         runs.append(RoadRun(fid, road, window, speed, first.t, first.road, traces))

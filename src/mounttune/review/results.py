@@ -180,7 +180,9 @@ def input_writers(out: Path, copy: StudyCopy, front: Front) -> dict[Path, Callab
     removes an older run's ``vehicle.toml`` that this one does not write)."""
     cand = front.candidates
     buf = io.BytesIO()
-    np.savez_compressed(
+    # uncompressed: the default study's 160 000 candidates compress only to 61 % (6.3 of 10.2 MB)
+    # in 1.25 s, against 0.03 s to store them (measured on the 2-core CI machine)
+    np.savez(
         buf,
         X=np.asarray(cand.X, dtype=float),
         F=np.asarray(cand.F, dtype=float),

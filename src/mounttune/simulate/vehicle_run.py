@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -123,6 +124,7 @@ def simulate_vehicle(
     *,
     t_from: float = 0.0,
     keep_traces: bool = True,
+    outputs: Sequence[str] | None = None,
 ) -> VehicleRun:
     """Drive ``spec`` with its motor at ``motor`` over ``road`` at ``speed`` (m/s) for ``duration`` (s).
 
@@ -153,6 +155,9 @@ def simulate_vehicle(
         Start of the peak/RMS window (s, >= 0; default 0).
     keep_traces : bool
         Keep the traces (``batch × outputs × samples`` floats) or only peak and RMS.
+    outputs : sequence of str, optional
+        Only these outputs (names as in ``result.names``; default every one). The state recursion
+        is the same; fewer outputs cost fewer output products (a report's figure needs three of 29).
 
     Returns
     -------
@@ -188,10 +193,22 @@ def simulate_vehicle(
     t, heights = road_samples(spec, road, speed, duration, dt)
     net, outs, ss = spec.state_space(motor)
     omap = output_map(net, outs, ss)
-    if spec.seat is not None:
+    if spec.seat is not None and (outputs is None or any(o in SEAT_WEIGHTED for o in outputs)):
         ss, omap = _with_weightings(ss, omap)
+    if outputs is not None:
+        omap = _only(omap, outputs)
     res = simulate(ss, omap, t, heights, t_from=t_from, keep_traces=keep_traces)
     return VehicleRun(spec, motor, road, float(speed), res)
+
+
+def _only(omap: OutputMap, names: Sequence[str]) -> OutputMap:
+    """The rows of ``omap`` for ``names``, in that order (InputError naming an unknown one)."""
+    unknown = [n for n in names if n not in omap.names]
+    if unknown:
+        raise InputError("outputs", unknown[0], "be one of the car's outputs (" + ", ".join(omap.names) + ")")
+    rows = [omap.names.index(n) for n in names]
+    return OutputMap(omap.C[..., rows, :], omap.D[..., rows, :], omap.E[..., rows, :],
+                     tuple(names), tuple(omap.units[i] for i in rows))
 
 
 def _with_weightings(ss: "StateSpace", omap: OutputMap) -> tuple["StateSpace", OutputMap]:

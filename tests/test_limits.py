@@ -128,6 +128,69 @@ def test_care_matches_scipy_riccati():
     assert np.abs(X - X2).max() <= 1e-9 * np.abs(X2).max()
 
 
+def test_lyapunov_matches_scipy_on_both_of_its_paths():
+    """The Kronecker solve (n ≤ 8) and scipy's path (n > 8) against scipy's Bartels–Stewart and the
+    equation's own residual, on the quarter-car plant's closed loop (6 states) and random stable A."""
+    from mounttune.metrics.limits import lyapunov
+
+    car = preset("seed-low", "suspended").with_(k3=0.0, c3=0.0)
+    p = plant(car, ("mount",), ["contact_force", "motor_rattle"])
+    Acl = p.A - p.Bu @ passive_mount_gain(p, 32000.0, 1000.0)
+    rng = np.random.default_rng(7)
+    cases = [(Acl, -p.Bw @ p.Bw.T)]
+    for n in (3, 8, 9, 12):
+        A = rng.normal(size=(n, n)) - 3.0 * np.sqrt(n) * np.eye(n)
+        M = rng.normal(size=(n, n))
+        cases += [(A, -(M @ M.T)), (A, M)]  # symmetric and general right-hand sides
+    for A, Q in cases:
+        X = lyapunov(A, Q)
+        ref = sla.solve_continuous_lyapunov(A, Q)
+        assert np.abs(X - ref).max() <= 1e-11 * np.abs(ref).max(), A.shape
+        assert np.abs(A @ X + X @ A.T - Q).max() <= 1e-11 * np.abs(Q).max() * max(1.0, float(np.abs(A).max()))
+
+
+def test_dual_hessian_matches_a_central_difference_of_scipy_riccati_variances():
+    """The exact dual Hessian (Riccati and Lyapunov sensitivities) against a central difference of
+    the bounded variances, each from scipy's ``solve_continuous_are`` and ``solve_continuous_lyapunov``
+    (another Riccati algorithm than the package's): two bounds, asymmetric in size, λ off the optimum."""
+    from mounttune.metrics.limits import dual_hessian
+
+    car = preset("seed-low", "suspended").with_(k3=0.0, c3=0.0)
+    p = plant(car, ("mount",), ["contact_force", "body_accel", "motor_rattle"])
+    level = 0.5 * SPECTRUM.white_velocity_psd
+    base = {"contact_force": 1e-6, "body_accel": 1.0}
+    bounded, b = ["motor_rattle", "actuator_force_mount"], np.array([2.5e-5, 4.0e4])
+    pen = np.zeros(1)
+
+    def variances(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        w = dict(base)
+        for k, l, bk in zip(bounded, lam, b):
+            w[k] = w.get(k, 0.0) + l / bk
+        Q = sum(level * v * np.outer(p.C[k], p.C[k]) for k, v in w.items())
+        N = sum(level * v * np.outer(p.C[k], p.Du[k]) for k, v in w.items())
+        R = sum(level * v * np.outer(p.Du[k], p.Du[k]) for k, v in w.items())
+        X = sla.solve_continuous_are(p.A, p.Bu, Q, R, s=N)
+        K = np.linalg.solve(R, p.Bu.T @ X + N.T)
+        P = sla.solve_continuous_lyapunov(p.A - p.Bu @ K, -p.Bw @ p.Bw.T)
+        return K, np.array([level * (p.C[k] - p.Du[k] @ K) @ P @ (p.C[k] - p.Du[k] @ K) for k in bounded])
+
+    lam = np.array([0.03, 0.2])
+    K, _ = variances(lam)
+    w = dict(base)
+    for k, l, bk in zip(bounded, lam, b):
+        w[k] = w.get(k, 0.0) + l / bk
+    H = dual_hessian(p, K, {k: v * level for k, v in w.items()}, pen, bounded, b, level)
+    ref = np.empty((2, 2))
+    for j in range(2):
+        h = 1e-4 * lam[j]
+        up, dn = lam.copy(), lam.copy()
+        up[j] += h
+        dn[j] -= h
+        ref[:, j] = (variances(up)[1] - variances(dn)[1]) / (2.0 * h) / b
+    assert np.all(np.abs(H - ref) <= 1e-5 * np.abs(ref).max()), (H, ref)
+    assert abs(H[0, 1] - ref[0, 1]) <= 1e-5 * abs(ref[0, 1]) and abs(H[1, 0] - ref[1, 0]) <= 1e-5 * abs(ref[1, 0])
+
+
 # ----- a passive mount is one state feedback ------------------------------------------------------
 @pytest.mark.parametrize("k3, c3", [(32000.0, 1000.0), (5.0e3, 10.0), (5.0e5, 1.0e4), (19745.0, 413.6)])
 def test_kelvin_voigt_mount_as_gain_reproduces_its_exact_rms(k3, c3):

@@ -54,10 +54,12 @@ __all__ = [
     "ACTUATORS",
     "care",
     "closed_loop_variances",
+    "dual_hessian",
     "ConstrainedLQ",
     "LQPlant",
     "lmi_limit",
     "lq_gain",
+    "lyapunov",
     "passive_mount_gain",
     "plant",
     "solve_constrained",
@@ -296,20 +298,40 @@ def closed_loop_variances(p: LQPlant, K: Array, spectrum: RoadSpectrum, names: S
     ``inf`` for every output if ``A − Bu K`` is not Hurwitz. Lyapunov solve
     ``A_K P + P A_Kᵀ + B_w B_wᵀ = 0``; ``var = (S_u/2)·c_K P c_Kᵀ`` with ``c_K = C − Du K``.
     """
-    import scipy.linalg as sla  # in the functions that use it: a 0.3 s import (start-up)
-
     names = list(names) if names is not None else list(p.C)
     K = np.atleast_2d(np.asarray(K, dtype=float))
     Acl = p.A - p.Bu @ K
     if np.max(np.linalg.eigvals(Acl).real) >= 0:
         return {k: float("inf") for k in names}
-    P = sla.solve_continuous_lyapunov(Acl, -p.Bw @ p.Bw.T)
+    P = lyapunov(Acl, -p.Bw @ p.Bw.T)
     level = 0.5 * spectrum.white_velocity_psd
     out = {}
     for k in names:
         ck = p.C[k] - p.Du[k] @ K
         out[k] = float(level * ck @ P @ ck)
     return out
+
+
+def lyapunov(A: Array, Q: Array) -> Array:
+    """The solution X of ``A X + X Aᵀ = Q`` (scipy's ``solve_continuous_lyapunov`` convention).
+
+    For the LQ plants' few states (n ≤ 8: the quarter car's 6) the n²-unknown linear system
+    ``(A ⊗ I + I ⊗ A) vec X = vec Q`` by one LU (numpy), about half the time of scipy's Bartels–Stewart
+    at n = 6, whose fixed cost is much of a limit front's run time; from n = 10 the 100 × 100 LU
+    costs more (OpenBLAS goes multi-threaded), so larger n use scipy's. Both are exact to rounding
+    for a stable A (the tests compare the two); the result is symmetrised for a symmetric Q.
+    """
+    n = A.shape[0]
+    if n > 8:
+        import scipy.linalg as sla  # in the functions that use it: a 0.3 s import (start-up)
+
+        X = sla.solve_continuous_lyapunov(A, Q)
+    else:
+        eye = np.eye(n)
+        # A ⊗ I + I ⊗ A without np.kron's generality (a tenth of its cost at this size)
+        op = (A[:, None, :, None] * eye[None, :, None, :] + eye[:, None, :, None] * A[None, :, None, :]).reshape(n * n, n * n)
+        X = np.linalg.solve(op, Q.reshape(-1)).reshape(n, n)
+    return 0.5 * (X + X.T) if np.array_equal(Q, Q.T) else X
 
 
 def lq_gain(p: LQPlant, weights: Mapping[str, float], penalty: Sequence[float] | Array | None = None) -> tuple[Array, float]:
@@ -336,6 +358,56 @@ def lq_gain(p: LQPlant, weights: Mapping[str, float], penalty: Sequence[float] |
         raise np.linalg.LinAlgError("R is singular: the LQ problem is cheap control")
     X, K = care(p.A, p.Bu, Q, R, N)
     return K, float((p.Bw.T @ X @ p.Bw)[0, 0])
+
+
+def dual_hessian(p: LQPlant, K: Array, weights: Mapping[str, float], penalty: Array, bounded: Sequence[str],
+                 bounds: Array, level: float) -> Array:
+    """``H[i, j] = ∂(var_i/b_i)/∂λ_j`` for the bounded outputs, the LQ dual's Hessian (exact).
+
+    ``K`` is the LQ gain of ``weights`` and ``penalty`` (both already at the road level, as
+    :func:`lq_gain` takes them); the multiplier λ_j adds ``level/b_j`` to output j's weight. With
+    ``A_K = A − B K`` and ``c_jK = C_j − D_j K`` (envelope: the terms in dK of the Riccati equation
+    cancel at the optimum):
+
+    - ``A_Kᵀ dX + dX A_K + (level/b_j) c_jKᵀ c_jK = 0`` (the Riccati solution's sensitivity),
+    - ``dK = R⁻¹ (Bᵀ dX + (level/b_j) D_jᵀ c_jK)``,
+    - ``A_K dP + dP A_Kᵀ = B dK P + P dKᵀ Bᵀ`` (the closed-loop Gramian's, ``A_K P + P A_Kᵀ + B_w B_wᵀ = 0``),
+    - ``∂var_i = level·(c_iK dP c_iKᵀ − 2 D_i dK P c_iKᵀ)``.
+
+    Two Lyapunov solves per bound instead of one Riccati solve per bound for a forward difference;
+    the tests compare it with a central difference of the variances.
+    """
+    nx, na = p.Bu.shape
+    R = np.diag(np.asarray(penalty, dtype=float)) if len(penalty) else np.zeros((na, na))
+    for k, w in weights.items():
+        if w != 0.0:
+            R = R + w * np.outer(p.Du[k], p.Du[k])
+    Rinv = np.linalg.inv(0.5 * (R + R.T))
+    Acl = p.A - p.Bu @ K
+    m = len(bounded)
+    if nx > 8:  # scipy's Bartels–Stewart, one equation at a time (see lyapunov)
+        def solve(At: Array, rhs: Array) -> Array:
+            return np.stack([lyapunov(At, q) for q in rhs])
+    else:  # the Kronecker operator of A_K once; A_Kᵀ's is its transpose
+        eye = np.eye(nx)
+        op = (Acl[:, None, :, None] * eye[None, :, None, :] + eye[:, None, :, None] * Acl[None, :, None, :]).reshape(nx * nx, nx * nx)
+
+        def solve(At: Array, rhs: Array) -> Array:
+            o = op if At is Acl else op.T
+            return np.asarray(np.linalg.solve(o, rhs.reshape(len(rhs), -1).T).T.reshape(rhs.shape), dtype=np.float64)
+    P = solve(Acl, (-p.Bw @ p.Bw.T)[None])[0]
+    P = 0.5 * (P + P.T)
+    cK = np.array([p.C[k] - p.Du[k] @ K for k in bounded])  # (m, nx)
+    Du = np.array([p.Du[k] for k in bounded])  # (m, na)
+    s = level / np.asarray(bounds, dtype=float)  # (m,)
+    dX = solve(Acl.T, -s[:, None, None] * (cK[:, :, None] * cK[:, None, :]))  # (m, nx, nx), one per λ_j
+    dK = Rinv @ (p.Bu.T @ dX + s[:, None, None] * (Du[:, :, None] * cK[:, None, :]))  # (m, na, nx)
+    S = p.Bu @ dK @ P
+    dP = solve(Acl, S + S.transpose(0, 2, 1))  # (m, nx, nx)
+    # ∂var_i/∂λ_j = level·(c_iK dP_j c_iKᵀ − 2 D_i dK_j P c_iKᵀ)
+    quad = np.einsum("ia,jab,ib->ij", cK, dP, cK)
+    cross = np.einsum("ic,jca,ab,ib->ij", Du, dK, P, cK)
+    return np.asarray(level * (quad - 2.0 * cross) / np.asarray(bounds, dtype=float)[:, None], dtype=np.float64)
 
 
 def care(A: Array, B: Array, Q: Array, R: Array, N: Array, refine: int = 2) -> tuple[Array, Array]:
@@ -374,7 +446,7 @@ def care(A: Array, B: Array, Q: Array, R: Array, N: Array, refine: int = 2) -> t
         if np.max(np.linalg.eigvals(Ak).real) >= 0:
             raise np.linalg.LinAlgError("no stabilising Riccati solution")
         Qk = Q - N @ K - K.T @ N.T + K.T @ R @ K
-        X = sla.solve_continuous_lyapunov(Ak.T, -0.5 * (Qk + Qk.T))
+        X = lyapunov(Ak.T, -0.5 * (Qk + Qk.T))
         X = 0.5 * (X + X.T)
         K = Rinv @ (B.T @ X + N.T)
     return X, K
@@ -515,6 +587,14 @@ def solve_constrained(
         g = J - float(lam.sum())  # the dual function (J includes the λ·var/b terms)
         return K, g, r, J
 
+    def hessian(lam: Array, K: Array, fi: NDArray[np.intp]) -> Array:
+        """∂r_i/∂λ_j over the free set ``fi`` at the optimal gain K of λ (exact: Riccati and
+        Lyapunov sensitivities; see :func:`dual_hessian`)."""
+        w = dict(weights)
+        for k, l, bk in zip(names, lam, b):
+            w[k] = w.get(k, 0.0) + l / bk
+        return dual_hessian(p, K, {k: v * level for k, v in w.items()}, pen * level, [names[i] for i in fi], b[fi], level)
+
     # bounds whose multiplier keeps the problem regular never reach λ = 0: an actuator's force
     # budget when it carries no penalty (else R is singular) and, with the mount actuator, the
     # rattle bound (else the free motor's position is unobservable and no stabilising gain is
@@ -528,7 +608,7 @@ def solve_constrained(
     floor = np.array([1e-8 if k in regular else 0.0 for k in names])
     lam0 = np.array([float((start or {}).get(k, 1.0)) for k in names])
     method = "dual Newton"
-    lam, K, r, J, it, diverged = _dual_ascent(solve, np.maximum(lam0, floor), floor, tol, max_iter)
+    lam, K, r, J, it, diverged = _dual_ascent(solve, np.maximum(lam0, floor), floor, tol, max_iter, hessian)
     if _kkt(lam, r, floor) > tol and not _certified(lam, r, J):
         # the stated feasibility test and the fallback: the same convex program as an SDP. Its
         # status decides feasibility; its bound multipliers restart the dual ascent next to λ*,
@@ -544,7 +624,7 @@ def solve_constrained(
             if diverged:
                 raise InfeasibleLimit("bounds", dict(bounds), "be reachable by some state feedback (the multipliers diverge)")
         else:
-            lam1, K1, r1, J1, it1, _ = _dual_ascent(solve, np.maximum(sdp[1], floor), floor, tol, max_iter)
+            lam1, K1, r1, J1, it1, _ = _dual_ascent(solve, np.maximum(sdp[1], floor), floor, tol, max_iter, hessian)
             it += it1
             if _certified(lam1, r1, J1) or _kkt(lam1, r1, floor) < _kkt(lam, r, floor):
                 lam, K, r, J = lam1, K1, r1, J1
@@ -589,14 +669,16 @@ def _certified(lam: Array, r: Array, J: float) -> bool:
 
 
 def _dual_ascent(
-    solve: Callable[[Array], tuple[Array, float, Array, float]], lam: Array, floor: Array, tol: float, max_iter: int
+    solve: Callable[[Array], tuple[Array, float, Array, float]], lam: Array, floor: Array, tol: float, max_iter: int,
+    hessian: Callable[[Array, Array, NDArray[np.intp]], Array] | None = None,
 ) -> tuple[Array, Array, Array, float, int, bool]:
     """Projected Newton ascent of the concave dual ``g(λ)`` over ``λ ≥ floor``, monotone in g.
 
     ``solve(λ)`` returns ``(K, g, r, J)`` with ``r = var/b − 1``, the gradient of g. Each step is
-    the Newton step on the free set (λ above its floor, or its bound broken) with the
-    forward-difference Hessian made negative definite (g is concave; rounding can make the
-    difference quotient indefinite), then the scaled gradient, each with backtracking. A step is
+    the Newton step on the free set (λ above its floor, or its bound broken) with the Hessian
+    ``hessian(λ, K, free)`` (exact; a forward difference of ``solve`` where it is not given or not
+    finite) made negative definite (g is concave; rounding can make it indefinite), then the
+    scaled gradient, each with backtracking. A step is
     taken when g rises, or when the KKT residual falls while g stays within 1e-9 of its scale (near
     λ*, g is flat to its rounding): g never drops by more, so the path cannot wander off to another
     region on a rounding difference — the BLAS-dependent divergence this replaces. The ascent
@@ -636,8 +718,13 @@ def _dual_ascent(
         if resid <= tol:
             break
         fi = np.flatnonzero((lam > floor) | (r > 0))
-        H = np.zeros((fi.size, fi.size))
-        for col, i in enumerate(fi):
+        H = np.full((fi.size, fi.size), np.nan)
+        if hessian is not None:
+            try:
+                H = hessian(lam, K, fi)
+            except (np.linalg.LinAlgError, ValueError):
+                pass
+        for col, i in enumerate(fi if not np.all(np.isfinite(H)) else ()):
             h = 1e-6 * max(lam[i], 1e-3 * float(lam[fi].max()), 1e-300)  # relative to the multipliers' scale
             for hh in (h, -h if lam[i] - h >= floor[i] else 0.1 * h):
                 lp = lam.copy()

@@ -836,3 +836,26 @@ def test_report_refuses_to_overwrite_the_folder_it_reads(results, name: str) -> 
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
     assert p.stderr.startswith("mounttune: error: --out must not name a file of the results folder it reads"), p.stderr
     assert {q.name: q.read_bytes() for q in out.iterdir() if q.is_file()} == before
+
+
+
+def test_compiled_templates_cache_gives_the_same_page_and_never_stops_a_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A page is the same compiled afresh and read from the cache; no usable cache folder means no cache."""
+    import jinja2
+
+    from mounttune.report.pages import _bytecode_cache
+
+    source = {"page.html.j2": "{% for x in xs %}<td>{{ x }}</td>{% endfor %}"}
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    pages = []
+    for _ in range(2):  # the first compiles and stores, the second loads
+        env = jinja2.Environment(loader=jinja2.DictLoader(source), autoescape=True, bytecode_cache=_bytecode_cache())
+        pages.append(env.get_template("page.html.j2").render(xs=[1, "<b>"]))
+    assert pages == ["<td>1</td><td>&lt;b&gt;</td>"] * 2
+    assert len(list((tmp_path / "cache" / "mounttune" / "jinja2").glob("__jinja2_*.cache"))) == 1
+    (tmp_path / "file").write_text("a file where the cache folder would be")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "file"))
+    assert _bytecode_cache() is None
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setenv("MOUNTTUNE_NO_CACHE", "1")
+    assert _bytecode_cache() is None

@@ -34,6 +34,8 @@ if TYPE_CHECKING:  # the names below are imported on first use (see __getattr__)
     from .models.vehicle import VehicleSpec, load_vehicle, vehicle_preset
     from .optimizers import optimize
     from .optimizers.front import Front
+    from .report.plots import plot_front, plot_response
+    from .review.results import Results, load_results
     from .optimizers.pareto import (
         compare_baseline,
         default_reference_point,
@@ -65,6 +67,7 @@ _LAZY: dict[str, str] = {
     "QuarterCar": "mounttune.models.quarter",
     "QuarterCarProblem": "mounttune.design.problem",
     "RandomRoad": "mounttune.road.profiles",
+    "Results": "mounttune.review.results",
     "RmsResult": "mounttune.metrics.rms",
     "RoadSpectrum": "mounttune.road.spectrum",
     "SimulationResult": "mounttune.simulate.engine",
@@ -84,12 +87,15 @@ _LAZY: dict[str, str] = {
     "hypervolume": "mounttune.optimizers.pareto",
     "knee_point": "mounttune.optimizers.pareto",
     "load_study": "mounttune.design.study",
+    "load_results": "mounttune.review.results",
     "load_vehicle": "mounttune.models.vehicle",
     "modes": "mounttune.metrics.response",
     "non_dominated": "mounttune.optimizers.pareto",
     "optimize": "mounttune.optimizers",
     "parse_road": "mounttune.road.profiles",
     "parse_study": "mounttune.design.study",
+    "plot_front": "mounttune.report.plots",
+    "plot_response": "mounttune.report.plots",
     "preset": "mounttune.models.quarter",
     "rms": "mounttune.metrics.rms",
     "simulate_network": "mounttune.simulate.engine",
@@ -140,6 +146,7 @@ __all__ = [
     "QuarterCar",
     "QuarterCarProblem",
     "RandomRoad",
+    "Results",
     "RmsResult",
     "RoadSpectrum",
     "SimulationResult",
@@ -159,6 +166,7 @@ __all__ = [
     "h2_integral",
     "hypervolume",
     "knee_point",
+    "load_results",
     "load_study",
     "load_vehicle",
     "modes",
@@ -166,6 +174,8 @@ __all__ = [
     "optimize",
     "parse_road",
     "parse_study",
+    "plot_front",
+    "plot_response",
     "preset",
     "rms",
     "simulate_network",

@@ -61,7 +61,7 @@ class QuarterCarProblem:
     Parameters
     ----------
     study : Study
-        A validated study (:func:`~mounttune.design.study.load_study`).
+        A validated study (:func:`~mounttune.load_study`).
 
     Attributes
     ----------
@@ -160,7 +160,7 @@ class QuarterCarProblem:
 
     def robust_check(self, X: NDArray[np.float64], points: int | None = None) -> list[RobustCheck]:
         """The dense check of designs X (n, v) over the study's tolerance box in every case
-        (:func:`~mounttune.design.robust.dense_check`); requires a ``[robust]`` table."""
+        (``mounttune.design.robust.dense_check``); requires a ``[robust]`` table."""
         if self.robust is None:
             raise InputError("study", self.study.name, "have a [robust] table for a robust check")
         return dense_check(self.evaluate_scenarios, X, self.robust, self.objectives, self.constraint_names, self.limits, points)

@@ -192,6 +192,7 @@ class Study:
 
     @property
     def variable_names(self) -> tuple[str, ...]:
+        """Names of the design variables, in the study's order."""
         return tuple(v.name for v in self.variables)
 
     @property
@@ -216,6 +217,7 @@ class Study:
         return self.settings[method or self.optimizer]
 
     def road_dict(self) -> dict[str, Any]:
+        """The road as front.json records it: the first point's class and speed, and every point when there are several."""
         first = self.road[0]
         out: dict[str, Any] = {"class": first.road_class, "speed": first.speed}
         if len(self.road) > 1:
@@ -268,7 +270,7 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     Parameters
     ----------
     data : mapping
-        The study's tables as :func:`tomllib.loads` returns them.
+        The study's tables as ``tomllib.loads`` returns them.
     default_name : str
         Name used when ``data`` has no ``name``.
     path : Path, optional

@@ -99,7 +99,7 @@ def regular(den: ArrayLike) -> NDArray[np.bool_]:
     False where a coefficient is not finite (a NaN or inf parameter, or overflow), the leading
     coefficient is 0 (a zero mass: the network's order drops) or A(0) = 0 (a singular stiffness
     matrix, e.g. k3 = 0: the network has no static position). Such designs get NaN from every
-    metric; ``~regular`` is the "cannot be computed" case, :func:`hurwitz` the "unstable" one.
+    metric; ``~regular`` is the "cannot be computed" case, ``hurwitz`` the "unstable" one.
     """
     den = np.asarray(den, dtype=float)
     with np.errstate(all="ignore"):
@@ -126,7 +126,7 @@ def hurwitz(den: ArrayLike) -> NDArray[np.bool_]:
 
 def steady_or_unbounded(values: ArrayLike, den: ArrayLike) -> NDArray[np.float64]:
     """``values`` where the design of ``den`` is stable, ``inf`` where it is unstable, NaN where it
-    is not :func:`regular`: the one rule by which every quarter-car metric path (exact, quadrature,
+    is not ``regular``: the one rule by which every quarter-car metric path (exact, quadrature,
     frequency response) reports designs that have no steady state or cannot be computed.
 
     ``den`` (..., n+1) broadcasts against ``values`` by its batch shape (leading axes).
@@ -154,8 +154,8 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
     array (...)
         The integral, **exact** (to rounding; no quadrature), over the broadcast batch shape. Its
         unit is that of (B/A)² times rad/s (1/s when B/A is dimensionless). ``inf`` where A is not
-        Hurwitz (a Routh pivot <= 0, see :func:`hurwitz`: no finite integral exists) or where B/A is
-        not strictly proper with a nonzero direct term; NaN where A is not :func:`regular`
+        Hurwitz (a Routh pivot <= 0, see ``hurwitz``: no finite integral exists) or where B/A is
+        not strictly proper with a nonzero direct term; NaN where A is not ``regular``
         (non-finite, zero leading coefficient, A(0) = 0) or B is not finite. Each design of the batch
         is decided on its own.
 
@@ -166,7 +166,7 @@ def h2_integral(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[n
     coefficient is of order one; a power of two makes the rescaling itself exact. This keeps the
     recursion accurate to ~1e-13 relative for the degree-14 systems of the Wk-weighted 3-DOF
     quarter car (the 3-DOF car's variances equal an exact rational Lyapunov solution to ~2e-16,
-    ``tests/test_exact_kernel.py``). Many designs at once: :func:`h2_integrals`.
+    ``tests/test_exact_kernel.py``). Many designs at once: ``h2_integrals``.
 
     Examples
     --------
@@ -287,7 +287,7 @@ def h2_integrals(
 
 
 def _classify(value: NDArray[np.float64], rows: NDArray[np.bool_], den: Sequence[Any], num: Sequence[Any], stable: Any, drop: Any) -> None:
-    """Set ``value[rows]`` by :func:`h2_integral`'s rules: NaN where A is not :func:`regular` or a
+    """Set ``value[rows]`` by :func:`h2_integral`'s rules: NaN where A is not ``regular`` or a
     coefficient of B (``num``, its first n) is not finite, else inf where A is not Hurwitz
     (``stable`` False) or B has a direct term (``drop``), else the value as it is."""
     shape = value.shape
@@ -304,7 +304,7 @@ def _classify(value: NDArray[np.float64], rows: NDArray[np.bool_], den: Sequence
 
 
 def _h2_one(nums: Sequence[Sequence[Any]], den: Sequence[Any], factor: float | None) -> list[NDArray[np.float64]]:
-    """:func:`h2_integrals` for one design (every coefficient a scalar): the same program and the
+    """``h2_integrals`` for one design (every coefficient a scalar): the same program and the
     same rules, run on Python floats (a NumPy call per scalar would cost more than the integral).
 
     Python floats follow IEEE arithmetic like NumPy's (overflow to inf, inf − inf = NaN) except

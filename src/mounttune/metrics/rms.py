@@ -28,11 +28,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..display import header, html_table, shown_rows
 from ..models.quarter import QuarterCar
 from ..road.spectrum import RoadSpectrum
 from .comfort import WK_OUTPUT, comfort_reaction
@@ -106,6 +107,46 @@ class RmsResult:
             "dynamic_load_ratio": dynamic_load_ratio(sigma, self.static_load),
             "lift_off_probability": lift_off_probability(sigma, self.static_load),
         }
+
+    def to_html(self, max_rows: int = 50) -> str:
+        """The RMS values as an escaped HTML table (what Jupyter shows): one row per design.
+
+        Parameters
+        ----------
+        max_rows : int
+            At most this many designs, evenly spaced over the batch (column ``design`` is the
+            design's index in the batch shape).
+
+        Returns
+        -------
+        str
+            A ``<table>`` with one column per output, headed by its name and unit; the foot rows
+            give each output's method and relative error bound.
+
+        Examples
+        --------
+        >>> from mounttune import RoadSpectrum, preset, rms
+        >>> res = rms(preset("seed-low", "suspended"), RoadSpectrum.iso("C", 20.0), ["contact_force"])
+        >>> print(res.to_html())  # doctest: +NORMALIZE_WHITESPACE
+        <table class="mounttune"><caption>RMS over ISO C at 20 m/s</caption><thead><tr><th>design</th><th>contact_force (N)</th></tr></thead><tbody><tr><td></td><td>679.041</td></tr></tbody><tfoot><tr><td>method</td><td>exact H2</td></tr><tr><td>rel. error bound</td><td>0</td></tr></tfoot></table>
+        """
+        names = list(self.values)
+        shape = np.shape(self.values[names[0]]) if names else ()
+        index = list(np.ndindex(*shape))
+        def design(i: tuple[int, ...]) -> Any:  # a single design: no index; a 1-d batch: its row; else the tuple
+            return "" if not i else i[0] if len(i) == 1 else str(i)
+
+        rows = [[design(index[i]), *(np.asarray(self.values[n])[index[i]] for n in names)] for i in shown_rows(len(index), max_rows)]
+        cols = ["design", *(header(n, self.units.get(n)) for n in names)]
+        label = self.spectrum.label or "road spectrum"
+        caption = f"RMS over {label} at {self.spectrum.speed:g} m/s"
+        if len(rows) < len(index):
+            caption += f"; {len(rows)} of {len(index)} designs shown, evenly spaced"
+        footer: list[list[Any]] = [["method", *(self.method[n] for n in names)], ["rel. error bound", *(self.rel_error[n] for n in names)]]
+        return html_table(cols, rows, caption, footer)
+
+    def _repr_html_(self) -> str:
+        return self.to_html()
 
     def comfort(self) -> str | list[str]:
         """ISO 2631-1 comfort reaction for ``body_accel_wk`` (one label or one per design)."""

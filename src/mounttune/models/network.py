@@ -104,7 +104,7 @@ class Output:
     Attributes
     ----------
     name : str
-        The output's name (a key of :data:`mounttune.units.QUANTITIES` for the built-in models).
+        The output's name (a key of ``mounttune.units.QUANTITIES`` for the built-in models).
     unit : str
         Its SI unit, for display.
     terms : tuple of Term
@@ -173,10 +173,12 @@ class Network:
         return self
 
     def spring(self, name: str, a: PointLike, b: PointLike, k: Value) -> "Network":
+        """Add a spring ``name`` of stiffness ``k`` (N/m) between points ``a`` and ``b``; returns the network."""
         self.links.append(Link(name, "spring", _point(a), _point(b), k))
         return self
 
     def damper(self, name: str, a: PointLike, b: PointLike, c: Value) -> "Network":
+        """Add a damper ``name`` of coefficient ``c`` (N·s/m) between points ``a`` and ``b``; returns the network."""
         self.links.append(Link(name, "damper", _point(a), _point(b), c))
         return self
 
@@ -197,6 +199,7 @@ class Network:
         return [q for q, m in self.coordinates.items() if _is_zero(m) and q not in on_inerter]
 
     def link(self, name: str) -> Link:
+        """The spring, damper or inerter named ``name`` (KeyError if none)."""
         for lk in self.links:
             if lk.name == name:
                 return lk
@@ -214,9 +217,11 @@ class Network:
     # ----- matrices -------------------------------------------------------------------------
     @property
     def names(self) -> list[str]:
+        """Names of the generalised coordinates, in order."""
         return list(self.coordinates)
 
     def batch_shape(self) -> tuple[int, ...]:
+        """The broadcast shape of every inertia and link value (the batch of designs; () for one)."""
         return broadcast_shape([*self.coordinates.values(), *(lk.value for lk in self.links)])
 
     def _vectors(self, point: Mapping[str, float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -302,9 +307,9 @@ class Network:
 
         That holds for relative quantities: the order-0 part of the output must vanish when the
         network follows the road quasi-statically (DC gain zero). The topology, not the parameter
-        values, decides it, so it is decided once per topology (cached, :func:`_structure`) on the
+        values, decides it, so it is decided once per topology (cached, ``_structure``) on the
         topology's *generic design*, every inertia, link value and output coefficient set to a
-        fixed value in [1, 2) (:meth:`_generic_flags`): no design of the batch, singular, NaN or
+        fixed value in [1, 2) (``_generic_flags``): no design of the batch, singular, NaN or
         unstable, can change the answer for the others, and the check costs nothing per call.
         """
         if not outputs:
@@ -348,7 +353,7 @@ class Network:
 
         Outputs that are not relative quantities (absolute displacements) cannot be written with
         road velocity as input: their rows are NaN. A network with massless nodes or springless
-        coordinates is reduced by :meth:`_state_space_reduced`.
+        coordinates is reduced by ``_state_space_reduced``.
         """
         if self.massless() or self.springless():
             return self._state_space_reduced(outputs)
@@ -431,9 +436,9 @@ class Network:
 
         Notes
         -----
-        The cofactor expansion (:meth:`_transfer`) depends only on the topology: it is recorded once
-        per topology as a straight-line program (:mod:`mounttune.models.straightline`, cached by
-        :func:`_structure`) and replayed on the parameter values, bit for bit the same arithmetic.
+        The cofactor expansion (``_transfer``) depends only on the topology: it is recorded once
+        per topology as a straight-line program (``mounttune.models.straightline``, cached by
+        ``_structure``) and replayed on the parameter values, bit for bit the same arithmetic.
         """
         structure, values = _structure(self, outputs, road)
         with np.errstate(all="ignore"):  # NaN/inf parameters stay NaN/inf for their design, silently
@@ -456,7 +461,7 @@ class Network:
         with scalar coefficients for a batch of one design).
         The topology's work is done once; a chunk costs the replay of the recorded arithmetic on
         its values. With ``buffered`` the replay writes into rows allocated once for the whole
-        batch (:meth:`Tape.compile <mounttune.models.straightline.Tape.compile>`): each chunk's
+        batch (``mounttune.models.straightline.Tape.compile``): each chunk's
         coefficient arrays are then valid only until the next chunk is drawn.
         """
         structure, values = _structure(self, outputs, road)
@@ -534,7 +539,7 @@ class Network:
         return [q for q in self.coordinates if q not in stiff]
 
     def _reduced_sets(self) -> tuple[list[int], list[int], list[int]]:
-        """Indices (stiff r, with inertia a, massless z) for :meth:`_state_space_reduced`."""
+        """Indices (stiff r, with inertia a, massless z) for ``_state_space_reduced``."""
         names = self.names
         zset, wset = set(self.massless()), set(self.springless())
         both = sorted(zset & wset)
@@ -605,7 +610,7 @@ class Network:
         b: NDArray[np.float64],
         g: NDArray[np.float64] | None = None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """:meth:`output_matrices` for the states of :meth:`_state_space_reduced`.
+        """:meth:`output_matrices` for the states of ``_state_space_reduced``.
 
         Velocities: a coordinate with inertia has its own state; a massless node's is
         ``A[p_z] X + (B[p_z] + G_z) u``. Accelerations of coordinates with inertia are the rows

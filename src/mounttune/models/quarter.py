@@ -49,9 +49,9 @@ class QuarterCar:
     For the 2-DOF structures ``m3``, ``k3`` and ``c3`` are carried but unused (the motor's mass is
     already inside m1 or m2).
 
-    ``mount`` (suspended motor only) is the mount's layout, a :class:`~mounttune.models.mounts.Mount`;
+    ``mount`` (suspended motor only) is the mount's layout, a ``mounttune.models.mounts.Mount``;
     None is today's Kelvin–Voigt k3/c3 mount, built exactly as before. In every layout k3 and c3
-    remain the mount's design parameters (see :mod:`mounttune.models.mounts` for what they mean).
+    remain the mount's design parameters (see ``mounttune.models.mounts`` for what they mean).
     ``repr`` shows the mount only when one is set, so existing fingerprints are unchanged.
 
     Construction does not check values; :meth:`validated` does.
@@ -131,8 +131,8 @@ class QuarterCar:
     def validated(self) -> "QuarterCar":
         """Check every scalar parameter at the edge; raise :class:`InputError` naming the first bad one.
 
-        A scalar must be finite and inside its plausible range (:data:`mounttune.units.PARAMETERS`,
-        :func:`mounttune.units.check_parameter`). An array is a batch of designs and is not
+        A scalar must be finite and inside its plausible range (``mounttune.units.PARAMETERS``,
+        ``mounttune.units.check_parameter``). An array is a batch of designs and is not
         rejected for the values of single designs: a design with a negative stiffness or damping
         gives ``inf`` (unstable), one with a NaN, inf or singular value (k3 = 0, m = 0) gives NaN,
         and the other designs of the batch are unaffected.
@@ -166,7 +166,7 @@ class QuarterCar:
         return {k: getattr(self, k) for k in PARAMETERS if not (k == "b3" and self.b3 is None)}
 
     def mount_table(self) -> dict[str, Any] | None:
-        """The mount as a table (:meth:`Mount.table`) with the b3 in use (:attr:`inertance`); None without a mount."""
+        """The mount as a table (``Mount.table``) with the b3 in use (:attr:`inertance`); None without a mount."""
         if self.mount is None:
             return None
         table = self.mount.table()
@@ -191,6 +191,7 @@ class QuarterCar:
         return total * G
 
     def network(self) -> Network:
+        """The car as a :class:`~mounttune.Network` (coordinates x1, x2 and x3 for a suspended motor; its links by name)."""
         net = Network()
         net.coordinate("x1", self.m1).coordinate("x2", self.m2)
         net.spring("tyre_spring", "x1", "road", self.k1)
@@ -217,7 +218,7 @@ class QuarterCar:
         return replace(self, mount=mount.validated()).with_(**mount.nominal())
 
     def outputs(self, net: Network | None = None, names: Collection[str] | None = None) -> list[Output]:
-        """The quarter car's named outputs (descriptions from :data:`mounttune.units.QUANTITIES`),
+        """The quarter car's named outputs (descriptions from ``mounttune.units.QUANTITIES``),
         in the order of :meth:`output_names`; with ``names``, only those (unknown names are skipped)."""
         net = net or self.network()
         d = _DESCRIPTIONS
@@ -362,7 +363,7 @@ PRESETS: dict[str, Callable[[str], CarSpec]] = {
 
 
 def preset(name: str, motor: str, **overrides: Value) -> QuarterCar:
-    """The quarter car of preset ``name`` (see :data:`PRESET_NOTES`) with the motor at ``motor``.
+    """The quarter car of preset ``name`` (see ``PRESET_NOTES``) with the motor at ``motor``.
 
     Parameters
     ----------

@@ -15,7 +15,7 @@ suspension (k2, c2) to the body corner, with the motor
                sprung mass centre and adds to the pitch and roll inertia (7 DOF);
 ``suspended``  on the hub through k3/c3 with its own heave coordinate (11 DOF).
 
-An optional :class:`Seat` adds one DOF: the occupant's mass on the seat cushion (a spring and a
+An optional ``Seat`` adds one DOF: the occupant's mass on the seat cushion (a spring and a
 damper) at a point ``(x, y)`` of the body, which moves ``z − x·θ + y·φ``; the cushion's force acts
 on the body at that point (the body carries the occupant). Without a seat the network is unchanged.
 
@@ -23,7 +23,7 @@ Road inputs are ``road_fl``, ``road_fr``, ``road_rl``, ``road_rr`` (m). The netw
 :class:`mounttune.models.network.Network`, the same builder as the quarter car, so every parameter may be an
 array over a batch of designs.
 
-The seed does not give the body (it cites its ref. 11); :data:`PRESET_NOTES` and ``docs/vehicle.md``
+The seed does not give the body (it cites its ref. 11); ``PRESET_NOTES`` and ``docs/vehicle.md``
 state our choice. In the *decoupled* configuration (lf = lr, pitch inertia m·lf·lr, roll inertia
 m·(t/2)²) the body is dynamically four independent corner masses m/4 and each corner of the vehicle
 responds exactly as the quarter car to any road input without warp (x_fl + x_rr = x_fr + x_rl).
@@ -157,7 +157,7 @@ class VehicleSpec:
     name, source : str
         Display name and where the values come from.
     front, rear : mapping of str -> float or array (...)
-        Per-axle values of corner fields (:data:`AXLE_FIELDS`) that replace the shared value on
+        Per-axle values of corner fields (``AXLE_FIELDS``) that replace the shared value on
         that axle's two corners, e.g. ``front={"k3": 4e4}``; empty (the default): the same corner
         at all four wheels. :meth:`with_` sets them as ``k3_front``, ``k3_rear``.
     seat : Seat or None
@@ -233,7 +233,7 @@ class VehicleSpec:
         """A car whose four corners are ``corner`` (a quarter-car :class:`CarSpec`).
 
         ``body`` gives sprung_mass, pitch_inertia, roll_inertia, lf, lr, track; by default the
-        small-EV body of :func:`small_ev_body` scaled to ``4 × corner.m_body``.
+        small-EV body of ``small_ev_body`` scaled to ``4 × corner.m_body``.
         """
         b: dict[str, Any] = dict(body) if body is not None else small_ev_body(4.0 * corner.m_body)
         spec = cls(
@@ -243,7 +243,7 @@ class VehicleSpec:
         return replace(spec, **changes) if changes else spec
 
     def with_(self, **changes: Any) -> "VehicleSpec":
-        """A copy with fields replaced; ``<field>_front`` / ``<field>_rear`` (:data:`AXLE_FIELDS`)
+        """A copy with fields replaced; ``<field>_front`` / ``<field>_rear`` (``AXLE_FIELDS``)
         set one axle. A shared corner field set here applies to both axles (it drops that
         field's per-axle values unless they are set in the same call)."""
         axles: dict[str, dict[str, Value]] = {a: dict(getattr(self, a)) for a in AXLES}
@@ -282,6 +282,7 @@ class VehicleSpec:
         return self.lf + self.lr
 
     def batch_shape(self) -> tuple[int, ...]:
+        """The broadcast shape of every parameter (the batch of designs; () for one)."""
         axle_shapes = [np.shape(v) for a in AXLES for v in getattr(self, a).values()]
         return np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in FIELDS), *axle_shapes)
 
@@ -349,7 +350,7 @@ class VehicleSpec:
         ``cg_accel`` (m/s²) is the vertical acceleration of the sprung mass centre; ``pitch``,
         ``roll`` (rad) are absolute angles; ``contact_force_<c>`` is the tyre spring force k1(x1 − x0) and
         ``contact_force_total_<c>`` the seed's Ft = k1(x1 − x0) + c1(ẋ1 − ẋ0) (N, on top of the static
-        load), with the same meaning as in the quarter car (:mod:`mounttune.units`); ``suspension_travel_<c>`` is
+        load), with the same meaning as in the quarter car (``mounttune.units``); ``suspension_travel_<c>`` is
         body corner minus wheel (m); ``motor_rattle_<c>`` motor minus wheel (m, suspended only).
         """
         net = net or self.network(motor)
@@ -413,8 +414,8 @@ class VehicleSpec:
     def modes(self, motor: str) -> list["Mode"]:
         """Natural frequencies (Hz), damping ratios and labels of the modes of one design.
 
-        The eigenvalues λ of A (upper half plane) give f_n = |λ|/2π and ζ = −Re λ/|λ|. A mode is
-        labelled by the group (body, wheel, motor) holding most of its kinetic energy |v_i|²·m_i
+        The eigenvalues λ of A (upper half plane) give ``f_n = |λ|/2π`` and ``ζ = −Re λ/|λ|``. A mode is
+        labelled by the group (body, wheel, motor) holding most of its kinetic energy ``|v_i|²·m_i``
         and, for wheels and motors, by the corner pattern its shape projects on most: heave
         (+ + + +), pitch (+ + − −), roll (+ − + −) or warp (+ − − +), in the order fl fr rl rr.
         A mode with Re λ >= 0 (it does not decay: the design is unstable) has ``(unstable)`` appended
@@ -518,10 +519,10 @@ def vehicle_preset(name: str, car: str, motor: str, **changes: Any) -> VehicleSp
     Parameters
     ----------
     name : str
-        ``"small-ev"`` or ``"decoupled"`` (see :data:`PRESET_NOTES`); the sprung mass is 4 × the
+        ``"small-ev"`` or ``"decoupled"`` (see ``PRESET_NOTES``); the sprung mass is 4 × the
         corner's body mass.
     car : str
-        Quarter-car preset of the four corners (:data:`mounttune.models.quarter.PRESETS`).
+        Quarter-car preset of the four corners (:data:`mounttune.PRESETS`).
     motor : str
         Motor position the corner preset is taken for: ``"integral"``, ``"detached"`` or
         ``"suspended"`` (the seed presets' suspended motor is 20 kg, otherwise 30 kg).
@@ -561,9 +562,9 @@ def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
     """Read a vehicle file (TOML) and validate it.
 
     Layout: a ``[vehicle]`` table with optional ``preset`` (small-ev | decoupled), ``car``
-    (a quarter-car preset for the corners, default seed-low) and any :data:`FIELDS` (SI units)
+    (a quarter-car preset for the corners, default seed-low) and any ``FIELDS`` (SI units)
     overriding the preset. Without ``preset`` every field must be given. An optional ``[seat]``
-    table adds a :class:`Seat`: ``preset = "driver"`` (:data:`SEAT_PRESETS`) and/or ``k``, ``c``,
+    table adds a ``Seat``: ``preset = "driver"`` (``SEAT_PRESETS``) and/or ``k``, ``c``,
     ``mass``, ``x``, ``y`` (SI units; without the preset k, c and mass must be given).
 
     Parameters
@@ -629,7 +630,7 @@ def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
 
 
 def seat_from_table(table: Any, where: str = "seat", name: str = "") -> Seat:
-    """The :class:`Seat` of a ``[seat]`` table: ``preset`` (:data:`SEAT_PRESETS`) and/or ``k``, ``c``,
+    """The ``Seat`` of a ``[seat]`` table: ``preset`` (``SEAT_PRESETS``) and/or ``k``, ``c``,
     ``mass``, ``x``, ``y`` (SI units; without the preset k, c and mass must be given).
 
     The one parser of a seat table: a vehicle file's ``[seat]`` (``where = "seat"``) and a vehicle
@@ -671,7 +672,7 @@ def seat_from_table(table: Any, where: str = "seat", name: str = "") -> Seat:
 
 
 def _seat_from_table(table: Any, path: Path) -> Seat:
-    """The :class:`Seat` of a vehicle file's ``[seat]`` table (see :func:`load_vehicle`)."""
+    """The ``Seat`` of a vehicle file's ``[seat]`` table (see :func:`load_vehicle`)."""
     if not isinstance(table, dict):
         raise InputError("vehicle file", str(path), "have [seat] as a table")
     if "preset" not in table:

@@ -41,9 +41,9 @@ def optimize(
     Parameters
     ----------
     problem : Problem
-        Variables, objectives and constraints (SI units); see :class:`~mounttune.optimizers.contract.Problem`.
+        Variables, objectives and constraints (SI units); see ``mounttune.optimizers.contract.Problem``.
     method : str
-        A registered name (:func:`~mounttune.optimizers.contract.optimizer_names`); otherwise
+        A registered name (``mounttune.optimizers.contract.optimizer_names``); otherwise
         :class:`~mounttune.errors.InputError` naming ``optimizer``.
     settings : Settings, mapping or None
         The optimiser's settings dataclass, a table of them (validated as ``optimizer.<method>``),

@@ -10,13 +10,14 @@ least-infeasible ones can be reported when nothing is feasible.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..display import header, html_table, shown_rows
 from .constraints import normalised_constraints
 from .pareto import non_dominated
 
@@ -166,10 +167,12 @@ class Front:
 
     @property
     def empty(self) -> bool:
+        """True when the front holds no design (nothing feasible)."""
         return len(self) == 0
 
     @property
     def feasible_candidates(self) -> NDArray[np.bool_]:
+        """Mask (n,) of the candidates that are feasible (:meth:`feasibility`)."""
         return self.feasibility(self.candidates.F, self.candidates.C, self.limits)
 
     def dominated_candidates(self) -> NDArray[np.int64]:
@@ -179,6 +182,7 @@ class Front:
         return np.flatnonzero(mask)
 
     def infeasible_candidates(self) -> NDArray[np.int64]:
+        """Indices of the candidates that are not feasible."""
         return np.flatnonzero(~self.feasible_candidates)
 
     def least_infeasible(self, k: int = 5) -> NDArray[np.int64]:
@@ -187,6 +191,44 @@ class Front:
         v = np.where(np.all(np.isfinite(self.candidates.F), axis=1), v, np.inf)
         order = np.argsort(v, kind="stable")
         return order[: min(k, order.size)]
+
+    def to_html(self, units: Mapping[str, str] | None = None, max_rows: int = 50) -> str:
+        """The front as an escaped HTML table (what Jupyter shows): one row per design.
+
+        Parameters
+        ----------
+        units : mapping of str to str, optional
+            Units of names the units table does not know (a constraint is named by the study, its
+            unit is that of its metric: :meth:`Results.to_html <mounttune.Results.to_html>` passes them).
+        max_rows : int
+            At most this many rows, evenly spaced over the front (column ``#`` is the row of the front).
+
+        Returns
+        -------
+        str
+            A ``<table>``: ``#``, the variables, objectives and constraints with their units, the
+            status; the foot row gives each constraint's limit.
+
+        Examples
+        --------
+        >>> cand = Candidates(np.array([[1.0e4], [2.0e4]]), np.array([[1.0, 3.0], [2.0, 2.0]]), np.zeros((2, 0)))
+        >>> front = Front.from_candidates(["k3"], ["contact_force", "body_accel"], [], [], cand, Provenance("hand", {}, None, 2, 0.0))
+        >>> html = front.to_html()
+        >>> "<caption>Pareto front: 2 designs of 2 evaluated (hand)</caption>" in html, "<th>k3 (N/m)</th>" in html
+        (True, True)
+        """
+        extra = dict(units or {})
+        cols = ["#", *(header(n, extra.get(n)) for n in (*self.variables, *self.objectives, *self.constraints)), "status"]
+        rows = [[i, *self.X[i], *self.F[i], *self.C[i], self.status[i]] for i in shown_rows(len(self), max_rows)]
+        seed = "" if self.provenance.seed is None else f", seed {self.provenance.seed}"
+        caption = f"Pareto front: {len(self)} designs of {len(self.candidates)} evaluated ({self.provenance.optimizer}{seed})"
+        if len(rows) < len(self):
+            caption += f"; {len(rows)} rows shown, evenly spaced"
+        footer = [["limit", *[""] * (len(self.variables) + len(self.objectives)), *self.limits, ""]] if self.constraints else []
+        return html_table(cols, rows, caption, footer)
+
+    def _repr_html_(self) -> str:
+        return self.to_html()
 
     def records(self) -> list[dict[str, Any]]:
         """One dict per front design: every variable and objective by name, constraints, status."""

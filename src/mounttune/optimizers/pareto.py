@@ -59,7 +59,7 @@ def non_dominated(F: ArrayLike, block: int = 2048) -> NDArray[np.bool_]:
     Of several identical rows only the first is kept, so the mask picks a set of distinct points.
     Two objectives: one lexicographic sort and a running minimum, O(n log n) (1e6 rows in ~0.2 s).
     More: rows are processed in lexicographic order in blocks, each checked against the front so
-    far and within the block — O(n·|front|·m).
+    far and within the block — ``O(n·|front|·m)``.
     """
     F = _as_matrix(F)
     n, m = F.shape
@@ -132,7 +132,7 @@ def nondominated_sort(F: ArrayLike) -> NDArray[np.int64]:
 def default_reference_point(F: ArrayLike, margin: float = 0.1) -> NDArray[np.float64]:
     """Nadir of the finite rows of ``F`` pushed out by ``margin`` × (nadir − ideal) per objective.
 
-    Where an objective has no spread, the nadir is pushed out by ``margin`` × |nadir| instead.
+    Where an objective has no spread, the nadir is pushed out by ``margin`` × ``|nadir|`` instead.
 
     Parameters
     ----------
@@ -279,7 +279,7 @@ class BaselineComparison:
 
 
 def compare_baseline(F: ArrayLike, baseline: ArrayLike, knee: int | None = None) -> BaselineComparison:
-    """Compare a front with a baseline design; see :class:`BaselineComparison`.
+    """Compare a front with a baseline design; see ``BaselineComparison``.
 
     Parameters
     ----------

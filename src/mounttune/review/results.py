@@ -41,8 +41,10 @@ from typing import Any
 import numpy as np
 
 from ..design.study import Study, parse_study, vehicle_file_named
+from ..display import header, html_table
 from ..errors import InputError
 from ..optimizers.front import Candidates, Front, Provenance
+from ..units import unit_of
 
 __all__ = ["CANDIDATES_FILE", "DECISION_FILE", "FORMAT", "STUDY_FILE", "Results", "load_results", "provenance_fields", "study_sha256", "input_writers",
            "INPUT_FILES", "StudyCopy", "study_copy", "VEHICLE_FILE"]
@@ -198,8 +200,38 @@ def input_writers(out: Path, copy: StudyCopy, front: Front) -> dict[Path, Callab
 
 @dataclass(frozen=True)
 class Results:
-    """A results folder read back: the front.json dict, the study, the rebuilt front and the
-    decision.json dict (None when the folder has none)."""
+    """A results folder read back (:func:`load_results`).
+
+    Attributes
+    ----------
+    folder : Path
+        The results folder.
+    data : dict
+        front.json's content (``docs/optimisation.md`` lists its fields).
+    study : Study
+        The study, parsed from the folder's ``study.toml``.
+    study_text : str
+        ``study.toml`` as written.
+    front : Front
+        The front rebuilt from ``candidates.npz`` (checked against front.json).
+    decision : dict or None
+        decision.json's content; None when the folder has none.
+
+    Examples
+    --------
+    >>> import contextlib, io, tempfile
+    >>> from mounttune.cli import main
+    >>> out = tempfile.mkdtemp()
+    >>> with contextlib.redirect_stdout(io.StringIO()):  # a 12 × 12 grid of the default study
+    ...     status = main(["pareto", "--points", "12", "--no-report", "--no-plot", "--out", out])
+    >>> status
+    0
+    >>> res = load_results(out)
+    >>> res.study.name, res.front.provenance.evaluations, len(res.front) == len(res.data["front"])
+    ('default', 144, True)
+    >>> "<th>k3 (N/m)</th>" in res._repr_html_()
+    True
+    """
 
     folder: Path
     data: dict[str, Any]
@@ -208,9 +240,66 @@ class Results:
     front: Front
     decision: dict[str, Any] | None = None
 
+    def to_html(self, max_rows: int = 50) -> str:
+        """The results as escaped HTML (what Jupyter shows): the run, the recommended design, the front.
+
+        Parameters
+        ----------
+        max_rows : int
+            At most this many rows of the front (evenly spaced; see :meth:`Front.to_html <mounttune.Front.to_html>`).
+
+        Returns
+        -------
+        str
+            Three ``<table>`` elements: the run (study, optimiser, evaluations, wall time), the
+            recommended design of decision.json (when the folder has one) and the front, every
+            column headed with its unit (a constraint's is its metric's).
+        """
+        s, prov = self.study, self.front.provenance
+        run_rows: list[list[Any]] = [
+            ["study", s.name], ["description", s.description], ["model", s.model], ["folder", str(self.folder)],
+            ["optimizer", prov.optimizer], ["seed", "" if prov.seed is None else prov.seed],
+            ["evaluations", prov.evaluations], ["front designs", len(self.front)],
+            ["wall time (s)", float(self.data.get("wall_time_s", prov.wall_time))],
+            ["mounttune", str(self.data.get("mounttune_version", ""))],
+        ]
+        parts = [html_table(["results folder", "value"], run_rows, f"Results of study {s.name}")]
+        units = {c.name: unit_of(c.metric) for c in s.constraints}
+        rec = (self.decision or {}).get("recommended")
+        if isinstance(rec, dict):
+            names = [*rec.get("design", {}), *rec.get("objectives", {}), *rec.get("constraints", {})]
+            values = [*rec.get("design", {}).values(), *rec.get("objectives", {}).values(), *rec.get("constraints", {}).values()]
+            parts.append(html_table([header(n, units.get(n)) for n in names], [values], f"Recommended design ({rec.get('name', '')}, rounded)"))
+        parts.append(self.front.to_html(units, max_rows))
+        return "".join(parts)
+
+    def _repr_html_(self) -> str:
+        return self.to_html()
+
 
 def load_results(folder: str | Path) -> Results:
-    """Read and check a results folder; raise :class:`InputError` (one line) on any problem."""
+    """Read and check a results folder; raise :class:`~mounttune.InputError` (one line) on any problem.
+
+    Parameters
+    ----------
+    folder : str or Path
+        A folder written by ``mounttune pareto`` (``--out``, default ``results/<study>``).
+
+    Returns
+    -------
+    Results
+        front.json, the study, the rebuilt front and the decision; refused (``InputError``) when a
+        file is missing, changed since the run, or written by another format or mounttune version.
+
+    Examples
+    --------
+    >>> load_results("no/such/folder")
+    Traceback (most recent call last):
+    ...
+    mounttune.errors.InputError: RESULTS_DIR must be an existing results folder written by mounttune pareto, got 'no/such/folder'
+
+    A folder written by ``mounttune pareto`` is read back as in :class:`Results`.
+    """
     d = Path(folder)
     if not d.is_dir():
         raise InputError("RESULTS_DIR", str(folder), "be an existing results folder written by mounttune pareto")

@@ -9,12 +9,12 @@ response is exact for that interpolant.
 Choices the seed leaves open (stated again in ``docs/vehicle.md``):
 
 * jump (seed §V.C, Fig. 18: "changes to 0.1 m steeply at 6 s … decreases to 0 m from 6.5 s
-  quickly"): linear ramps of :data:`JUMP_RAMP` = 0.05 s up (6.00–6.05 s) and down (6.50–6.55 s)
+  quickly"): linear ramps of ``JUMP_RAMP`` = 0.05 s up (6.00–6.05 s) and down (6.50–6.55 s)
   at the front wheels, on both tracks;
 * pothole (not in the seed): a (1 − cos) dip of given depth and length along the road, see
-  :class:`Pothole` for the shape and why;
+  ``Pothole`` for the shape and why;
 * sine roads (§V.D–E, Figs. 21, 24): 10 Hz or 15 Hz at the front wheels, amplitude
-  :data:`SINE_AMPLITUDE` = 5 mm (the seed's §III quarter-car amplitude; §V states none), both
+  ``SINE_AMPLITUDE`` = 5 mm (the seed's §III quarter-car amplitude; §V states none), both
   tracks in phase, starting from a flat road at t = 0.
 """
 
@@ -98,7 +98,7 @@ class Jump:
     [t_down, t_down + fall] (s, at the front wheels). ``tracks``: "both" or "left".
 
     The defaults are the seed's jump (§V.C): 0.1 m, up at 6 s, down at 6.5 s, ramps of
-    :data:`JUMP_RAMP` = 0.05 s (our choice). The rear wheels see it one wheelbase later.
+    ``JUMP_RAMP`` = 0.05 s (our choice). The rear wheels see it one wheelbase later.
 
     Attributes
     ----------
@@ -140,6 +140,7 @@ class Jump:
 
     @property
     def description(self) -> str:
+        """One line saying what the road is (heights in m, times in s)."""
         return (
             f"jump {self.height:g} m: up {self.t_up:g}–{self.t_up + self.rise:g} s, down "
             f"{self.t_down:g}–{self.t_down + self.fall:g} s (front wheels, linear ramps), {self.tracks} tracks"
@@ -151,6 +152,7 @@ class Jump:
         return np.interp(np.asarray(tau, dtype=float), knots, [0.0, self.height, self.height, 0.0], left=0.0, right=0.0)
 
     def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        """Road height (m) under fl, fr, rl, rr at times ``t`` (s): shape (4, T); the rear wheels delayed by wheelbase/speed."""
         delay = wheelbase / check_positive("speed", speed, "m/s")
         front, rear = self.track(t), self.track(t - delay)
         if self.tracks == "left":
@@ -158,9 +160,11 @@ class Jump:
         return _axles(front, front, rear, rear)
 
     def default_duration(self, speed: float, wheelbase: float) -> float:
+        """A sensible simulated duration (s): 10 s, the seed's jump and its settling."""
         return 10.0
 
     def max_step(self, speed: float) -> tuple[float, str]:
+        """The largest time step (s) that resolves the shortest ramp, and why (words)."""
         ramp = min(self.rise, self.fall)
         return ramp / SAMPLES_PER_PERIOD, f"{SAMPLES_PER_PERIOD} samples over its shortest ramp of {ramp:g} s"
 
@@ -198,7 +202,7 @@ class Pothole:
         Length along the road (m, > 0).
     start : float
         Distance from the front wheels' position at t = 0 to the leading edge (m, >= 0); default
-        :data:`POTHOLE_START` = 1 m (our choice). The rear wheels reach it one wheelbase later.
+        ``POTHOLE_START`` = 1 m (our choice). The rear wheels reach it one wheelbase later.
     tracks : str
         ``"left"`` (default: a pothole is a local defect met by the wheels of one side; the right
         track stays flat) or ``"both"``. A quarter car sees the left track.
@@ -280,7 +284,7 @@ class Sine:
     frequency : float
         Frequency at the front wheels (Hz, > 0); the rear wheels see the same road one wheelbase later.
     amplitude : float
-        Amplitude (m, > 0); default :data:`SINE_AMPLITUDE` = 0.005 m (the seed's 5 mm).
+        Amplitude (m, > 0); default ``SINE_AMPLITUDE`` = 0.005 m (the seed's 5 mm).
     start : float
         Time the sine starts at the front wheels (s, >= 0); the road is flat before.
 
@@ -311,21 +315,26 @@ class Sine:
 
     @property
     def description(self) -> str:
+        """One line saying what the road is (frequency, amplitude, start)."""
         return f"sine {self.frequency:g} Hz, amplitude {self.amplitude * 1e3:g} mm from t = {self.start:g} s, both tracks"
 
     def track(self, tau: ArrayLike) -> NDArray[np.float64]:
+        """Height (m) at time ``tau`` (s) of the front wheels (zero before ``start``)."""
         tau = np.asarray(tau, dtype=float) - self.start
         return np.where(tau >= 0.0, self.amplitude * np.sin(2.0 * math.pi * self.frequency * tau), 0.0)
 
     def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        """Road height (m) under fl, fr, rl, rr at times ``t`` (s): shape (4, T); the rear wheels delayed by wheelbase/speed."""
         delay = wheelbase / check_positive("speed", speed, "m/s")
         front, rear = self.track(t), self.track(t - delay)
         return _axles(front, front, rear, rear)
 
     def default_duration(self, speed: float, wheelbase: float) -> float:
+        """A sensible simulated duration (s): 5 s."""
         return 5.0
 
     def max_step(self, speed: float) -> tuple[float, str]:
+        """The largest time step (s) that resolves the sine, and why (words)."""
         return 1.0 / (SAMPLES_PER_PERIOD * self.frequency), f"{SAMPLES_PER_PERIOD} samples per period of its {self.frequency:g} Hz"
 
 
@@ -394,10 +403,12 @@ class RandomRoad:
         return cls(ISO_CLASSES[road_class], label=f"ISO {road_class}", **kwargs)  # type: ignore[arg-type]
 
     def spectrum(self, speed: float) -> RoadSpectrum:
+        """The road's ISO 8608 spectrum at ``speed`` (m/s), as the spectral metrics take it."""
         return RoadSpectrum(self.gd_n0, speed, self.waviness, self.band, self.label)
 
     @property
     def description(self) -> str:
+        """One line saying what the road is (spectrum, band, seed, track coherence)."""
         coh = "uncorrelated tracks" if self.coherence_cutoff is None else f"coherence exp(−n/{self.coherence_cutoff:g})"
         return (
             f"{self.label or 'random road'}: Gd(n0) = {self.gd_n0 * 1e6:g}e-6 m³, w = {self.waviness:g}, "
@@ -430,6 +441,7 @@ class RandomRoad:
         return {"n": n, "dn": np.asarray(dn), "k": k, "left": left, "right": right, "period": np.asarray(period)}
 
     def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        """Road height (m) under fl, fr, rl, rr at times ``t`` (s), one seeded realisation: shape (4, T)."""
         t = np.asarray(t, dtype=float)
         check_positive("speed", speed, "m/s")
         dt = float(t[1] - t[0])
@@ -446,9 +458,11 @@ class RandomRoad:
         return np.stack(rows)
 
     def default_duration(self, speed: float, wheelbase: float) -> float:
+        """A sensible simulated duration (s): 20 s."""
         return 20.0
 
     def max_step(self, speed: float) -> tuple[float, str]:
+        """The largest time step (s) that resolves the band's highest frequency at ``speed`` (m/s), and why (words)."""
         f = self.band[1] * speed
         return 1.0 / (SAMPLES_PER_PERIOD * f), (
             f"{SAMPLES_PER_PERIOD} samples per period of its highest frequency, band edge "
@@ -563,6 +577,7 @@ class MeasuredRoad:
         return cls(arr[:, 0], arr[:, 1], right, source=str(p))
 
     def wheel_inputs(self, t: NDArray[np.float64], speed: float, wheelbase: float) -> NDArray[np.float64]:
+        """Road height (m) under fl, fr, rl, rr at times ``t`` (s), interpolated in the profile: shape (4, T)."""
         check_positive("speed", speed, "m/s")
         if self.distance[-1] - self.distance[0] < wheelbase:
             raise InputError("profile length", float(self.distance[-1] - self.distance[0]), f"be at least the wheelbase {wheelbase:g} m")
@@ -574,9 +589,11 @@ class MeasuredRoad:
         return _axles(at(s, self.left), at(s, self.right), at(s - wheelbase, self.left), at(s - wheelbase, self.right))
 
     def default_duration(self, speed: float, wheelbase: float) -> float:
+        """The time (s) until the rear wheels reach the end of the profile at ``speed`` (m/s)."""
         return max((self.distance[-1] - self.distance[0] - wheelbase) / speed, 0.0)
 
     def max_step(self, speed: float) -> tuple[float, str]:
+        """The largest time step (s): one sample per smallest profile spacing at ``speed`` (m/s), and why (words)."""
         # the profile's own sampling sets its highest frequency: speed/(2·spacing) at its Nyquist
         # limit; a time step longer than one spacing would skip measured points (aliasing). We
         # require one sample per smallest spacing, not 10 per Nyquist period: a measured
@@ -608,7 +625,7 @@ ROAD_CHOICES = (
 
 
 def parse_road(text: str) -> RoadProfile:
-    """The road named on the command line (see :data:`ROAD_CHOICES`).
+    """The road named on the command line (see ``ROAD_CHOICES``).
 
     Parameters
     ----------
@@ -616,8 +633,8 @@ def parse_road(text: str) -> RoadProfile:
         ``jump`` (the seed's jump, :class:`Jump`), ``jump-left`` (left wheels only), ``sine10``,
         ``sine15`` or ``sine:<Hz>`` (a 5 mm :class:`Sine`), ``iso:<A..H>[:seed]`` (a
         :class:`RandomRoad` of that ISO 8608 class, seed default 0),
-        ``pothole:<depth>:<length>[:<start>]`` (a :class:`Pothole` on the left track, metres; start
-        default :data:`POTHOLE_START`) or a path ending in ``.csv`` (a :class:`MeasuredRoad`,
+        ``pothole:<depth>:<length>[:<start>]`` (a ``Pothole`` on the left track, metres; start
+        default ``POTHOLE_START``) or a path ending in ``.csv`` (a :class:`MeasuredRoad`,
         :meth:`MeasuredRoad.from_csv`).
 
     Returns

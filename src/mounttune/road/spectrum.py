@@ -152,6 +152,7 @@ class RoadSpectrum:
         return (2.0 * np.pi * f) ** 2 * self.displacement_psd(f)
 
     def describe(self) -> str:
+        """One line stating the spectrum: Gd(n0) (m³), waviness, speed (m/s), band (cycles/m)."""
         band = "no band limits" if self.band is None else f"band {self.band[0]}–{self.band[1]} cycles/m"
         return (
             f"{self.label or 'road'}: Gd(n0) = {self.gd_n0 * 1e6:g}e-6 m³ at n0 = {N0} cycles/m, "

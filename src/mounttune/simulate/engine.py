@@ -193,7 +193,7 @@ def _modal_states(
 class SimulationResult:
     """Time traces and their statistics. SI units per ``units``.
 
-    ``peak`` (max |y|) and ``rms`` (√mean y²) have shape ``batch + (outputs,)`` and are taken over
+    ``peak`` (``max |y|``) and ``rms`` (√mean y²) have shape ``batch + (outputs,)`` and are taken over
     the samples with ``t >= t_from``; they are exact for the sampled trace (no interpolation
     between samples). ``traces`` is ``batch + (outputs, samples)`` or None when not kept.
     ``stable`` is False for a design with a pole in the right half plane or non-finite matrices:
@@ -211,7 +211,7 @@ class SimulationResult:
     inputs, names, units : tuple of str
         Road input names, output names and the outputs' SI units.
     peak : array (..., p)
-        max |y| over the window ``t >= t_from``, per design and output (SI units).
+        ``max |y|`` over the window ``t >= t_from``, per design and output (SI units).
     rms : array (..., p)
         √mean y² over the same samples (SI units).
     stable : array of bool (...)
@@ -247,6 +247,7 @@ class SimulationResult:
     traces: NDArray[np.float64] | None = field(default=None, repr=False)
 
     def index(self, name: str) -> int:
+        """Position of output ``name`` along the last axis of ``y``, ``peak`` and ``rms``."""
         return self.names.index(name)
 
     def trace(self, name: str) -> NDArray[np.float64]:
@@ -395,7 +396,7 @@ def _outputs_modal(lam, mu, beta, vec, c, d, e, u, road):  # type: ignore[no-unt
 def simulate_network(
     net: Network, outputs: Sequence[Output], t: ArrayLike, road: ArrayLike, **kwargs: object
 ) -> SimulationResult:
-    """:func:`simulate` for a network and its outputs (builds state space and output map).
+    """``simulate`` for a network and its outputs (builds state space and output map).
 
     Parameters
     ----------
@@ -410,7 +411,7 @@ def simulate_network(
         linear between samples. The system starts at rest in its static position on ``road[:, 0]``.
     **kwargs
         ``t_from`` (float, s: start of the peak/RMS window, default 0) and ``keep_traces``
-        (bool, default True) of :func:`simulate`.
+        (bool, default True) of ``simulate``.
 
     Returns
     -------

@@ -127,10 +127,10 @@ def simulate_vehicle(
     """Drive ``spec`` with its motor at ``motor`` over ``road`` at ``speed`` (m/s) for ``duration`` (s).
 
     Samples every ``dt`` (s, default 1 ms), which must resolve the road
-    (:func:`mounttune.road.profiles.check_step`: ≥ 10 samples per period of its highest frequency,
+    (``mounttune.road.profiles.check_step``: ≥ 10 samples per period of its highest frequency,
     else InputError); ``duration`` defaults to the road's own. The response
     is exact for the piecewise-linear interpolant of the sampled road (see the module docstring
-    of :mod:`mounttune.simulate.engine`).
+    of ``mounttune.simulate.engine``).
 
     Parameters
     ----------

@@ -29,6 +29,7 @@ extensions = [
 ]
 
 root_doc = "index"
+smartquotes = False  # option names stay as typed: --total-trials, not an en dash
 exclude_patterns = ["_build", "generated/examples/studies", "**.ipynb_checkpoints", "_ext"]
 templates_path: list[str] = []
 

@@ -36,12 +36,21 @@ def esc(text: str) -> str:
     return re.sub(r"([\\`*_|\[\]<>])", r"\\\1", text)
 
 
+def prose(text: str) -> str:
+    """Plain text with its `back-quoted` spans as inline literals, the rest escaped."""
+    parts = text.split("`")
+    if len(parts) % 2 == 0:  # an unpaired back-quote: no literals
+        return esc(text)
+    return "".join(literal(p) if i % 2 else esc(p) for i, p in enumerate(parts))
+
+
 def heading(text: str, char: str) -> str:
     return f"{text}\n{char * len(text)}\n\n"
 
 
 def literal(text: str) -> str:
     """An inline literal (double back-quotes) that survives any content."""
+    text = text.strip()
     return "``" + text.replace("`", "'") + "``" if text else ""
 
 
@@ -106,7 +115,7 @@ def command_page(path: list[str], parser: argparse.ArgumentParser, level: int = 
                 extra.append("one of " + ", ".join(literal(str(c)) for c in action.choices))
             if action.default not in (None, False, argparse.SUPPRESS) and action.nargs != 0:
                 extra.append("default " + literal(str(action.default)))
-            body = esc(text) + (" (" + "; ".join(extra) + ")" if extra else "")
+            body = prose(text) + (" (" + "; ".join(extra) + ")" if extra else "")
             out.append("   " + (body or "(no help text)") + "\n\n")
     if subs is not None:
         helps = {a.dest: a.help for a in subs._choices_actions}
@@ -166,7 +175,7 @@ def study_page(path: Path) -> tuple[str, str]:
         out.append(f"*{esc(desc)}*\n\n")
     comment = _opening_comment(text)
     if comment:
-        out.append(esc(comment) + "\n\n")
+        out.append(prose(comment) + "\n\n")
     if "designs" in data and "variables" not in data:  # a designs file of ``mounttune compare``
         return designs_page(path, data, out), desc or comment
     car = data.get("car", {})

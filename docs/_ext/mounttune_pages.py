@@ -290,6 +290,14 @@ def write_api() -> None:
             exclude = ", ".join(["__init__", "__new__", *fields])
             out.append(heading(n, "-") + f".. autoclass:: {n}\n   :members:\n   :exclude-members: {exclude}\n\n")
     _write(OUT / "api.rst", "".join(out))
+    # the modules that define the public names: their docstrings state the conventions and the
+    # accuracy that the names' docstrings refer to ("see the module docstring")
+    modules = sorted(set(mounttune._LAZY.values()))
+    page = [heading("Modules behind the API", "="),
+            "The module docstrings of the modules that define the names of :doc:`api`: conventions, methods and accuracy.\n\n"]
+    for m in modules:
+        page.append(heading(m, "-") + f".. automodule:: {m}\n   :no-members:\n\n")
+    _write(OUT / "modules.rst", "".join(page))
 
 
 def _short_repr(obj: Any, limit: int = 200) -> str:

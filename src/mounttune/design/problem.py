@@ -3,7 +3,7 @@
 A *problem* is what every optimiser sees (pymoo style): design variables with bounds, objective
 names (minimised), constraints ``value ≤ limit``, and
 
-* ``evaluate(X)`` — X (n, v) in SI units → :class:`Evaluation` (objectives F (n, m), constraint
+* ``evaluate(X)`` — X (n, v) in SI units → ``Evaluation`` (objectives F (n, m), constraint
   values C (n, c)), vectorised over designs; unstable designs give ``inf``, never an exception;
 * ``symbolic(x)`` — the same quantities as casadi expressions of a symbol vector x (for IPOPT's
   exact derivatives), built from the same transfer polynomials and Åström recursion.
@@ -14,7 +14,7 @@ velocity (ISO 8608, w = 2, no band, every operating point of a study) every vari
 at the first point times ``S_u,i / S_u,0`` — exact, and one H2 evaluation per output whatever the
 number of operating points.
 
-A robust study (``[robust]``, :mod:`mounttune.design.robust`) adds the scenarios as one more batch
+A robust study (``[robust]``, ``mounttune.design.robust``) adds the scenarios as one more batch
 axis: ``evaluate`` runs every design in every scenario in one flattened batch and reduces (worst
 or weighted mean square); ``evaluate_nominal`` gives the values at the nominal car and design;
 ``symbolic`` gives one smooth piece per scenario (the epigraph IPOPT uses for worst-case metrics).

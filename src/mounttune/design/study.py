@@ -21,8 +21,8 @@ A study is a TOML file (see ``studies/default.toml`` and ``docs/optimisation.md`
 
 Everything is validated when loaded; the first problem raises :class:`~mounttune.errors.InputError`
 naming the key, echoing the value and stating the rule (the CLI prints it as one line, exit 2).
-Each table has its parser in :mod:`mounttune.design.tables` (``car``, ``road``, ``metrics``,
-``variables``, ``optimizer``, ``baselines``, ``report``); :func:`parse_study` runs them in order.
+Each table has its parser in ``mounttune.design.tables`` (``car``, ``road``, ``metrics``,
+``variables``, ``optimizer``, ``baselines``, ``report``); :func:`mounttune.parse_study` runs them in order.
 
 Metrics (SI units): every RMS output of the quarter car (``contact_force`` N, ``body_accel`` m/s²,
 ``body_accel_wk`` m/s², ``suspension_travel`` m, ``motor_rattle`` m, ``mount_force`` N, ...) and the
@@ -33,12 +33,12 @@ weighted mean square, sqrt(Σ wᵢ σᵢ² / Σ wᵢ); a constraint must hold at
 Vehicle studies (``[car] model = "vehicle"``, ``docs/vehicle.md``): ``vehicle``, ``preset``, ``motor``,
 ``tracks``, corner values shared or per axle, and an optional ``seat`` (a preset name such as
 ``"driver"`` or a ``[car.seat]`` table with ``preset``, ``k``, ``c``, ``mass``, ``x``, ``y``, read by
-:func:`~mounttune.models.vehicle.seat_from_table`), which adds the seat metrics
-(:data:`~mounttune.metrics.vehicle_metrics.SEAT_METRICS`, ISO 2631-1 comfort at the seat).
+``mounttune.models.vehicle.seat_from_table``), which adds the seat metrics
+(``mounttune.metrics.vehicle_metrics.SEAT_METRICS``, ISO 2631-1 comfort at the seat).
 
 Mounts (suspended motor only; ``docs/mounts.md``): ``[car.mount]`` is a layout and its coefficients
 (``layout = "kelvin-voigt" | "generalised-maxwell" | "inerter-parallel" | "inerter-series"``, as
-:func:`~mounttune.models.mounts.mount_from_table` reads them), or ``mount = "file.toml"`` in ``[car]``
+``mounttune.models.mounts.mount_from_table`` reads them), or ``mount = "file.toml"`` in ``[car]``
 names a mount file (as ``mounttune fit-mount --out`` writes it; the path is relative to the study
 file). k3 and c3 stay the design parameters: for a generalised Maxwell mount they scale its
 stiffnesses and dampings (the "stiffness scale" and "damping scale"); when ``[car]`` sets neither,

@@ -18,9 +18,9 @@ no upward step: f1 = 0.4 Hz, f2 = 100 Hz, f3 = f4 = 1 Hz, Q4 = 0.63 (gain K = 1)
 Multi-axis comfort at the seat (ISO 2631-1:1997 §8.2.3, seated person, seat surface): the
 vibration total value ``a_v = √(Σ k_i² a_wi²)`` over the axes, with the multiplying factors
 k = 1 for x, y, z (Wd, Wd, Wk) and k = 0.63 m/rad (rx), 0.40 m/rad (ry), 0.20 m/rad (rz) for the
-We-weighted angular accelerations (:data:`SEAT_SURFACE_FACTORS`). The standard's full comfort
+We-weighted angular accelerations (``SEAT_SURFACE_FACTORS``). The standard's full comfort
 evaluation has twelve axes (seat surface x, y, z, rx, ry, rz; seat back x, y, z; feet x, y, z);
-a model with fewer axes gives a lower bound of its a_v (:func:`vibration_total_value`).
+a model with fewer axes gives a lower bound of its a_v (``vibration_total_value``).
 """
 
 from __future__ import annotations
@@ -141,7 +141,7 @@ def vibration_total_value(weighted: Mapping[str, ArrayLike]) -> NDArray[np.float
     Parameters
     ----------
     weighted : mapping of axis -> array (...)
-        Frequency-weighted RMS per seat-surface axis of :data:`SEAT_SURFACE_FACTORS`: m/s² for
+        Frequency-weighted RMS per seat-surface axis of ``SEAT_SURFACE_FACTORS``: m/s² for
         x, y, z (Wd, Wd, Wk), rad/s² for rx, ry, rz (We). Missing axes count as zero, so with
         fewer than the standard's axes the value is a lower bound.
 

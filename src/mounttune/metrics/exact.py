@@ -1,10 +1,10 @@
 """Exact variances under white road velocity: the H2 integral by Åström's recursion, numeric and casadi.
 
 Speed: a call forms nothing that depends only on the structure. The car's network and outputs
-(:func:`~mounttune.metrics.selection.car_structure`), the transfer polynomials
-(:class:`~mounttune.models.network.TransferStructure`) and the recursion for the denominator's
-degree and the numerators' structural zeros (:func:`_h2_program`) are recorded once as
-straight-line programs (:mod:`mounttune.models.straightline`) and cached; a batch is replayed in
+(``mounttune.metrics.selection.car_structure``), the transfer polynomials
+(``mounttune.models.network.TransferStructure``) and the recursion for the denominator's
+degree and the numerators' structural zeros (``_h2_program``) are recorded once as
+straight-line programs (``mounttune.models.straightline``) and cached; a batch is replayed in
 chunks of 8192 designs into rows allocated once per call, one design on Python floats.
 """
 
@@ -220,7 +220,7 @@ def h2_integrals(
     -----
     The frequency rescaling and Åström's recursion (:func:`astrom_recursion`) for a denominator
     of degree n and numerators with the given structural zeros form one straight-line program
-    (:mod:`mounttune.models.straightline`), recorded once and cached: the Routh part (the
+    (``mounttune.models.straightline``), recorded once and cached: the Routh part (the
     reduction of A and its pivots) is shared by the numerators, structural zeros of B cost
     nothing, and replaying it costs one NumPy operation per arithmetic operation.
     """
@@ -398,7 +398,7 @@ def rescaled_descending(
 
 def astrom_recursion(a: list[Any], b: list[Any]) -> tuple[Any, list[Any]]:
     """The core of Åström's recursion, for any arithmetic (numpy arrays, casadi expressions or the
-    symbols of :mod:`mounttune.models.straightline`).
+    symbols of ``mounttune.models.straightline``).
 
     ``a`` = [a_0 … a_n] are the descending coefficients of A with a_0 > 0, ``b`` = [unused, b_1 … b_n]
     those of B (degree ≤ n − 1; None for a structural zero). Returns ``(Σ β_k²/(2 α_k), pivots)``:
@@ -494,7 +494,7 @@ def _exact_variance(car: QuarterCar, spectrum: RoadSpectrum, names: Sequence[str
 def structure_variances(
     car: CarStructure, spectrum: RoadSpectrum, names: Sequence[str], chunk: int = 16384
 ) -> dict[str, NDArray[np.float64]]:
-    """:func:`exact_variance` of the car given by its :func:`~mounttune.metrics.selection.car_structure`
+    """:func:`exact_variance` of the car given by its ``mounttune.metrics.selection.car_structure``
     for ``names``."""
     structure, values, outs, units = car
     batch, chunks = structure.chunks(values, outs, units, min(chunk, _CHUNK), buffered=True)

@@ -10,7 +10,7 @@ How each number is obtained, and how accurate it is:
   the same exact response (frequency resolution ≈ 1e-8 relative; the value is exact to rounding
   at that frequency);
 * RMS under white road velocity (ISO 8608, w = 2, no band): **exact** H2 integrals
-  (:func:`mounttune.metrics.exact.h2_integral`), agreeing with scipy's Lyapunov solution to ~1e-12;
+  (:func:`mounttune.h2_integral`), agreeing with scipy's Lyapunov solution to ~1e-12;
 * RMS under band-limited or w ≠ 2 spectra: **approximate**, Gauss–Legendre quadrature on
   log-frequency panels, doubled until two successive estimates agree; the stated relative error
   bound is that difference plus any power-law tail estimate beyond the integration range.

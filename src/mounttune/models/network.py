@@ -9,25 +9,25 @@ different networks built with the same code.
 Every parameter may be an array over a batch of designs; all matrices then carry the batch shape
 in front, ``(..., n, n)``. Two equivalent views are produced:
 
-* :meth:`Network.state_space` — ``ẋ = A x + B u``, ``y = C x + D u`` with the *road velocity* u as
+* :meth:`mounttune.Network.state_space` — ``ẋ = A x + B u``, ``y = C x + D u`` with the *road velocity* u as
   input. The position states are the deviations ``q − G x0`` from the quasi-static position
   ``G x0 = K⁻¹ K_in x0`` (for a quarter car: every mass relative to the road), so the system is
   asymptotically stable and its H2 norm is finite for every relative output. Under white road
   velocity (ISO 8608 with w = 2) an RMS is then an H2 norm.
-* :meth:`Network.transfer` — the same outputs as ratios of polynomials in s, formed by cofactor
-  expansion with structural zeros tracked (:mod:`mounttune.models.polynomials`). This is the fast exact
+* :meth:`mounttune.Network.transfer` — the same outputs as ratios of polynomials in s, formed by cofactor
+  expansion with structural zeros tracked (``mounttune.models.polynomials``). This is the fast exact
   path for small networks (n ≤ 5 coordinates).
 
 Sign conventions: displacements and forces are positive upwards; the force of a link is
 ``k·(a − b)`` or ``c·(ȧ − ḃ)``, i.e. the tension-positive force that the link exerts on point b.
 
-Inerters and massless nodes (for mount networks, :mod:`mounttune.models.mounts`): an inerter of
+Inerters and massless nodes (for mount networks, ``mounttune.models.mounts``): an inerter of
 inertance b (kg) between two coordinates exerts ``b·(ä − b̈)``; it adds ``b·t tᵀ`` to M (off-diagonal
 terms included) and ``b·s²`` terms to the impedance matrix ``Z(s) = M s² + C s + K``. A coordinate
 given the inertia ``0`` (a Python or NumPy scalar zero) with no inerter on it is a *massless node*:
 its row of M is structurally zero, so its equation is first order (``C_z q̇ + K_z q = …``, a
 spring and a damper in series), and the state space keeps its position as a first-order state
-(:meth:`Network.state_space`); the transfer polynomials simply have no s² term in its row.
+(:meth:`mounttune.Network.state_space`); the transfer polynomials simply have no s² term in its row.
 """
 
 from __future__ import annotations
@@ -745,7 +745,7 @@ class TransferStructure:
 
     Built and cached by :func:`transfer_structure` (keyed on the topology: coordinates and their
     structural zeros, inputs, links' kinds and points, outputs' terms), used by
-    :meth:`Network.transfer`, :meth:`Network.transfer_chunks` and :meth:`Network.stationary_flags`.
+    :meth:`mounttune.Network.transfer`, :meth:`Network.transfer_chunks` and :meth:`Network.stationary_flags`.
     """
 
     def __init__(self, key: Any, slots: int) -> None:
@@ -847,7 +847,7 @@ def _is_zero(value: object) -> bool:
 class Transfer:
     """Transfer functions from road displacement: ``Y(s)/X0(s) = num[y](s) / den(s)``.
 
-    Built by :meth:`Network.transfer`. The polynomials are exact (cofactor expansion, structural
+    Built by :meth:`mounttune.Network.transfer`. The polynomials are exact (cofactor expansion, structural
     zeros tracked); evaluating them at s = j2πf gives the exact frequency response.
 
     Attributes
@@ -894,7 +894,7 @@ class Transfer:
 class StateSpace:
     """Batch of linear systems ``ẋ = A x + B u, y = C x + D u`` (u: road velocities, m/s).
 
-    Built by :meth:`Network.state_space`; states are the deviations from the quasi-static position
+    Built by :meth:`mounttune.Network.state_space`; states are the deviations from the quasi-static position
     (m or rad) and the velocities (m/s or rad/s). A design whose matrices cannot be formed (a
     singular mass or stiffness matrix, a NaN parameter) has NaN matrices; an output that is not a
     relative quantity has NaN rows in C and D.

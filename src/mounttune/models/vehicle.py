@@ -10,10 +10,13 @@ lifts the left side, so the body's corner above wheel ``c`` moves
 Each corner carries the quarter car of :mod:`mounttune.models.quarter`: a wheel on its tyre (k1, c1) and
 suspension (k2, c2) to the body corner, with the motor
 
-``integral``   in the wheel: the wheel coordinate carries wheel + motor mass (7 DOF);
-``detached``   on the body at the corner: the motor masses join the sprung body, which shifts the
-               sprung mass centre and adds to the pitch and roll inertia (7 DOF);
-``suspended``  on the hub through k3/c3 with its own heave coordinate (11 DOF).
+``integral``
+    in the wheel: the wheel coordinate carries wheel + motor mass (7 DOF);
+``detached``
+    on the body at the corner: the motor masses join the sprung body, which shifts the sprung
+    mass centre and adds to the pitch and roll inertia (7 DOF);
+``suspended``
+    on the hub through k3/c3 with its own heave coordinate (11 DOF).
 
 An optional ``Seat`` adds one DOF: the occupant's mass on the seat cushion (a spring and a
 damper) at a point ``(x, y)`` of the body, which moves ``z − x·θ + y·φ``; the cushion's force acts

@@ -7,7 +7,7 @@ optuna     multi-objective optuna (NSGA-II, TPE or GP), persisted, batched ask/t
 scipy      single objective (one metric or a weighted sum): differential evolution or local
 =========  ==================================================================================
 
-Each is registered in :mod:`~mounttune.optimizers.contract` with its typed settings; every optimiser
+Each is registered in ``mounttune.optimizers.contract`` with its typed settings; every optimiser
 returns a :class:`~mounttune.optimizers.front.Front` with provenance. Heavy dependencies (casadi,
 optuna) are imported only when their optimiser runs.
 """

@@ -2,7 +2,7 @@
 
 Each function draws onto ``ax`` when given and returns it; with ``ax=None`` it creates a figure with
 pyplot (so that Jupyter shows it and ``plt.savefig`` saves it) and returns its axes. The drawing
-itself is that of the command-line figures (:mod:`mounttune.report.plots_pareto`); nothing is
+itself is that of the command-line figures (``mounttune.report.plots_pareto``); nothing is
 computed here.
 """
 

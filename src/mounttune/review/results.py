@@ -3,26 +3,29 @@
 Besides ``front.json``, ``front.csv`` and ``pareto.png`` the folder holds what a report needs to be
 rebuilt later without the original study file or a rerun:
 
-``study.toml``       a byte-for-byte copy of the study file (its sha256 is ``study_sha256`` in front.json);
-``candidates.npz``   every evaluated candidate: ``X`` (n, v), ``F`` (n, m), ``C`` (n, c) in SI units, and
-                     ``front_index`` (k,), the rows of the front among them;
-``decision.json``    the decision of the run (:mod:`mounttune.review.decision`: the recommended design,
-                     rounded, re-evaluated and checked over its tolerance box, its gains against every
-                     baseline, the warnings with their evidence, the rules applied), read back as
-                     :attr:`Results.decision` (None in a folder without one).
+``study.toml``
+    a byte-for-byte copy of the study file (its sha256 is ``study_sha256`` in front.json);
+``candidates.npz``
+    every evaluated candidate: ``X`` (n, v), ``F`` (n, m), ``C`` (n, c) in SI units, and
+    ``front_index`` (k,), the rows of the front among them;
+``decision.json``
+    the decision of the run (``mounttune.review.decision``: the recommended design, rounded,
+    re-evaluated and checked over its tolerance box, its gains against every baseline, the
+    warnings with their evidence, the rules applied), read back as ``Results.decision`` (None in
+    a folder without one).
 
 A study that names a mount file (``[car] mount = "file.toml"``) is read back with the mount table
 front.json records under ``mount`` (the mount file itself is not copied).
 
 A vehicle study that names a vehicle file (``[car] vehicle = "../cars/car.toml"``, relative to the
-study file) gets the file copied byte for byte as ``vehicle.toml`` (:data:`VEHICLE_FILE`), and its
+study file) gets the file copied byte for byte as ``vehicle.toml`` (``VEHICLE_FILE``), and its
 ``study.toml`` is the study file with that one string changed to ``"vehicle.toml"`` (every other
 byte as the user wrote it), so the folder is read back without the original files, from any working
 directory. front.json then also records ``vehicle_file`` (``file``, ``sha256``, ``named``: the path
 as the study wrote it) and ``study_source_sha256`` (the sha256 of the study file as written);
 ``study_sha256`` is always that of ``study.toml`` in the folder.
 
-``front.json`` gains ``format`` (:data:`FORMAT`), ``mounttune_version``, ``study_sha256`` and
+``front.json`` gains ``format`` (``FORMAT``), ``mounttune_version``, ``study_sha256`` and
 ``study_file``; its other fields are unchanged. A folder written by another format or mounttune
 version is refused (one line, exit 2) rather than misread.
 """
@@ -83,7 +86,7 @@ class StudyCopy:
     ----------
     study : bytes
         ``study.toml`` as written into the folder: the study file's bytes, with a named vehicle
-        file's path replaced by :data:`VEHICLE_FILE`.
+        file's path replaced by ``VEHICLE_FILE``.
     source_sha256 : str
         Hex sha256 of the study file as the user wrote it.
     vehicle : bytes or None

@@ -1,7 +1,7 @@
 """Time-domain road inputs for the whole vehicle: the seed's jump, a pothole, sine roads, ISO 8608, measured.
 
 Every profile gives the road height (m) under the four wheels at sample times t (s), in the corner
-order fl, fr, rl, rr of :data:`mounttune.models.vehicle.CORNERS`, for a car driving at constant ``speed``
+order fl, fr, rl, rr of ``mounttune.models.vehicle.CORNERS``, for a car driving at constant ``speed``
 (m/s) with wheelbase ``L`` (m): the rear wheels see what the front wheels saw ``L/speed`` seconds
 earlier. Between samples the simulation interpolates linearly (first-order hold); the simulated
 response is exact for that interpolant.

@@ -1,6 +1,6 @@
 """Time-domain simulation of linear networks by exact discretisation, vectorised over designs.
 
-The state space of :meth:`mounttune.models.network.Network.state_space` has the road *velocity* u as input
+The state space of :meth:`mounttune.Network.state_space` has the road *velocity* u as input
 and states ``x = [q − G x0, q̇]`` (deviations from the quasi-static position G x0). A road
 displacement that is piecewise linear between samples (a first-order hold on x0) has a velocity
 that is piecewise constant, so the zero-order-hold discretisation

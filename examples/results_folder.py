@@ -36,7 +36,8 @@ res
 rec = res.decision["recommended"]
 print(rec["name"], {k: round(v, 1) for k, v in rec["design"].items()})
 print({k: round(v, 4) for k, v in rec["objectives"].items()})
-print(res.front.F.shape, res.data["hypervolume"] if "hypervolume" in res.data else "")
+print(f"front: X {res.front.X.shape}, F {res.front.F.shape}; hypervolume {res.data['hypervolume']:.4g} N·m/s² "
+      f"against the reference point ({', '.join(f'{v:.4g}' for v in res.data['reference_point'])})")
 
 # %% [markdown]
 # `plot_front` takes the results folder itself: front.json supplies the baselines and the knee.

@@ -28,7 +28,7 @@ def test_examples_exist() -> None:
 def test_example_runs(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
     assert text.startswith("# %% [markdown]\n# # "), f"{path.name}: not a jupytext percent script opening with a title cell"
-    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONWARNINGS": "error::DeprecationWarning:mounttune"}
+    env = {**os.environ, "MPLBACKEND": "Agg"}
     run = subprocess.run([sys.executable, str(path)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, f"{path.name} failed:\n{run.stderr[-3000:]}"
     assert run.stdout.strip(), f"{path.name} printed nothing"

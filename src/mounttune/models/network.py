@@ -9,25 +9,25 @@ different networks built with the same code.
 Every parameter may be an array over a batch of designs; all matrices then carry the batch shape
 in front, ``(..., n, n)``. Two equivalent views are produced:
 
-* :meth:`Network.state_space` — ``ẋ = A x + B u``, ``y = C x + D u`` with the *road velocity* u as
+* :meth:`mounttune.Network.state_space` — ``ẋ = A x + B u``, ``y = C x + D u`` with the *road velocity* u as
   input. The position states are the deviations ``q − G x0`` from the quasi-static position
   ``G x0 = K⁻¹ K_in x0`` (for a quarter car: every mass relative to the road), so the system is
   asymptotically stable and its H2 norm is finite for every relative output. Under white road
   velocity (ISO 8608 with w = 2) an RMS is then an H2 norm.
-* :meth:`Network.transfer` — the same outputs as ratios of polynomials in s, formed by cofactor
-  expansion with structural zeros tracked (:mod:`mounttune.models.polynomials`). This is the fast exact
+* :meth:`mounttune.Network.transfer` — the same outputs as ratios of polynomials in s, formed by cofactor
+  expansion with structural zeros tracked (``mounttune.models.polynomials``). This is the fast exact
   path for small networks (n ≤ 5 coordinates).
 
 Sign conventions: displacements and forces are positive upwards; the force of a link is
 ``k·(a − b)`` or ``c·(ȧ − ḃ)``, i.e. the tension-positive force that the link exerts on point b.
 
-Inerters and massless nodes (for mount networks, :mod:`mounttune.models.mounts`): an inerter of
+Inerters and massless nodes (for mount networks, ``mounttune.models.mounts``): an inerter of
 inertance b (kg) between two coordinates exerts ``b·(ä − b̈)``; it adds ``b·t tᵀ`` to M (off-diagonal
 terms included) and ``b·s²`` terms to the impedance matrix ``Z(s) = M s² + C s + K``. A coordinate
 given the inertia ``0`` (a Python or NumPy scalar zero) with no inerter on it is a *massless node*:
 its row of M is structurally zero, so its equation is first order (``C_z q̇ + K_z q = …``, a
 spring and a damper in series), and the state space keeps its position as a first-order state
-(:meth:`Network.state_space`); the transfer polynomials simply have no s² term in its row.
+(:meth:`mounttune.Network.state_space`); the transfer polynomials simply have no s² term in its row.
 """
 
 from __future__ import annotations
@@ -104,7 +104,7 @@ class Output:
     Attributes
     ----------
     name : str
-        The output's name (a key of :data:`mounttune.units.QUANTITIES` for the built-in models).
+        The output's name (a key of ``mounttune.units.QUANTITIES`` for the built-in models).
     unit : str
         Its SI unit, for display.
     terms : tuple of Term
@@ -173,10 +173,12 @@ class Network:
         return self
 
     def spring(self, name: str, a: PointLike, b: PointLike, k: Value) -> "Network":
+        """Add a spring ``name`` of stiffness ``k`` (N/m) between points ``a`` and ``b``; returns the network."""
         self.links.append(Link(name, "spring", _point(a), _point(b), k))
         return self
 
     def damper(self, name: str, a: PointLike, b: PointLike, c: Value) -> "Network":
+        """Add a damper ``name`` of coefficient ``c`` (N·s/m) between points ``a`` and ``b``; returns the network."""
         self.links.append(Link(name, "damper", _point(a), _point(b), c))
         return self
 
@@ -197,6 +199,7 @@ class Network:
         return [q for q, m in self.coordinates.items() if _is_zero(m) and q not in on_inerter]
 
     def link(self, name: str) -> Link:
+        """The spring, damper or inerter named ``name`` (KeyError if none)."""
         for lk in self.links:
             if lk.name == name:
                 return lk
@@ -214,9 +217,11 @@ class Network:
     # ----- matrices -------------------------------------------------------------------------
     @property
     def names(self) -> list[str]:
+        """Names of the generalised coordinates, in order."""
         return list(self.coordinates)
 
     def batch_shape(self) -> tuple[int, ...]:
+        """The broadcast shape of every inertia and link value (the batch of designs; () for one)."""
         return broadcast_shape([*self.coordinates.values(), *(lk.value for lk in self.links)])
 
     def _vectors(self, point: Mapping[str, float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -302,9 +307,9 @@ class Network:
 
         That holds for relative quantities: the order-0 part of the output must vanish when the
         network follows the road quasi-statically (DC gain zero). The topology, not the parameter
-        values, decides it, so it is decided once per topology (cached, :func:`_structure`) on the
+        values, decides it, so it is decided once per topology (cached, ``_structure``) on the
         topology's *generic design*, every inertia, link value and output coefficient set to a
-        fixed value in [1, 2) (:meth:`_generic_flags`): no design of the batch, singular, NaN or
+        fixed value in [1, 2) (``_generic_flags``): no design of the batch, singular, NaN or
         unstable, can change the answer for the others, and the check costs nothing per call.
         """
         if not outputs:
@@ -348,7 +353,7 @@ class Network:
 
         Outputs that are not relative quantities (absolute displacements) cannot be written with
         road velocity as input: their rows are NaN. A network with massless nodes or springless
-        coordinates is reduced by :meth:`_state_space_reduced`.
+        coordinates is reduced by ``_state_space_reduced``.
         """
         if self.massless() or self.springless():
             return self._state_space_reduced(outputs)
@@ -431,9 +436,9 @@ class Network:
 
         Notes
         -----
-        The cofactor expansion (:meth:`_transfer`) depends only on the topology: it is recorded once
-        per topology as a straight-line program (:mod:`mounttune.models.straightline`, cached by
-        :func:`_structure`) and replayed on the parameter values, bit for bit the same arithmetic.
+        The cofactor expansion (``_transfer``) depends only on the topology: it is recorded once
+        per topology as a straight-line program (``mounttune.models.straightline``, cached by
+        ``_structure``) and replayed on the parameter values, bit for bit the same arithmetic.
         """
         structure, values = _structure(self, outputs, road)
         with np.errstate(all="ignore"):  # NaN/inf parameters stay NaN/inf for their design, silently
@@ -456,7 +461,7 @@ class Network:
         with scalar coefficients for a batch of one design).
         The topology's work is done once; a chunk costs the replay of the recorded arithmetic on
         its values. With ``buffered`` the replay writes into rows allocated once for the whole
-        batch (:meth:`Tape.compile <mounttune.models.straightline.Tape.compile>`): each chunk's
+        batch (``mounttune.models.straightline.Tape.compile``): each chunk's
         coefficient arrays are then valid only until the next chunk is drawn.
         """
         structure, values = _structure(self, outputs, road)
@@ -534,7 +539,7 @@ class Network:
         return [q for q in self.coordinates if q not in stiff]
 
     def _reduced_sets(self) -> tuple[list[int], list[int], list[int]]:
-        """Indices (stiff r, with inertia a, massless z) for :meth:`_state_space_reduced`."""
+        """Indices (stiff r, with inertia a, massless z) for ``_state_space_reduced``."""
         names = self.names
         zset, wset = set(self.massless()), set(self.springless())
         both = sorted(zset & wset)
@@ -605,7 +610,7 @@ class Network:
         b: NDArray[np.float64],
         g: NDArray[np.float64] | None = None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """:meth:`output_matrices` for the states of :meth:`_state_space_reduced`.
+        """:meth:`output_matrices` for the states of ``_state_space_reduced``.
 
         Velocities: a coordinate with inertia has its own state; a massless node's is
         ``A[p_z] X + (B[p_z] + G_z) u``. Accelerations of coordinates with inertia are the rows
@@ -740,7 +745,7 @@ class TransferStructure:
 
     Built and cached by :func:`transfer_structure` (keyed on the topology: coordinates and their
     structural zeros, inputs, links' kinds and points, outputs' terms), used by
-    :meth:`Network.transfer`, :meth:`Network.transfer_chunks` and :meth:`Network.stationary_flags`.
+    :meth:`mounttune.Network.transfer`, :meth:`Network.transfer_chunks` and :meth:`Network.stationary_flags`.
     """
 
     def __init__(self, key: Any, slots: int) -> None:
@@ -842,7 +847,7 @@ def _is_zero(value: object) -> bool:
 class Transfer:
     """Transfer functions from road displacement: ``Y(s)/X0(s) = num[y](s) / den(s)``.
 
-    Built by :meth:`Network.transfer`. The polynomials are exact (cofactor expansion, structural
+    Built by :meth:`mounttune.Network.transfer`. The polynomials are exact (cofactor expansion, structural
     zeros tracked); evaluating them at s = j2πf gives the exact frequency response.
 
     Attributes
@@ -889,7 +894,7 @@ class Transfer:
 class StateSpace:
     """Batch of linear systems ``ẋ = A x + B u, y = C x + D u`` (u: road velocities, m/s).
 
-    Built by :meth:`Network.state_space`; states are the deviations from the quasi-static position
+    Built by :meth:`mounttune.Network.state_space`; states are the deviations from the quasi-static position
     (m or rad) and the velocities (m/s or rad/s). A design whose matrices cannot be formed (a
     singular mass or stiffness matrix, a NaN parameter) has NaN matrices; an output that is not a
     relative quantity has NaN rows in C and D.

@@ -7,7 +7,7 @@ optuna     multi-objective optuna (NSGA-II, TPE or GP), persisted, batched ask/t
 scipy      single objective (one metric or a weighted sum): differential evolution or local
 =========  ==================================================================================
 
-Each is registered in :mod:`~mounttune.optimizers.contract` with its typed settings; every optimiser
+Each is registered in ``mounttune.optimizers.contract`` with its typed settings; every optimiser
 returns a :class:`~mounttune.optimizers.front.Front` with provenance. Heavy dependencies (casadi,
 optuna) are imported only when their optimiser runs.
 """
@@ -41,9 +41,9 @@ def optimize(
     Parameters
     ----------
     problem : Problem
-        Variables, objectives and constraints (SI units); see :class:`~mounttune.optimizers.contract.Problem`.
+        Variables, objectives and constraints (SI units); see ``mounttune.optimizers.contract.Problem``.
     method : str
-        A registered name (:func:`~mounttune.optimizers.contract.optimizer_names`); otherwise
+        A registered name (``mounttune.optimizers.contract.optimizer_names``); otherwise
         :class:`~mounttune.errors.InputError` naming ``optimizer``.
     settings : Settings, mapping or None
         The optimiser's settings dataclass, a table of them (validated as ``optimizer.<method>``),

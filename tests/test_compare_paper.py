@@ -95,7 +95,8 @@ def test_compare_numbers_equal_mounttune_rms(compare_html, rms_reference) -> Non
         assert got["dynamic_load_ratio"][0] == pytest.approx(ref["road_holding"]["dynamic_load_ratio"], rel=1e-12)
         q = cells(rows[name], "quantity")
         assert q["lift_off"][0] == pytest.approx(ref["road_holding"]["lift_off_probability"], rel=1e-9)
-        assert q["aw"][0] == pytest.approx(ref["rms"]["body_accel_wk"], rel=1e-12)
+        # a_w is the body_accel_wk metric (same road): no column repeating it, its ISO 2631-1 label stays
+        assert "aw" not in q
         assert f"<td>{ref['comfort']}</td>" in rows[name]
 
 

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from mounttune import __version__
-from mounttune.design.study import parse_study
+from mounttune.design.study import load_study, parse_study
 from mounttune.errors import InputError
 
 EXE = Path(sys.executable).parent / "mounttune"
@@ -308,6 +308,25 @@ def test_vehicle_figures_present(html) -> None:
         assert {"integral", "detached", "nominal"} <= set(peaks)
         assert all(v["cg_accel"] > 0 for v in peaks.values())
         assert "motor_rattle_fl" in peaks["nominal"] and "motor_rattle_fl" not in peaks["integral"]
+
+
+def test_vehicle_table_names_each_road_once_and_its_peaks_cover_the_figures(html) -> None:
+    """One row group per road (its description once, as the group's header), a row per design; a
+    run's peak over the whole run is at least its peak in the figure's window (same design, output)."""
+    body = re.search(r'<table id="vehicle-table">(.*?)</table>', html, re.S).group(1)
+    groups = re.findall(r'<tbody>\s*<tr><th scope="rowgroup" colspan="4">([^<]+)</th></tr>(.*?)</tbody>', body, re.S)
+    assert len(groups) == 3
+    data = figure_data(html)
+    for (road, rows), fid in zip(groups, ("fig-jump", "fig-sine10", "fig-sine15")):
+        assert body.count(f">{road}<") == 1  # the road text once, not in every row
+        designs = dict(re.findall(r'data-design="([^"]+)">(.*?)</tr>', rows, re.S))
+        window = data[fid]["peak_in_window"]
+        assert set(designs) == set(window) and {"integral", "detached", "nominal"} <= set(designs)
+        for name, row in designs.items():
+            peaks = [float(v) for v in re.findall(r'data-peak="([^"]+)"', row)]
+            for out, peak in zip(("cg_accel", "contact_force_fl", "motor_rattle_fl"), peaks):
+                if out in window[name]:
+                    assert peak >= window[name][out] * (1 - 1e-12), (road, name, out)
 
 
 # ----- the study's [report] table ---------------------------------------------------------------
@@ -859,3 +878,20 @@ def test_compiled_templates_cache_gives_the_same_page_and_never_stops_a_report(t
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setenv("MOUNTTUNE_NO_CACHE", "1")
     assert _bytecode_cache() is None
+
+
+def test_comfort_column_is_left_out_only_where_an_objective_repeats_it() -> None:
+    """The designs table drops its a_w / a_v column where an objective is that value at the study's
+    only operating point (three-objectives: body_accel_wk; vehicle: seat_comfort_av), not otherwise."""
+    from mounttune.review.designs import comfort_objective
+
+    root = Path(__file__).resolve().parents[1] / "studies"
+    assert comfort_objective(load_study(root / "default.toml")) is None  # body_accel is unweighted: not a_w
+    assert comfort_objective(load_study(root / "three-objectives.toml")) == "body_accel_wk"
+    assert comfort_objective(load_study(root / "vehicle.toml")) == "seat_comfort_av"
+    import tomllib
+
+    data = tomllib.loads((root / "three-objectives.toml").read_text())
+    data["road"] = {"points": [{"class": "C", "speed": 20.0, "weight": 0.5}, {"class": "D", "speed": 10.0, "weight": 0.5}]}
+    # a second operating point: the column (at the roughest point) is no longer the objective's value
+    assert comfort_objective(parse_study(data, path=root / "three-objectives.toml")) is None

@@ -212,13 +212,16 @@ def test_cli_vehicle_pareto_end_to_end_with_report(tmp_path):
     html = (out / "report.html").read_text()
     assert 'id="vehicle-absent"' in html and "k3_rear" in html
     # the study section lists the seat; the designs table shows the seat's a_v and its ISO 2631-1 label
-    assert "seat driver (our choice: 75 kg" in html and ">seat_mass<" in html and "a_v at the seat (m/s²)" in html
+    # (the study optimises a_v at its one operating point: the a_v column would repeat the objective's)
+    assert "seat driver (our choice: 75 kg" in html and ">seat_mass<" in html and "ISO 2631-1 comfort (of seat_comfort_av)" in html
     designs = html[html.index('<section id="designs">'):]  # the designs table (the decision section above names baselines too)
+    assert 'data-quantity="aw"' not in designs and "a_v at the seat (m/s²)" not in designs
     for name, motor in (("detached", "detached"), ("integral", "integral")):
         row = re.search(rf'data-design="{name}">(.*?)</tr>', designs, re.S).group(1)
-        value, label = re.search(r'data-quantity="aw" data-value="([^"]+)">[^<]*</td><td>([^<]*)</td>', row).groups()
+        value = re.search(r'data-metric="seat_comfort_av" data-value="([^"]+)">', row).group(1)
+        label = re.search(r'</td><td>([^<]*)</td>\s*<td class="num" data-quantity="lift_off"', row).group(1)
         ref = float(vehicle_rms(_seat_spec("suspended", DRIVER_SEAT), motor, RoadSpectrum.iso("C", 20.0), ["seat_comfort_av"]).values["seat_comfort_av"])
-        assert float(value) == ref, name
+        assert float(value) == pytest.approx(ref, rel=1e-12), name
         # ISO 2631-1 Annex C: 0.315–0.63 m/s² a little uncomfortable, 0.5–1 m/s² fairly uncomfortable
         assert label == ("a little uncomfortable" if ref < 0.5 else "a little uncomfortable / fairly uncomfortable"), (name, ref)
         assert 0.315 < ref < 0.63, (name, ref)  # the labels above assume this range

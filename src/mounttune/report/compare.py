@@ -96,6 +96,8 @@ def build_compare_context(comp: Comparison, evidence: ComparisonEvidence | None 
                  "psd": _num(spectrum.white_velocity_psd)},
         "metrics": [{"name": m, "unit": _unit(m), "description": quantity(m)[1]} for m in comp.metrics],
         "metric_names": list(comp.metrics),
+        # a_w is the body_accel_wk metric at the same road: its column would repeat that one (the label stays)
+        "comfort_metric": "body_accel_wk" if "body_accel_wk" in comp.metrics else None,
         "designs": rows,
         "changes": _change_rows(comp, values),
         "baseline_names": list(comp.baselines),

@@ -19,7 +19,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ..review.designs import ACTIVE_TOL, ReviewedDesign, json_value
+from ..review.designs import ACTIVE_TOL, ReviewedDesign, comfort_objective, json_value
 from ..review.evidence import OVERLAY_POINTS, Evidence, gather_evidence
 from ..review.limit import LimitFront, LimitReview, SemiActiveFront
 from ..review.methods import METHODS, SINE_AMPLITUDE, VEHICLE_NOTE, is_rms
@@ -294,7 +294,7 @@ def _figures(ev: Evidence, limit: dict[str, Any] | None) -> tuple[list[dict[str,
 def response_figures(frequency: FrequencyCurves | None, runs: list[RoadRun], figures: list[dict[str, Any]],
                      fig_data: dict[str, Any], frf_subject: str, run_subject: str, solid: str) -> list[dict[str, Any]]:
     """Append the frequency-response and vehicle-run figures (and their data) of a report; returns the
-    vehicle table's rows (peak and RMS per road and design)."""
+    vehicle table's row groups: per road its description and a row (peak and RMS) per design."""
     if frequency is not None:
         fig, fd = frequency_figure(frequency, frf_subject)
         figures.append(fig)
@@ -304,7 +304,7 @@ def response_figures(frequency: FrequencyCurves | None, runs: list[RoadRun], fig
         fig, fd = run_figure(run, run_subject, solid)
         figures.append(fig)
         fig_data[run.figure_id] = fd
-        rows += [{"road": run.road.description, "design": tr.label, "cells": run_cells(tr)} for tr in run.traces]
+        rows.append({"road": run.road.description, "rows": [{"design": tr.label, "cells": run_cells(tr)} for tr in run.traces]})
     return rows
 
 
@@ -352,6 +352,8 @@ def build_context(res: Results, semi_active: bool = False, semi_front: SemiActiv
         "vehicle_absent": (VEHICLE_ABSENT + ("" if study.vehicle is not None and study.vehicle.seat is not None else VEHICLE_NO_SEAT)) if vehicle else "",
         # the comfort column: the quarter car's a_w, the vehicle seat's a_v
         "comfort_quantity": "a_v at the seat" if vehicle else "a_w",
+        # an objective that is the comfort value: the comfort column would repeat it (its label stays)
+        "comfort_objective": comfort_objective(study),
         "road": [{"class": p.road_class, "speed": _num(p.speed), "weight": _num(p.weight),
                   "gd_n0": _num(p.spectrum().gd_n0), "psd": _num(p.spectrum().white_velocity_psd)} for p in study.road],
         "objectives": [{"name": o, "unit": _unit(o), "description": quantity(o)[1]} for o in objectives],

@@ -25,7 +25,7 @@ from ..metrics.vehicle_rms import COMFORT_OUTPUT, vehicle_rms
 from ..models.quarter import CarSpec, QuarterCar
 from ..models.vehicle import PRESET_NOTES, VehicleSpec, small_ev_body
 
-__all__ = ["ACTIVE_TOL", "ReviewedDesign", "axle_of", "json_value", "reviewed_designs", "small_ev"]
+__all__ = ["ACTIVE_TOL", "ReviewedDesign", "axle_of", "comfort_objective", "json_value", "reviewed_designs", "small_ev"]
 
 ACTIVE_TOL = 0.02  # a constraint is active when its value is within 2 % of its limit
 
@@ -113,6 +113,14 @@ def road_holding(car: QuarterCar, study: Study) -> dict[str, Any]:
     warnings = spectral_warnings({q: r.values[q] for q in ("contact_force", *extra)}, r.static_load)
     return {"comfort_value": aw, "comfort": comfort_reaction(aw), "lift_off": p,
             "point": f"ISO {point.road_class} at {point.speed:g} m/s", "validity": warnings}
+
+
+def comfort_objective(study: Study) -> str | None:
+    """The objective whose values are the designs' comfort value (a_w of the quarter car, the seat's
+    a_v of a vehicle), or None: where a study has one operating point and optimises that quantity,
+    a report's comfort column would repeat the objective's column (the roughest point is the only one)."""
+    quantity = COMFORT_OUTPUT if study.vehicle is not None else WK_OUTPUT
+    return quantity if len(study.road) == 1 and quantity in study.objectives else None
 
 
 def vehicle_road_holding(spec: VehicleSpec, motor: str, study: Study) -> dict[str, Any]:

@@ -262,7 +262,9 @@ class VehicleSpec:
             base, _, axle = key.rpartition("_")
             if axle in AXLES and base in AXLE_FIELDS:
                 axles[axle][base] = value
-        if any(axles[a] != dict(getattr(self, a)) for a in AXLES):
+        # by identity: a value may be an array over designs, whose == is elementwise (not a bool)
+        old = {a: getattr(self, a) for a in AXLES}
+        if any(axles[a].keys() != old[a].keys() or any(v is not old[a][k] for k, v in axles[a].items()) for a in AXLES):
             plain.update(axles)
         return replace(self, **plain) if plain else self
 

@@ -227,9 +227,10 @@ def test_low_stiffness_acceleration_falls_by_more_than_25_percent(monkeypatch, d
     assert _claim("III.D-3").check().verdict == verdict
 
 
-@pytest.mark.parametrize("hops,verdict", [((14.9, 14.9), "yes"), ((14.9, 15.1), "partly"), ((15.1, 15.1), "no")])
+@pytest.mark.parametrize("hops,verdict", [((14.9, 14.9), "yes"), ((14.9, 15.1), "partly"), ((15.1, 15.1), "no"), ((15.0, 15.0), "no")])
 def test_wheel_hop_below_15_hz(monkeypatch, hops, verdict) -> None:
-    """V.D-3: 15 Hz above the wheel-hop frequency (the highest mode) of both structures, per stiffness set."""
+    """V.D-3: 15 Hz above the wheel-hop frequency (the highest mode) of both structures, per stiffness set;
+    a hop at exactly 15 Hz (an exact input here, not a computed float) is not below 15 Hz."""
     low, high = hops
     monkeypatch.setattr(claims, "preset", lambda car, motor: car)
     monkeypatch.setattr(claims, "modes", lambda car: (np.array([1.2, low if car == "seed-low" else high]), np.array([0.3, 0.3])))

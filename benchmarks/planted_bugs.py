@@ -31,7 +31,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,6 +58,8 @@ SEMIACTIVE = ("tests/test_semiactive.py::test_passive_limit_equals_exact_h2_with
               "tests/test_semiactive.py::test_limits_json_semi_active_front_lies_on_or_above_the_active_limit")
 VEHICLE_RMS = ("tests/test_vehicle_rms.py::test_exact_equals_spectral_quadrature", "tests/test_vehicle_rms.py::test_front_rear_order_and_cross_term_matter",
                "tests/test_vehicle_rms.py::test_decoupled_vehicle_equals_four_quarter_cars", "tests/test_vehicle_rms.py::test_road_holding_per_wheel")
+LIMITS = ("tests/test_limits.py::test_limit_point_equals_independent_riccati_and_lyapunov", "tests/test_limits.py::test_hypervolume_fraction_and_distances_are_bracketed",
+          "tests/test_limits.py::test_whole_default_grid_lies_on_or_above_the_limit", "tests/test_limits.py::test_limits_command_json")
 VEHICLE_STUDIES = ("tests/test_vehicle_studies.py::test_front_equal_rear_study_gives_the_uniform_vehicles_rms",
                    "tests/test_vehicle_studies.py::test_worst_and_mean_aggregates_by_hand",
                    "tests/test_vehicle_studies.py::test_symbolic_objectives_and_gradient_equal_numeric_values_and_a_finite_difference",
@@ -72,6 +74,7 @@ class Mutation:
     new: str
     tests: tuple[str, ...]
     slip: str
+    before: tuple[str, ...] = ()  # the suite's tests of that code before issue 24 (``--before``: the slip survived them)
 
 
 M = Mutation
@@ -79,52 +82,52 @@ MUTATIONS: tuple[Mutation, ...] = (
     # ----- blind spots of issue 24 -------------------------------------------------------------------
     M("B01", "models/nonsmooth.py", 'out += _corner_elements(net, f"_{c}", c, loads[c], ns, names)',
       'out += _corner_elements(net, f"_{c}", c, loads["fl"], ns, names)', (AXLES,),
-      "front/rear: every wheel's lift-off uses the front-left static load"),
+      "front/rear: every wheel's lift-off uses the front-left static load", ("tests/test_nonsmooth.py::test_vehicle_matches_solve_ivp_with_events", "tests/test_nonsmooth.py::test_vehicle_batch_equals_single_designs", "tests/test_vehicle.py")),
     M("B02", "models/vehicle.py", 'return {c: -np.asarray(self.corner_value("k1", c)) * q[..., names.index(f"w_{c}")] for c in CORNERS}',
       'return {c: -np.asarray(self.k1) * q[..., names.index(f"w_{c}")] for c in CORNERS}', (AXLES,),
-      "front/rear: static loads from the shared tyre stiffness instead of each axle's"),
+      "front/rear: static loads from the shared tyre stiffness instead of each axle's", ("tests/test_vehicle.py",)),
     M("B03", "metrics/vehicle_symbolic.py", 'tyres = {c: (names.index(f"w_{c}"), float(spec.corner_value("k1", c))) for c in CORNERS}',
       'tyres = {c: (names.index(f"w_{c}"), float(spec.corner_value("k1", "fl"))) for c in CORNERS}', (AXLES,),
-      "front/rear: the symbolic (IPOPT) static loads use the front tyre on every wheel"),
+      "front/rear: the symbolic (IPOPT) static loads use the front tyre on every wheel", VEHICLE_STUDIES),
     M("B04", "design/vehicle_problem.py", "axle = f\"{name}_{'front' if corner[0] == 'f' else 'rear'}\"\n        if axle in self.values:",
       "axle = f\"{name}_front\"\n        if axle in self.values:", (AXLES,),
-      "front/rear: the symbolic corners read the front axle's design variable on every corner"),
+      "front/rear: the symbolic corners read the front axle's design variable on every corner", VEHICLE_STUDIES),
     M("B05", "design/vehicle_problem.py", "self._points = [(p.speed, p.spectrum().white_velocity_psd / self._spectra[p.speed].white_velocity_psd) for p in study.road]",
       "self._points = [(p.speed, self._spectra[p.speed].white_velocity_psd / p.spectrum().white_velocity_psd) for p in study.road]", (AXLES,),
-      "operating points: the vehicle's road-level ratio inverted"),
+      "operating points: the vehicle's road-level ratio inverted", ("tests/test_vehicle_studies.py::test_operating_points_at_two_speeds_use_their_own_delay", *VEHICLE_STUDIES)),
     M("B06", "design/vehicle_problem.py", "C[:, j] = c.sigma * np.max(vals, axis=0)", "C[:, j] = c.sigma * np.mean(vals, axis=0)", (AXLES,),
-      "operating points: a vehicle constraint at the mean point instead of the worst"),
+      "operating points: a vehicle constraint at the mean point instead of the worst", ("tests/test_vehicle_studies.py::test_operating_points_at_two_speeds_use_their_own_delay", *VEHICLE_STUDIES)),
     M("B07", "design/semiactive.py", "worst = np.argmax(stack, axis=0)", "worst = np.argmin(stack, axis=0)", (POINTS,),
-      "operating points: semi-active constraints at the mildest point"),
+      "operating points: semi-active constraints at the mildest point", SEMIACTIVE),
     M("B08", "design/semiactive.py", "worst = max(sp.white_velocity_psd for sp in spectra) / spectra[0].white_velocity_psd",
       "worst = sum(sp.white_velocity_psd for sp in spectra) / len(spectra) / spectra[0].white_velocity_psd", (POINTS,),
-      "operating points: the passive points' mount force at the mean level instead of the worst"),
+      "operating points: the passive points' mount force at the mean level instead of the worst", SEMIACTIVE),
     M("B09", "design/semiactive.py", "ms, se, worst, worst_se = _combine(study, ests, rep)", "ms, se, worst, worst_se = _combine(study, ests, sel)", (POINTS,),
-      "selection bias: the semi-active front reported on the seeds it was chosen on"),
+      "selection bias: the semi-active front reported on the seeds it was chosen on", SEMIACTIVE),
     M("B10", "design/limits.py", "wmean, worst = float(np.sum(w * ratios)), float(np.max(ratios))",
       "wmean, worst = float(np.sum(w * ratios)), float(np.sum(w * ratios))", (POINTS,),
-      "operating points: the limit front's bounds at the weighted-mean point instead of the worst"),
+      "operating points: the limit front's bounds at the weighted-mean point instead of the worst", LIMITS),
     M("B11", "optimizers/optuna/worker.py", "seed + total + 7919 * worker", "seed + 7919 * worker", (MISC,),
-      "resumption: a resumed study replays its random stream"),
+      "resumption: a resumed study replays its random stream", ("tests/test_optimize.py::test_optuna_interrupted_and_rerun_keeps_earlier_trials", "tests/test_optimize.py::test_optuna_same_seed_same_trials_other_seed_other_trials")),
     M("B12", "simulate/validity.py", 'travel = np.abs(result.trace(_name("suspension_travel", c))[design])',
       'travel = result.trace(_name("suspension_travel", c))[design]', (MISC,),
-      "one-sided check: suspension travel flagged in bump only"),
+      "one-sided check: suspension travel flagged in bump only", ("tests/test_nonsmooth.py::test_cli_validity_flags_and_nonlinear_summary",)),
     M("B13", "design/robust.py", "u = np.array(list(itertools.product(np.linspace(-1.0, 1.0, points), repeat=d))) if d else np.zeros((1, 0))",
       "u = np.array(list(itertools.product(np.linspace(-1.0, 1.0, points + 1), repeat=d))) if d else np.zeros((1, 0))", (MISC,),
-      "grid: the robustness check's grid loses its centre (the nominal design)"),
+      "grid: the robustness check's grid loses its centre (the nominal design)", ROBUST),
     M("B14", "design/robust.py", "rows = [np.zeros(d)]", "rows = []", (MISC,),
-      "grid: the robust scenarios lose the centre (scenario 0 no longer the nominal design)"),
+      "grid: the robust scenarios lose the centre (scenario 0 no longer the nominal design)", ROBUST),
     M("B15", "models/mount_fit.py", "return np.asarray(10.0 ** (np.arange(lo, hi + 1) / per_decade), dtype=np.float64)",
       "return np.asarray(10.0 ** (np.arange(lo, hi) / per_decade), dtype=np.float64)", (MISC,),
-      "grid: the mount fit's relaxation grid stops at the data's top frequency (off by one)"),
+      "grid: the mount fit's relaxation grid stops at the data's top frequency (off by one)", MOUNTS_FIT),
     M("B16", "design/limits.py", "corners.append([a[0], v[1]])", "corners.append([v[0], a[1]])", (MISC,),
-      "geometry: the tangent polygon's corner from the wrong coordinates"),
+      "geometry: the tangent polygon's corner from the wrong coordinates", LIMITS),
     M("B17", "design/limits.py", "v = np.linalg.solve(M, [J[k], J[k + 1]])", "v = np.linalg.solve(M, [J[k + 1], J[k]])", (MISC,),
-      "geometry: the tangent vertex from a swapped pair of supporting values"),
+      "geometry: the tangent vertex from a swapped pair of supporting values", LIMITS),
     M("B18", "review/claims.py", "flags = [s < factor * d, s < factor * i]", "flags = [s < d / factor, s < i / factor]", (MISC,),
-      "claim threshold: 'at least 20 % below' coded as 'at most 25 % above'"),
+      "claim threshold: 'at least 20 % below' coded as 'at most 25 % above'", ("tests/test_compare_paper.py::test_paper_claims_verdicts_match_an_independent_recomputation", "tests/test_seed_findings.py")),
     M("B19", "review/claims.py", "ok = abs(d - 120.0) <= 0.25 * 120.0", "ok = abs(d - 120.0) <= 0.25 * d", (MISC,),
-      "claim threshold: ±25 % of the measured difference instead of the paper's"),
+      "claim threshold: ±25 % of the measured difference instead of the paper's", ("tests/test_compare_paper.py::test_paper_claims_verdicts_match_an_independent_recomputation", "tests/test_seed_findings.py")),
     # ----- the rest of the round ---------------------------------------------------------------------
     M("O01", "models/mounts.py", "        out = k0 + c0 * s\n        for k, c in elements:", "        out = k0 - c0 * s\n        for k, c in elements:",
       MOUNTS_K, "sign: the generalised Maxwell mount's parallel dashpot"),
@@ -142,7 +145,7 @@ MUTATIONS: tuple[Mutation, ...] = (
       "                w, np.broadcast_to(t, shape + (n,)).copy(), full(1.0), (), holds,", NONSMOOTH,
       "sign: the lift-off switching function's static load"),
     M("O07", "models/nonsmooth.py", "ns.rattle_stop_rate * k3, (), k3, f\"mount_force{suffix}\")", "ns.stop_rate * k3, (), k3, f\"mount_force{suffix}\")",
-      (*NONSMOOTH, *EVENTS), "wrong parameter: the motor end-stops take the suspension stops' rate"),
+      (MISC, *NONSMOOTH, *EVENTS), "wrong parameter: the motor end-stops take the suspension stops' rate"),
     M("O08", "models/nonsmooth.py", "DEFAULT_RATTLE_SPACE = 0.015", "DEFAULT_RATTLE_SPACE = 0.15", (*NONSMOOTH, *EVENTS),
       "wrong unit: rattle space 15 cm instead of 15 mm"),
     M("O09", "simulate/events.py", "value = np.maximum(np.max(force[:, stops], axis=1), 0.0) + 0.0 if stops else np.full(m, np.nan)",
@@ -155,12 +158,12 @@ MUTATIONS: tuple[Mutation, ...] = (
       "swapped pair: the right track's rear wheel on the left rear input"),
     M("O12", "road/coherence.py", "return np.exp(-self.rho * self.track_width * n)", "return np.exp(-self.rho * n)", ("tests/test_vehicle_coherent.py",),
       "wrong unit: the coherence's decay without the track width"),
-    M("O13", "metrics/comfort.py", '"rx": 0.63, "ry": 0.40', '"rx": 0.40, "ry": 0.63', ("tests/test_comfort.py",),
+    M("O13", "metrics/comfort.py", '"rx": 0.63, "ry": 0.40', '"rx": 0.40, "ry": 0.63', ("tests/test_comfort.py", "tests/test_vehicle_seat.py::test_weighted_seat_outputs_equal_hand_model_quadrature"),
       "swapped pair: ISO 2631-1 roll and pitch seat-surface factors"),
     M("O14", "metrics/comfort.py", "labels = [name for lo, hi, name in COMFORT_RANGES if lo <= aw < hi]",
       "labels = [name for lo, hi, name in COMFORT_RANGES if lo < aw <= hi]", ("tests/test_comfort.py",),
       "< for <=: the ISO 2631-1 comfort ranges closed on the wrong side"),
-    M("O15", "metrics/comfort.py", "row[j + 1] = (b1 - b2 * a1) / w0", "row[j + 1] = (b1 + b2 * a1) / w0", ("tests/test_comfort.py",),
+    M("O15", "metrics/comfort.py", "row[j + 1] = (b1 - b2 * a1) / w0", "row[j + 1] = (b1 + b2 * a1) / w0", ("tests/test_comfort.py", "tests/test_vehicle_seat.py::test_weighted_seat_outputs_equal_hand_model_quadrature"),
       "sign: the weighting filter's state-space output row"),
     M("O16", "metrics/vehicle_metrics.py", "return [(parts[0] + parts[1] + parts[2] + parts[3]) / 4.0]",
       "return [(parts[0] + parts[1] + parts[2] + parts[2]) / 4.0]", VEHICLE_STUDIES,
@@ -169,7 +172,7 @@ MUTATIONS: tuple[Mutation, ...] = (
       'return [spec.m_motor * G / spec.corner_value("k3", c) for c in ("fl", "fr")]', (AXLES,),
       "front/rear: the mount sag of the front axle only"),
     M("O18", "metrics/vehicle_rms.py", 'out["lift_off_probability"] = np.max([out[f"lift_off_probability_{c}"] for c in CORNERS], axis=0)',
-      'out["lift_off_probability"] = np.mean([out[f"lift_off_probability_{c}"] for c in CORNERS], axis=0)', VEHICLE_RMS,
+      'out["lift_off_probability"] = np.mean([out[f"lift_off_probability_{c}"] for c in CORNERS], axis=0)', (AXLES, *VEHICLE_RMS),
       "max for mean: the vehicle's lift-off probability"),
     M("O19", "metrics/vehicle_symbolic.py", "gravity = -G * np.diag(mass) * heave", "gravity = G * np.diag(mass) * heave", (AXLES,),
       "sign: the symbolic static loads' gravity"),
@@ -207,7 +210,7 @@ MUTATIONS: tuple[Mutation, ...] = (
       "low_ok = all(v <= 15.0 for (c, _), v in hop.items() if c == \"seed-low\")", (MISC,),
       "< for <=: the wheel hop at exactly 15 Hz"),
     M("O34", "optimizers/optuna/worker.py", "k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)",
-      "k = batch if stop_after is None else min(batch, missing, stop_after - new)", ("tests/test_optimize.py::test_optuna_interrupted_and_rerun_keeps_earlier_trials",),
+      "k = batch if stop_after is None else min(batch, missing, stop_after - new)", (MISC, "tests/test_optimize.py::test_optuna_interrupted_and_rerun_keeps_earlier_trials"),
       "clip bound: the last batch not cut to the trials still missing"),
     M("O36", "simulate/validity.py", '"first_s": float(t[np.argmax(over)]) if hit else None,', '"first_s": float(t[np.argmax(over) + 1]) if hit else None,',
       (MISC,), "one-sample lag: the first time beyond a limit"),
@@ -242,8 +245,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=Path(__file__).with_name("planted_bugs.json"), help="where to write the results")
     ap.add_argument("--list", action="store_true", help="print the mutations and exit")
     ap.add_argument("--no-baseline", action="store_true", help="skip the unmutated run of the listed test files")
+    ap.add_argument("--before", action="store_true", help="run the blind-spot mutations against the tests that existed before "
+                    "issue 24 instead (they should survive: that is what made them blind spots); JSON to planted_bugs_before.json")
     args = ap.parse_args(argv)
     chosen = [m for m in MUTATIONS if not args.only or m.id in args.only]
+    if args.before:
+        chosen = [replace(m, tests=m.before) for m in chosen if m.before]
+        if args.json == Path(__file__).with_name("planted_bugs.json"):
+            args.json = Path(__file__).with_name("planted_bugs_before.json")
     if args.list:
         for m in chosen:
             print(f"{m.id}  {m.file:32s} {m.slip}")

@@ -176,3 +176,19 @@ def test_a_car_per_axle_value_that_is_also_a_variable_takes_a_batch() -> None:
         np.testing.assert_allclose(ev.F[i], one.F[0], rtol=1e-12)
     # the sag constraint is the softer axle's: front k3 from the design, rear the preset's 32 kN/m
     np.testing.assert_allclose(ev.C[:, 0], [20.0 * G0 / 3.0e4, 20.0 * G0 / 3.2e4], rtol=1e-12)
+
+
+def test_vehicle_road_holding_worst_wheel_is_the_largest_lift_off_probability() -> None:
+    """Per wheel Φ(−W/σ) = ½·erfc(W/(σ√2)) with the hand-written load W of that wheel, and the vehicle's
+    lift-off probability the worst (largest) of the four, not their mean; a rough road (ISO E at
+    20 m/s) so that the probabilities are not negligible."""
+    import math
+
+    res = vehicle_rms(asym_spec(), "suspended", RoadSpectrum.iso("E", 20.0), [f"contact_force_{c}" for c in CORNERS], "independent")
+    rh = res.road_holding()
+    per = {c: 0.5 * math.erfc(HAND_LOADS[c] / (float(res.values[f"contact_force_{c}"]) * math.sqrt(2.0))) for c in CORNERS}
+    for c in CORNERS:
+        assert float(rh[f"lift_off_probability_{c}"]) == pytest.approx(per[c], rel=1e-9)
+        assert float(rh[f"dynamic_load_ratio_{c}"]) == pytest.approx(float(res.values[f"contact_force_{c}"]) / HAND_LOADS[c], rel=1e-9)
+    assert max(per.values()) > 1.5 * min(per.values())  # the wheels differ: max and mean tell apart
+    assert float(rh["lift_off_probability"]) == pytest.approx(max(per.values()), rel=1e-9)

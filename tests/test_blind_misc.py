@@ -218,10 +218,12 @@ def test_low_stiffness_body_force_within_10_percent(monkeypatch, nd, verdict) ->
     assert _claim("III.D-4").check().verdict == verdict
 
 
-@pytest.mark.parametrize("drop,ad,verdict", [(0.74, 95.0, "yes"), (0.76, 95.0, "partly"), (0.74, 89.0, "partly")])
-def test_low_stiffness_acceleration_falls_by_more_than_25_percent(monkeypatch, drop, ad, verdict) -> None:
-    """III.D-3: each Table III peak < 0.75 × its Table II peak, and the two Table III peaks within 10 %."""
-    table = {("seed-high", "integral", "body_accel"): 100.0 / drop * 1.0, ("seed-high", "detached", "body_accel"): 200.0,
+@pytest.mark.parametrize("drop,ad,hd,verdict", [(0.74, 95.0, 200.0, "yes"), (0.76, 95.0, 200.0, "partly"), (0.74, 89.0, 200.0, "partly"),
+                                                (0.74, 95.0, 126.0, "partly"), (0.74, 95.0, 127.0, "yes")])
+def test_low_stiffness_acceleration_falls_by_more_than_25_percent(monkeypatch, drop, ad, hd, verdict) -> None:
+    """III.D-3: each Table III peak < 0.75 × its *own* Table II peak (detached 95 against 0.75·126 = 94.5
+    and 0.75·127 = 95.25), and the two Table III peaks within 10 %."""
+    table = {("seed-high", "integral", "body_accel"): 100.0 / drop * 1.0, ("seed-high", "detached", "body_accel"): hd,
              ("seed-low", "integral", "body_accel"): 100.0, ("seed-low", "detached", "body_accel"): ad}
     _peaks(monkeypatch, table)
     assert _claim("III.D-3").check().verdict == verdict
@@ -235,3 +237,26 @@ def test_wheel_hop_below_15_hz(monkeypatch, hops, verdict) -> None:
     monkeypatch.setattr(claims, "preset", lambda car, motor: car)
     monkeypatch.setattr(claims, "modes", lambda car: (np.array([1.2, low if car == "seed-low" else high]), np.array([0.3, 0.3])))
     assert _claim("V.D-3").check().verdict == verdict
+
+
+# ----- two more found by the planted-bug round ---------------------------------------------------------
+def test_motor_end_stops_take_their_own_rate_and_the_suspension_stops_theirs() -> None:
+    """NonSmooth: stop stiffness = stop_rate·k2 (bump/rebound) and rattle_stop_rate·k3 (motor end-stops);
+    with different rates the elements' gains are 10·16000 and 30·32000 N/m (seed-low: k2 16 kN/m, k3 32 kN/m)."""
+    from mounttune.models.nonsmooth import NonSmooth, quarter_elements
+    from mounttune.models.quarter import preset
+
+    els = quarter_elements(preset("seed-low", "suspended"), NonSmooth(stop_rate=10.0, rattle_stop_rate=30.0))
+    gains = {e.kind: float(np.asarray(e.gain)) for e in els if e.kind != "liftoff"}
+    assert gains == {"bump_stop": 160000.0, "rebound_stop": 160000.0, "rattle_down": 960000.0, "rattle_up": 960000.0}
+
+
+def test_optuna_last_batch_is_cut_to_the_trials_still_missing(tmp_path: Path) -> None:
+    """25 trials in batches of 10: 10 + 10 + 5, exactly 25 (not 30)."""
+    from mounttune.design.problem import QuarterCarProblem
+    from mounttune.design.study import load_study
+    from mounttune.optimizers import optimize
+
+    p = QuarterCarProblem(load_study(ROOT / "studies" / "default.toml"))
+    front = optimize(p, "optuna", {"trials": 25, "sampler": "nsga2", "population": 10, "batch": 10}, seed=3, results_dir=tmp_path, study_name="c")
+    assert len(front.candidates) == 25

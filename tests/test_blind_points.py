@@ -135,3 +135,22 @@ def test_limit_front_bounds_the_variances_at_the_worst_point() -> None:
     # and each point's reported RMS is sqrt(wmean · variance at the first point's level)
     for r, f in zip(lim.points, lim.F):
         np.testing.assert_allclose(f, [np.sqrt(1.75 * r.variances[o]) for o in study.objectives], rtol=1e-12)
+
+
+def test_semi_active_constraint_errors_are_the_rms_errors_of_the_worst_point() -> None:
+    """σ_rms = σ_ms/(2·rms) (first-order propagation through the square root, the module docstring):
+    a worst-point mean square 4e-6 m² (RMS 2 mm) with error 4e-7 m² gives an RMS error 0.1 mm, times
+    sigma = 3 for the 3σ travel constraint: value 6 mm, error 0.3 mm."""
+    study = _study(points=[{"class": "C", "speed": 20.0, "weight": 1.0}])
+    outs = ["body_accel", "contact_force", "motor_rattle", "mount_force", "suspension_travel"]
+    worst = np.array([[1.0, 1.0e4, 1.0e-6, 1.0e4, 4.0e-6]])
+    worst_se = np.array([[0.1, 1.0e3, 1.0e-7, 1.0e3, 4.0e-7]])
+    vals, errs, ok = sa._constraints(study, np.array([[4.0e4, 1000.0, 1000.0]]), worst, worst_se, outs)
+    assert vals["suspension_travel"][0] == pytest.approx(3.0 * 2.0e-3, rel=1e-12)
+    assert errs["suspension_travel"][0] == pytest.approx(3.0 * 1.0e-4, rel=1e-12)
+    assert errs["rattle_space"][0] == pytest.approx(3.0 * 1.0e-7 / (2.0 * 1.0e-3), rel=1e-12)
+    static_load = (330.0 + 30.0 + 20.0) * G
+    assert vals["road_holding"][0] == pytest.approx(100.0 / static_load, rel=1e-12)
+    assert errs["road_holding"][0] == pytest.approx(1.0e3 / (2.0 * 100.0) / static_load, rel=1e-12)
+    assert vals["mount_sag"][0] == pytest.approx(20.0 * G / 4.0e4, rel=1e-12) and errs["mount_sag"][0] == 0.0
+    assert bool(ok[0])

@@ -111,3 +111,22 @@ def test_help_through_the_installed_command(cli) -> None:
     bad = cli("rms", "--speed", "abc")
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr == "mounttune: error: argument --speed: expected a number, got 'abc' (see 'mounttune rms --help')\n"
+
+
+def test_studies_list_reads_files_only() -> None:
+    """``mounttune studies`` reads the ready studies' TOML: no numpy, no heavy library, its own module only."""
+    res = probe("studies")
+    assert res["rc"] == 0 and res["stderr"] == "", res["stderr"]
+    assert "\nvehicle " in res["stdout"] and "\ndefault " in res["stdout"]
+    assert loaded(res["modules"], HEAVY + ("numpy", "scipy")) == []
+    assert [m for m in res["modules"] if m.startswith("mounttune.commands.")] == ["mounttune.commands.studies"]
+
+
+def test_version_imports_no_command() -> None:
+    from importlib.metadata import version
+
+    res = probe("--version")
+    assert res["rc"] == 0 and res["stderr"] == ""
+    assert res["stdout"] == f"mounttune {version('mounttune')}\n"  # the installed distribution's metadata
+    assert [m for m in res["modules"] if m.startswith("mounttune.commands.")] == []
+    assert loaded(res["modules"], HEAVY + ("numpy",)) == []

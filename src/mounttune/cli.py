@@ -35,6 +35,8 @@ COMMANDS: dict[str, str] = {
     "paper": "recompute the seed paper's figures and claims and write them as an HTML report",
     "fit-mount": "fit a passive generalised Maxwell mount (k0, c0, Maxwell elements) to measured K*(f); write a mount file",
     "limits": "the study's passive front against the exact limit of an active mount (LQ state feedback under the study's constraints)",
+    "studies": "list the ready studies shipped with mounttune (name, optimiser, run time, what each tunes)",
+    "init": "copy a ready study and the files it names into a folder, to start from",
 }
 
 
@@ -47,6 +49,23 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+class _Version(argparse.Action):
+    """``--version``: the installed version, read only when asked (``importlib.metadata`` costs every command ≈ 60 ms)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: object) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, help="print mounttune's version and exit")
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: object, option_string: str | None = None) -> None:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            number = version("mounttune")
+        except PackageNotFoundError:  # pragma: no cover - a source tree that was never installed
+            number = "0+unknown"
+        print(f"mounttune {number}")
+        parser.exit()
 
 
 def one_line(text: str) -> str:
@@ -68,6 +87,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     need (the optimisers, casadi, optuna, matplotlib, jinja2).
     """
     parser = _Parser(prog="mounttune", description="Tune the mount of an in-wheel motor.")
+    parser.add_argument("--version", action=_Version)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS if only is None else (only,):
         p = sub.add_parser(name, help=COMMANDS[name], description=COMMANDS[name])
@@ -81,7 +101,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 def _command_named(argv: Sequence[str]) -> str | None:
     """The command named in ``argv``: its first argument that is not an option (None after --help: it lists them all)."""
     for arg in argv:
-        if arg in ("-h", "--help"):
+        if arg in ("-h", "--help", "--version"):
             return None
         if not arg.startswith("-"):
             return arg if arg in COMMANDS else None

@@ -17,7 +17,7 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("designs", metavar="DESIGNS.toml", help="designs file (see studies/compare.toml)")
+    parser.add_argument("designs", metavar="DESIGNS.toml", help="designs file (see studies/compare.toml) or a ready one's name (compare); a file that exists wins over a name")
     parser.add_argument("--out", metavar="DIR", help="folder for compare.html (default results/<name>)")
     parser.add_argument("--pdf", action="store_true", help="also print the report to compare.pdf with headless Chromium")
 
@@ -29,8 +29,11 @@ def run(args: argparse.Namespace) -> int:
     from ..report.pages import render_page, write_page
     from ..report.tables import format_table, jsonable
     from ..review.compare import compare_decision, load_designs, review_comparison
+    from ..review.results import __version__
 
-    comp = load_designs(args.designs)
+    from ..design.catalogue import study_argument
+
+    comp = load_designs(study_argument(args.designs, "DESIGNS.toml"))
     out = Path(args.out) if args.out else Path("results") / comp.name
     check_output_dir(out, "--out", [REPORT_FILE, REPORT_FILE.replace(".html", ".pdf"), DECISION_FILE])
     if args.pdf:
@@ -50,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
             for d in ctx["designs"]]
     print(format_table(headers, rows))
     report, *pdf = write_page(html, out / REPORT_FILE, args.pdf)
-    atomic_write_text(out / DECISION_FILE, json.dumps(jsonable(decision), indent=2, allow_nan=False))
+    atomic_write_text(out / DECISION_FILE, json.dumps(jsonable({"mounttune_version": __version__, **decision}), indent=2, allow_nan=False))
     for path in pdf:
         print(f"pdf: {path}")
     print(f"report: {report}")

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -54,7 +53,7 @@ SUSPENSION_VARIABLES = {"k3", "c3", "k2", "c2"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("study", nargs="?", help="study file (TOML); default studies/default.toml")
+    p.add_argument("study", nargs="?", help="study file (TOML) or a ready study's name (a file that exists wins); default studies/default.toml")
     p.add_argument("--json", action="store_true", help="print the fronts and figures as JSON")
     p.add_argument("--budget", type=float, help="RMS force budget per actuator, N (default: the largest RMS mount force on the passive front)")
     p.add_argument("--weights", type=int,
@@ -114,7 +113,9 @@ def _limit_block(lim: LimitFront, cmp: LimitComparison) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
-    path = Path(args.study) if args.study else default_study_path()
+    from ..design.catalogue import study_argument
+
+    path = study_argument(args.study) if args.study else default_study_path()
     study = load_study(path)
     if study.vehicle is not None:
         raise InputError(

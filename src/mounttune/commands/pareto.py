@@ -21,10 +21,10 @@ import argparse
 import sys
 import time
 from collections.abc import Callable
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..design.catalogue import ready_study, study_argument
 from ..design.robust import review_robust_study
 from ..design.study import check_seed, load_study
 from ..design.vehicle_problem import problem_for
@@ -46,7 +46,9 @@ class InfeasibleStudy(MounttuneError):
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("study", nargs="?", help="study file (TOML); default studies/default.toml")
+    parser.add_argument("study", nargs="?",
+                        help="study file (TOML) or a ready study's name (`mounttune studies`); a file that exists wins "
+                             "over a name (NAME, then NAME.toml here); default studies/default.toml, else the ready default")
     parser.add_argument("--optimizer", help="grid, ipopt, optuna or scipy (default: the study's)")
     parser.add_argument("--out", help="results folder (default results/<study name>)")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -61,11 +63,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def default_study_path() -> Path:
-    """``studies/default.toml`` in the working directory if present, else the packaged copy."""
+    """``studies/default.toml`` in the working directory if present, else the ready study ``default``."""
     local = Path("studies") / "default.toml"
     if local.is_file():
         return local
-    return Path(str(resources.files("mounttune") / "data" / "default.toml"))
+    return ready_study("default").path
 
 
 def _progress(total_hint: int, label: str) -> tuple[Callable[[int, int], None] | None, Callable[[], None]]:
@@ -86,7 +88,7 @@ def _progress(total_hint: int, label: str) -> tuple[Callable[[int, int], None] |
 
 
 def run(args: argparse.Namespace) -> int:
-    path = Path(args.study) if args.study else default_study_path()
+    path = study_argument(args.study) if args.study else default_study_path()
     study = load_study(path)
     copy = study_copy(path)  # study.toml and a named vehicle file for the results folder: before any work
     semi_active = getattr(args, "semi_active", False)

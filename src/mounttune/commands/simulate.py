@@ -167,7 +167,10 @@ def run(args: argparse.Namespace) -> int:
         if any(r.motor == "suspended" for r in runs):
             outs.append("motor_rattle_fl")
         save(trace_figure(runs, outs), args.plot)  # the path was checked before the runs
+    from ..review.results import __version__
+
     common = {
+        "mounttune_version": __version__,  # in summary.json: which mounttune wrote the folder
         "road": road.description,
         "speed_m_s": speed,
         "duration_s": float(runs[0].result.t[-1]),

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from ..design.catalogue import study_argument
 from ..design.study import Study, load_study
 from ..design.robust import review_robust_study
 from ..design.vehicle_problem import problem_for
@@ -70,7 +71,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     }
     for action in ACTIONS:
         p = sub.add_parser(action, help=helps[action], description=helps[action])
-        p.add_argument("study", help="study file (TOML)")
+        p.add_argument("study", help="study file (TOML) or a ready study's name (a file that exists wins)")
         p.add_argument("--storage", help="optuna storage URL (default: the journal file results/<study>/optuna.journal)")
         if action == "work":
             p.add_argument("--total-trials", type=int, help="complete trials the study must hold (default: the study's optuna trials)")
@@ -132,7 +133,7 @@ def _check(stored: StoredStudy, study: Study, path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    path = Path(args.study)
+    path = study_argument(args.study)
     study = load_study(path)
     try:
         return int(_ACTIONS[args.action](args, study, path))

@@ -48,6 +48,29 @@ def _storage_errors() -> tuple[type[BaseException], ...]:
     return (sqlalchemy.exc.SQLAlchemyError, ImportError, OSError, RuntimeError, ValueError, KeyError)
 
 
+# a database driver's module -> the mounttune extra that installs it
+DRIVER_EXTRAS: dict[str, str] = {"psycopg2": "postgresql"}
+
+
+def missing_driver_rule(exc: ImportError) -> str:
+    """The rule an :class:`InputError` states when a storage URL's database driver is not installed.
+
+    optuna re-raises the driver's ImportError as its own ("Failed to import DB access module ..."),
+    so the driver's is looked for along the chain of causes.
+
+    >>> missing_driver_rule(ModuleNotFoundError("No module named 'psycopg2'", name="psycopg2"))
+    "have its database driver installed: pip install 'mounttune[postgresql]' (No module named 'psycopg2')"
+    """
+    seen: BaseException | None = exc
+    while seen is not None and not (isinstance(seen, ImportError) and seen.name):
+        seen = seen.__cause__ or seen.__context__
+    driver = seen if isinstance(seen, ImportError) else exc
+    extra = DRIVER_EXTRAS.get((driver.name or "").split(".")[0])
+    if extra is not None:
+        return f"have its database driver installed: pip install 'mounttune[{extra}]' ({driver})"
+    return f"have its database driver installed ({driver}; mounttune[postgresql] installs psycopg2 for PostgreSQL)"
+
+
 def open_study(
     name: str,
     directions: int,
@@ -130,6 +153,8 @@ def open_study(
                 delay = min(2 * delay, 2.0)
     except InputError:
         raise
+    except ImportError as exc:  # the URL's dialect needs a driver that is not installed
+        raise InputError(field_name, where, missing_driver_rule(exc)) from None
     except KeyError as exc:
         if not create:
             raise InputError(field_name, where, f"hold the optuna study {name!r} (create it with `mounttune study create`)") from None

@@ -136,3 +136,12 @@ def test_version_in_compare_and_simulate_folders(cli, tmp_path: Path) -> None:
 def test_version_flag(cli) -> None:
     res = cli("--version")
     assert res.returncode == 0 and res.stderr == "" and res.stdout == f"mounttune {VERSION}\n"
+
+
+def test_changelog_top_entry_is_this_version() -> None:
+    """CHANGELOG.md is kept: its newest entry is the version pyproject.toml declares."""
+    import re
+
+    declared = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
+    entries = re.findall(r"^## (\S+) — \d{4}-\d{2}-\d{2}$", (ROOT / "CHANGELOG.md").read_text(encoding="utf-8"), flags=re.MULTILINE)
+    assert entries and entries[0] == declared == VERSION

@@ -25,8 +25,13 @@ def base() -> dict:
     return tomllib.loads(DEFAULT.read_text())
 
 
-def test_packaged_default_is_identical() -> None:
-    packaged = ROOT / "src" / "mounttune" / "data" / "default.toml"
+def test_packaged_default_is_the_repository_default(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Away from a studies/ folder `mounttune pareto` runs the packaged default: the repository's own file (one copy)."""
+    from mounttune.commands.pareto import default_study_path
+
+    monkeypatch.chdir(tmp_path)
+    packaged = default_study_path()
+    assert packaged.samefile(ROOT / "src" / "mounttune" / "studies" / "default.toml")
     assert packaged.read_bytes() == DEFAULT.read_bytes()
 
 

@@ -246,7 +246,7 @@ def load_study(path: str | Path) -> Study:
     Examples
     --------
     >>> from importlib import resources
-    >>> study = load_study(str(resources.files("mounttune") / "data" / "default.toml"))
+    >>> study = load_study(str(resources.files("mounttune") / "studies" / "default.toml"))
     >>> study.objectives, [v.name for v in study.variables]
     (('contact_force', 'body_accel'), ['k3', 'c3'])
     """

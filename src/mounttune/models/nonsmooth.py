@@ -63,7 +63,7 @@ __all__ = [
 Array = NDArray[np.float64]
 
 # Defaults, SI units. Sources:
-DEFAULT_CLEARANCE = 0.08  # m: the default study's 3σ suspension-travel limit (data/default.toml,
+DEFAULT_CLEARANCE = 0.08  # m: the default study's 3σ suspension-travel limit (studies/default.toml,
 #   docs/optimisation.md: "3σ suspension travel within the bump-stop clearance", ±80 mm)
 DEFAULT_RATTLE_SPACE = 0.015  # m: the default study's rattle space (3σ motor rattle ≤ 15 mm)
 DEFAULT_STOP_RATE = 10.0  # stop stiffness / the spring it backs (k2 or k3): our choice, see NonSmooth

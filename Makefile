@@ -26,7 +26,7 @@ test: $(STAMP)
 
 # each benchmark prints JSON; the latest output is kept beside it (figures quoted in the README)
 bench: $(STAMP)
-	for b in rms pareto report figures simulate vehicle_rms vehicle_coherent semiactive workers optuna fit_mount robust startup; do $(BIN)/python benchmarks/bench_$$b.py --json > benchmarks/bench_$$b.json.tmp && mv benchmarks/bench_$$b.json.tmp benchmarks/bench_$$b.json && cat benchmarks/bench_$$b.json; done
+	for b in rms pareto report figures simulate vehicle_rms vehicle_coherent semiactive workers optuna fit_mount robust startup studies; do $(BIN)/python benchmarks/bench_$$b.py --json > benchmarks/bench_$$b.json.tmp && mv benchmarks/bench_$$b.json.tmp benchmarks/bench_$$b.json && cat benchmarks/bench_$$b.json; done
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info

@@ -6,8 +6,9 @@ designs file, with the study's own settings, one at a time. ``run_time_s`` holds
 ``cpu_time_s`` the processes' user + system time (less sensitive to other jobs on the machine);
 ``help_s`` (``mounttune --help`` in the same run) is the baseline of interpreter start-up. The load
 average is recorded at the start and the end: the machine is shared, so the times are a guide.
-``mounttune.design.catalogue.RUN_TIME_S`` is ``run_time_s`` rounded to two significant digits
-(tests/test_ready_studies.py keeps them equal).
+``mounttune.design.catalogue.RUN_TIME_S`` is ``cpu_time_s`` rounded to two significant digits
+(tests/test_ready_studies.py keeps them equal): on a busy machine the wall times say more about the
+other jobs than about the study.
 """
 
 from __future__ import annotations

@@ -49,8 +49,8 @@ def test_every_ready_study_is_listed_with_its_command_optimiser_and_run_time(cli
 
 
 def test_run_times_are_the_benchmark_rounded() -> None:
-    """The quoted run times are benchmarks/bench_studies.json's measurements, rounded to two significant digits."""
-    measured = json.loads((ROOT / "benchmarks" / "bench_studies.json").read_text())["run_time_s"]
+    """The quoted run times are benchmarks/bench_studies.json's CPU times, rounded to two significant digits."""
+    measured = json.loads((ROOT / "benchmarks" / "bench_studies.json").read_text())["cpu_time_s"]
     assert set(RUN_TIME_S) == set(measured) == {s.name for s in ready_studies()}
     for name, t in measured.items():
         digits = 1 - math.floor(math.log10(t))

@@ -39,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
     rows.insert(1, ["-" * w for w in widths] + ["-" * len("description")])
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)) + "  " + r[-1])
-    print("run times: the whole command with the study's settings, measured on a shared 2-core machine (a guide)")
+    print("run time: CPU time of the whole command with the study's settings, measured on a 2-core machine; "
+          "about the wall time when the machine is idle (a guide)")
     print("start from one: mounttune init NAME [DIR]; run one as shipped: mounttune pareto NAME")
     return 0

@@ -30,12 +30,27 @@ __all__ = ["READY_DIR", "RUN_TIME_S", "ReadyStudy", "copy_ready_study", "ready_s
 
 READY_DIR = "studies"  # the folder of ready studies inside the package
 
-# Wall time (s) of the study's command with its own settings (``mounttune pareto NAME --out DIR``, for
-# compare ``mounttune compare NAME --out DIR``), report included, measured one at a time on the
-# project's 2-core machine shared with other jobs by ``benchmarks/bench_studies.py``
-# (benchmarks/bench_studies.json, 2026-12-18), rounded to two significant digits; a guide, not a
-# promise (load varies; tests/test_ready_studies.py keeps this table equal to the benchmark's file).
-RUN_TIME_S: dict[str, float] = {}
+# Run time (s) of the study's command with its own settings (``mounttune pareto NAME --out DIR``, for
+# compare ``mounttune compare NAME --out DIR``), report included: the process's user + system CPU
+# time, measured one study at a time by ``benchmarks/bench_studies.py`` (benchmarks/bench_studies.json,
+# 2026-12-18, on the project's 2-core machine while other jobs kept its load average at 7-11; their
+# wall times there were 2-5 x longer). On an idle machine the wall time is about the CPU time (the
+# default study: 7.4 s CPU here, 5.98 s wall idle in benchmarks/bench_pareto.json). Rounded to two
+# significant digits; tests/test_ready_studies.py keeps this table equal to the benchmark's file.
+RUN_TIME_S: dict[str, float] = {
+    "co-design": 5.3,
+    "compare": 2.5,
+    "default": 7.4,
+    "heavy-motor": 6.9,
+    "inerter-b3": 3.9,
+    "inerter-mount": 4.6,
+    "road-mix": 6.8,
+    "robust": 56,
+    "rubber-mount": 5.5,
+    "three-objectives": 8.4,
+    "vehicle": 19,
+    "vehicle-robust": 18,
+}
 
 
 @dataclass(frozen=True)
@@ -54,7 +69,7 @@ class ReadyStudy:
         The study's ``[optimizer] method`` (``"grid"`` when it names none, as a study's default); None for
         a designs file.
     run_time_s : float or None
-        Measured wall time of its command (s, :data:`RUN_TIME_S`); None when never measured.
+        Measured run time of its command (s, CPU time; :data:`RUN_TIME_S`); None when never measured.
     path : Path
         The packaged file.
     """

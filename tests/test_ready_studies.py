@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import tomllib
 from importlib.metadata import version
 from pathlib import Path
@@ -104,15 +105,18 @@ def test_an_existing_file_wins_over_a_ready_name(tmp_path: Path, monkeypatch: py
     assert study_argument("vehicle") == Path("vehicle")
 
 
-def _versions(folder: Path) -> dict[str, object]:
-    """Where a results folder records its mounttune version: every JSON object's ``mounttune_version``, each HTML's generator."""
-    out: dict[str, object] = {}
+def _recorders(folder: Path) -> dict[str, str]:
+    """The files of a results folder that record the mounttune version: JSON objects' ``mounttune_version``, HTML's generator."""
+    out: dict[str, str] = {}
     for p in sorted(folder.iterdir()):
         if p.suffix == ".json":
             data = json.loads(p.read_text())
-            out[p.name] = data.get("mounttune_version") if isinstance(data, dict) else "(a list)"
+            if isinstance(data, dict) and "mounttune_version" in data:
+                out[p.name] = data["mounttune_version"]
         elif p.suffix == ".html":
-            out[p.name] = VERSION if f'<meta name="generator" content="mounttune {VERSION}">' in p.read_text() else None
+            found = re.search(r'<meta name="generator" content="mounttune ([^"]+)">', p.read_text())
+            if found:
+                out[p.name] = found[1]
     return out
 
 
@@ -121,16 +125,17 @@ def test_pareto_by_name_and_the_version_in_its_folder(cli, tmp_path: Path) -> No
     assert res.returncode == 0, res.stderr
     front = json.loads((tmp_path / "r" / "front.json").read_text())
     assert front["study"] == "default" and (tmp_path / "r" / "study.toml").read_bytes() == (PACKAGED / "default.toml").read_bytes()
-    assert _versions(tmp_path / "r") == {"decision.json": VERSION, "front.json": VERSION, "report.html": VERSION}
+    # decision.json keeps exactly issue 20's layout; front.json beside it has the version
+    assert _recorders(tmp_path / "r") == {"front.json": VERSION, "report.html": VERSION}
 
 
 def test_version_in_compare_and_simulate_folders(cli, tmp_path: Path) -> None:
     res = cli("compare", "compare", "--out", "c")
     assert res.returncode == 0, res.stderr
-    assert _versions(tmp_path / "c") == {"compare.html": VERSION, "decision.json": VERSION}
+    assert _recorders(tmp_path / "c") == {"compare.html": VERSION}
     sim = cli("simulate", "--road", "jump", "--duration", "2", "--out", "s")
     assert sim.returncode == 0, sim.stderr
-    assert _versions(tmp_path / "s") == {"summary.json": VERSION}
+    assert _recorders(tmp_path / "s") == {"summary.json": VERSION}
 
 
 def test_version_flag(cli) -> None:

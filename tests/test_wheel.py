@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import site
 import subprocess
 import sys
@@ -51,9 +52,14 @@ def _borrowed_site(target: Path) -> Path:
 def test_wheel_with_extras_in_a_fresh_environment(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV", "PYTHONHOME")}
     env["MPLBACKEND"] = "Agg"
+    # built from a copy of the sources: setuptools' build/ folder in the tree could carry stale files
+    source = tmp_path / "source"
+    shutil.copytree(ROOT / "src", source / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copyfile(ROOT / name, source / name)
     dist = tmp_path / "dist"
     _run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", *([] if FROM_REGISTRY else ["--no-build-isolation"]),
-          "--wheel-dir", str(dist), str(ROOT)], tmp_path, env)
+          "--wheel-dir", str(dist), str(source)], tmp_path, env)
     (wheel,) = dist.glob("mounttune-*.whl")
 
     # every file of the ready studies is in the wheel, byte for byte

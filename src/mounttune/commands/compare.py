@@ -29,7 +29,6 @@ def run(args: argparse.Namespace) -> int:
     from ..report.pages import render_page, write_page
     from ..report.tables import format_table, jsonable
     from ..review.compare import compare_decision, load_designs, review_comparison
-    from ..review.results import __version__
 
     from ..design.catalogue import study_argument
 
@@ -53,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
             for d in ctx["designs"]]
     print(format_table(headers, rows))
     report, *pdf = write_page(html, out / REPORT_FILE, args.pdf)
-    atomic_write_text(out / DECISION_FILE, json.dumps(jsonable({"mounttune_version": __version__, **decision}), indent=2, allow_nan=False))
+    atomic_write_text(out / DECISION_FILE, json.dumps(jsonable(decision), indent=2, allow_nan=False))
     for path in pdf:
         print(f"pdf: {path}")
     print(f"report: {report}")

@@ -17,7 +17,7 @@ from ..design.study import Study
 from ..review.front_review import LIFT_OFF_LIMIT
 from .decision_text import decision_lines, limits_of
 from .files import atomic_write_text, write_set
-from ..review.results import DECISION_FILE, VEHICLE_FILE, __version__
+from ..review.results import DECISION_FILE, VEHICLE_FILE
 from .tables import format_table, jsonable
 
 __all__ = ["csv_text", "DECISION_FILE", "RESULT_FILES", "robust_lines", "summary", "write_csv", "write_results"]
@@ -51,7 +51,7 @@ def write_results(
     decision: dict[str, Any] | None = None,
 ) -> list[Path]:
     """Write the result set of a run to folder ``out`` all-or-nothing: ``front.json``, with
-    ``decision`` (:meth:`~mounttune.review.decision.Decision.as_dict`, with ``mounttune_version``) ``decision.json``, ``front.csv``
+    ``decision`` (:meth:`~mounttune.review.decision.Decision.as_dict`) ``decision.json``, ``front.csv``
     and, when ``figure`` is given, ``pareto.png`` (``figure(path)`` writes it), plus the ``extra``
     writers (the study file and candidates the report reads).
 
@@ -64,7 +64,7 @@ def write_results(
     table = csv_text(front)
     writers: dict[Path, Callable[[Path], object]] = {out / "front.json": lambda tmp: tmp.write_text(text, encoding="utf-8")}
     if decision is not None:
-        decided = json.dumps(jsonable({"mounttune_version": __version__, **decision}), indent=2, allow_nan=False)
+        decided = json.dumps(jsonable(decision), indent=2, allow_nan=False)
         writers[out / DECISION_FILE] = lambda tmp: tmp.write_text(decided, encoding="utf-8")
     writers[out / "front.csv"] = lambda tmp: tmp.write_text(table, encoding="utf-8")
     if figure is not None:

@@ -61,6 +61,9 @@ def test_run_times_are_the_benchmark_rounded() -> None:
 def test_init_copies_the_study_and_the_files_it_names(cli, tmp_path: Path) -> None:
     res = cli("init", "rubber-mount", "work")
     assert res.returncode == 0, res.stderr
+    assert res.stdout.splitlines()[-1] == "run it: mounttune pareto work/rubber-mount.toml"
+    designs = cli("init", "compare", "c")
+    assert designs.returncode == 0 and designs.stdout.splitlines()[-1] == "run it: mounttune compare c/compare.toml"
     copied = tmp_path / "work"
     assert sorted(str(p.relative_to(copied)) for p in copied.rglob("*") if p.is_file()) == ["data/rubber-mount.toml", "rubber-mount.toml"]
     for rel in ("rubber-mount.toml", "data/rubber-mount.toml"):

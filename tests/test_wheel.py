@@ -11,7 +11,7 @@ entries left out) and pip installs with ``--no-index``, so it resolves ``mounttu
 requirements, extras included, against them without downloading anything; ``mounttune`` itself
 comes from the wheel alone. ``MOUNTTUNE_WHEEL_FROM_REGISTRY=1`` installs everything from the package
 registry instead (an isolated environment: 5 min 41 s here on 2026-12-18 under a load average of
-about 11, so it is not part of ``make test``).
+about 11, so it is not part of ``make test``). The default mode took 49–108 s here (load average 8–10).
 """
 
 from __future__ import annotations

@@ -20,9 +20,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..design.catalogue import copy_ready_study
+    from ..design.catalogue import copy_ready_study, ready_study
 
-    written = copy_ready_study(args.name.removesuffix(".toml"), Path(args.dir))
+    name = args.name.removesuffix(".toml")
+    written = copy_ready_study(name, Path(args.dir))
     print("wrote " + ", ".join(str(p) for p in written))
-    print(f"run it: mounttune pareto {written[0]}")
+    print(f"run it: mounttune {ready_study(name).command} {written[0]}")
     return 0

@@ -17,7 +17,7 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("designs", metavar="DESIGNS.toml", help="designs file (see studies/compare.toml)")
+    parser.add_argument("designs", metavar="DESIGNS.toml", help="designs file (see studies/compare.toml) or a ready one's name (compare); a file that exists wins over a name")
     parser.add_argument("--out", metavar="DIR", help="folder for compare.html (default results/<name>)")
     parser.add_argument("--pdf", action="store_true", help="also print the report to compare.pdf with headless Chromium")
 
@@ -30,7 +30,9 @@ def run(args: argparse.Namespace) -> int:
     from ..report.tables import format_table, jsonable
     from ..review.compare import compare_decision, load_designs, review_comparison
 
-    comp = load_designs(args.designs)
+    from ..design.catalogue import study_argument
+
+    comp = load_designs(study_argument(args.designs, "DESIGNS.toml"))
     out = Path(args.out) if args.out else Path("results") / comp.name
     check_output_dir(out, "--out", [REPORT_FILE, REPORT_FILE.replace(".html", ".pdf"), DECISION_FILE])
     if args.pdf:

@@ -105,7 +105,7 @@ def test_wheel_with_extras_in_a_fresh_environment(tmp_path: Path) -> None:
     _run([exe, "pareto", "vehicle", "--trials", "100", "--out", str(work / "out")], work, env)
     front = json.loads((work / "out" / "front.json").read_text())
     assert front["study"] == "vehicle" and front["provenance"]["optimizer"] == "optuna"
-    assert {"front.json", "decision.json", "report.html", "study.toml", "pareto.png"} <= {p.name for p in (work / "out").iterdir()}
+    assert {"front.json", "decision.json", "report.html", "study.toml", "pareto.svg"} <= {p.name for p in (work / "out").iterdir()}
 
     code = ("import mounttune, numpy as np; from importlib import resources; "
             "s = mounttune.load_study(str(resources.files('mounttune') / 'studies' / 'rubber-mount.toml')); "

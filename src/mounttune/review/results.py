@@ -1,6 +1,6 @@
 """A results folder as ``mounttune pareto`` writes it, and as ``mounttune report`` reads it back.
 
-Besides ``front.json``, ``front.csv`` and ``pareto.png`` the folder holds what a report needs to be
+Besides ``front.json``, ``front.csv`` and ``pareto.svg`` the folder holds what a report needs to be
 rebuilt later without the original study file or a rerun:
 
 ``study.toml``

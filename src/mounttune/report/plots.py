@@ -9,7 +9,7 @@ computed here.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,19 +19,9 @@ from ..optimizers.front import Front
 from ..review.results import Results
 from ..units import title as title_of
 from .plots_pareto import plot_front as _draw_front
+from .plots_response import FrequencyResponse as _Response  # what plot_response reads of a FrequencyResponse
 
 __all__ = ["plot_front", "plot_response"]
-
-
-class _Response(Protocol):
-    """What :func:`plot_response` reads of :class:`mounttune.FrequencyResponse`."""
-
-    @property
-    def freqs_hz(self) -> NDArray[np.float64]: ...
-    @property
-    def amplitude(self) -> Mapping[str, NDArray[np.float64]]: ...
-    @property
-    def units(self) -> Mapping[str, str]: ...
 
 
 def _axes(ax: Any) -> Any:

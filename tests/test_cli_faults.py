@@ -434,3 +434,152 @@ def test_sqlite_refusal_is_final_but_its_lock_is_waited_for(monkeypatch: pytest.
     with pytest.raises(InputError):
         st.open_study("s", 2, storage="sqlite:////nonexistent-dir/x/s.db", create=False)
     assert len(calls) == attempts
+
+
+# ===== issue 22 item 6 (faults-a): data mixed, something written although refused, slow refusals =====
+# Each case failed before its fix: the mount cases were accepted (exit 0, the changed problem's
+# trials added to the stored study's); the never-created and bad-journal cases exited 2 but left
+# results/default/optuna.journal and/or optuna.journal.flock behind (the snapshot differed); the
+# unreachable database was retried for the 60 s open window before it was refused.
+RUBBER = ROOT / "studies" / "rubber-mount.toml"
+INERTER = ROOT / "studies" / "inerter-mount.toml"
+
+
+def _setup_mount_file_changed(work: Path) -> None:
+    (work / "data").mkdir()
+    shutil.copy(ROOT / "studies" / "data" / "rubber-mount.toml", work / "data" / "rubber-mount.toml")
+    shutil.copy(RUBBER, work / "rubber.toml")
+    assert main(["study", "create", "rubber.toml"]) == 0
+    mount = work / "data" / "rubber-mount.toml"  # another rubber: k0 10 % stiffer
+    mount.write_text(mount.read_text().replace("k0 = 34566.07294605124", "k0 = 38022.68"))
+
+
+def _setup_mount_comment_changed(work: Path) -> None:
+    _setup_mount_file_changed(work)
+    mount = work / "data" / "rubber-mount.toml"  # the same numbers again, one comment added: still another file
+    mount.write_text(mount.read_text().replace("k0 = 38022.68", "k0 = 34566.07294605124") + "# measured again\n")
+
+
+def _setup_layout_changed(work: Path) -> None:
+    shutil.copy(INERTER, work / "inerter.toml")
+    assert main(["study", "create", "inerter.toml"]) == 0
+    study = work / "inerter.toml"  # the same b3, the inerter beside the damper instead of in series
+    study.write_text(study.read_text().replace('layout = "inerter-series"', 'layout = "inerter-parallel"'))
+
+
+def _setup_journal(content: bytes | None) -> Callable[[Path], None]:
+    def setup(work: Path) -> None:
+        journal = work / "results" / "default" / "optuna.journal"
+        if content is None:
+            journal.mkdir()
+        else:
+            journal.write_bytes(content)
+
+    return setup
+
+
+def _no_setup(work: Path) -> None:
+    pass
+
+
+UNREACHABLE_PG = "postgresql+psycopg2://postgres@127.0.0.1:1/postgres?connect_timeout=5"  # port 1: nobody listens
+STORE_FAULTS: list[tuple[str, Callable[[Path], None], str, str]] = [
+    # data lost or results silently mixed: every file a stored study reads is part of its definition
+    ("mount file changed", _setup_mount_file_changed, "study work rubber.toml --total-trials 2",
+     "car.mount must have the contents the stored study 'rubber-mount' was created with (sha256"),
+    ("mount file changed, status", _setup_mount_file_changed, "study status rubber.toml", "car.mount must have the contents"),
+    ("mount file changed, export", _setup_mount_file_changed, "study export rubber.toml", "got 'data/rubber-mount.toml'"),
+    ("mount file comment", _setup_mount_comment_changed, "study work rubber.toml --total-trials 2", "car.mount must have the contents"),
+    ("layout changed, same b3", _setup_layout_changed, "study work inerter.toml --total-trials 2", "these differ: mount (layout)"),
+    # something written although refused
+    ("never created: work", _no_setup, "study work studies/default.toml --total-trials 2", "optuna journal must hold the optuna study 'default'"),
+    ("never created: status", _no_setup, "study status studies/default.toml", "optuna journal must hold the optuna study 'default'"),
+    ("never created: export", _no_setup, "study export studies/default.toml", "optuna journal must hold the optuna study 'default'"),
+    ("journal is a folder", _setup_journal(None), "study status studies/default.toml", "must be an optuna journal file, not a folder"),
+    ("journal is garbage", _setup_journal(b"garbage\nmore garbage\n"), "study status studies/default.toml", "must be an undamaged optuna journal"),
+    ("journal is foreign JSON", _setup_journal(b'{"foo": 1}\n'), "study work studies/default.toml", "optuna journal must hold the optuna study"),
+    # slow refusals: a database never reached is refused at its first refusal
+    ("unreachable postgresql", _no_setup, f"study status studies/default.toml --storage {UNREACHABLE_PG}",
+     "--storage must be a reachable optuna storage (OperationalError"),
+    ("unreachable postgresql: work", _no_setup, f"study work studies/default.toml --storage {UNREACHABLE_PG}", "--storage must be a reachable optuna storage"),
+]
+
+
+@pytest.mark.parametrize("case, setup, line, expected", STORE_FAULTS, ids=[c for c, _, _, _ in STORE_FAULTS])
+def test_stored_study_fault(work: Path, case: str, setup: Callable[[Path], None], line: str, expected: str,
+                            monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    from mounttune.optimizers.optuna import storage
+
+    monkeypatch.chdir(work)
+    setup(work)
+    capsys.readouterr()
+    before = snapshot(work)
+
+    def no_wait(seconds: float) -> None:  # a refusal that waits to retry is the slow refusal of the audit
+        raise AssertionError(f"waited {seconds:.2f} s to retry a storage that never answered")
+
+    monkeypatch.setattr(storage.time, "sleep", no_wait)
+    code = main(line.split())
+    captured = capsys.readouterr()
+    _check(code, captured.err, expected, before, work)
+    assert captured.out == ""
+
+
+@pytest.mark.parametrize("answered, attempts", [(False, 1), (True, 3)], ids=["never reached", "answered before"])
+def test_refused_database_is_retried_only_if_it_answered_before(monkeypatch: pytest.MonkeyPatch, answered: bool, attempts: int) -> None:
+    """A refused connection to a database this process never reached is refused at once (it took the
+    60 s open window before); one that answered before (a server restarting under a running worker)
+    is retried — here it answers on the third attempt."""
+    import sqlalchemy.exc
+
+    from mounttune.optimizers.optuna import storage as st
+
+    url = "postgresql+psycopg2://postgres@127.0.0.1:1/answered" if answered else "postgresql+psycopg2://postgres@127.0.0.1:1/never"
+    monkeypatch.setattr(st, "_ANSWERED", {url} if answered else set())
+    calls = []
+
+    def connect(u: str, *args: object) -> object:
+        calls.append(u)
+        if len(calls) < 3:
+            raise sqlalchemy.exc.OperationalError("connect", {}, Exception("connection refused"))
+        raise KeyError("stop here: the storage answered")
+
+    monkeypatch.setattr(st, "_rdb_storage", connect)
+    monkeypatch.setattr(st.time, "sleep", lambda s: None)
+    with pytest.raises(InputError, match="reachable optuna storage" if not answered else "hold the optuna study"):
+        st.open_study("s", 2, storage=url, create=False)
+    assert len(calls) == attempts
+
+
+def test_stale_temporaries_of_a_killed_writer_are_swept_by_the_next_run(work: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A ``pareto`` killed by SIGKILL or SIGTERM mid-write leaves ``.front.<pid>.tmp.json`` and the
+    like in the results folder; the next run writing that set removes them (before: they stayed for
+    good). Only our own names of the set's files, of a process that is no longer alive: a live
+    process's temporary (pid 1), a name with another shape and a user's file stay."""
+    import signal
+    import textwrap
+
+    monkeypatch.chdir(work)
+    folder = work / "results" / "default"
+    # a real writer killed mid-set: its temporaries of front.json and front.csv are left
+    script = textwrap.dedent(f"""
+        import os, signal
+        from pathlib import Path
+        from mounttune.report.files import write_set
+        def die(tmp):
+            os.kill(os.getpid(), signal.SIGKILL)
+        folder = Path({str(folder)!r})
+        write_set({{folder / "front.json": lambda t: t.write_text("half"), folder / "front.csv": lambda t: t.write_text("x"),
+                    folder / "decision.json": die}}, "--out")
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    stale = sorted(p.name for p in folder.glob(".*.tmp.*"))
+    assert len(stale) == 2 and all(n.startswith(".front.") for n in stale), stale  # front.json, front.csv (killed writing decision.json)
+    kept = [folder / ".front.1.tmp.json", folder / ".front.x1.tmp.json", folder / "front.tmp.json", folder / ".notes.123456789.tmp.txt"]
+    for p in kept:
+        p.write_text("not a stale temporary of this set\n")
+    assert main(["pareto", "--points", "5", "--no-plot"]) == 0
+    capsys.readouterr()
+    left = sorted(p.name for p in folder.glob("*tmp*"))
+    assert left == sorted(p.name for p in kept), left

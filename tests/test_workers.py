@@ -688,3 +688,25 @@ def test_enqueued_trials_are_evaluated_first_with_their_fixed_parameters(tmp_pat
         assert set(t.params) == {"k3", "c3"} and all(bounds[n][0] <= x <= bounds[n][1] for n, x in t.params.items())
     i = [tuple(x) for x in front.candidates.X].index((12345.0, 678.0))  # evaluated at the fixed design
     assert np.allclose(front.candidates.F[i], p.evaluate(np.array([[12345.0, 678.0]])).F[0], rtol=1e-12)
+
+
+# ----- the total of several workers (issue 22 item 5) -------------------------------------------------
+@pytest.mark.parametrize(("store", "workers", "total", "batch"), [("journal", 4, 60, 40), ("sqlite", 3, 12, 10)])
+def test_workers_started_together_hold_the_total_at_any_batch_size(tmp_path: Path, store: str, workers: int, total: int, batch: int) -> None:
+    """``--total-trials N`` with several workers, each batch larger than what the others leave
+    missing: the journal ends with exactly N complete trials (count and claim under one lock), a
+    database with at most N + workers − 1 (each new trial is created only while fewer than N are
+    complete or in flight). Before, every worker asked its whole first batch: 4 × 40 = 160 of 60."""
+    extra = [] if store == "journal" else ["--storage", f"sqlite:///{tmp_path / 'study.db'}"]
+    assert study_cli(tmp_path, "create", str(DEFAULT), *extra).returncode == 0
+    work = ["study", "work", str(DEFAULT), "--total-trials", str(total), "--batch", str(batch), *extra]
+    procs = [subprocess.Popen(CMD + work + ["--worker", str(i)], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV) for i in range(workers)]
+    for p in procs:
+        _, err = p.communicate(timeout=240)
+        assert p.returncode == 0, err
+    status = json.loads(study_cli(tmp_path, "status", str(DEFAULT), "--json", *extra).stdout)
+    assert status["running"] == 0 and status["waiting"] == 0, status
+    if store == "journal":
+        assert status["complete"] == total, status
+    else:
+        assert total <= status["complete"] <= total + workers - 1, status

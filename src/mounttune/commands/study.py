@@ -8,7 +8,7 @@
 * ``work --total-trials N [--batch B]`` runs until the study holds N complete trials — any number of
   processes on any number of machines (see :mod:`mounttune.optimizers.optuna` for how they share it);
   a progress bar on a terminal.
-* ``status [--json]`` prints ``{"complete", "running", "failed", "pruned", "waiting", "workers_seen", "best"}``.
+* ``status [--json]`` prints ``{"complete", "running", "failed", "pruned", "waiting", "workers_seen", "total_rule", "best"}`` (``total_rule``: how closely ``work --total-trials`` holds its total).
 * ``export [--out DIR]`` writes the front (``front.json``, ``decision.json``, ``front.csv``, as ``mounttune pareto``; the report's
   limit front is computed first; if it fails the report says so and one warning line is printed) and
   every trial (``trials.csv``, ``trials.json``).
@@ -58,6 +58,10 @@ __all__ = ["ACTIONS", "add_arguments", "definition", "run"]
 
 ACTIONS = ("create", "work", "status", "export")
 ATTR = "mounttune."  # prefix of mounttune's study attributes
+TOTAL_RULE = (
+    "with several workers the study ends with exactly N complete trials on the journal, "
+    "at most N + workers - 1 on a database (workers that check at the same moment add one each)"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -73,7 +77,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         p.add_argument("study", help="study file (TOML)")
         p.add_argument("--storage", help="optuna storage URL (default: the journal file results/<study>/optuna.journal)")
         if action == "work":
-            p.add_argument("--total-trials", type=int, help="complete trials the study must hold (default: the study's optuna trials)")
+            p.add_argument(
+                "--total-trials",
+                type=int,
+                help=f"complete trials the study must hold (default: the study's optuna trials); {TOTAL_RULE}",
+            )
             p.add_argument("--batch", type=int, help="trials asked and evaluated together (default: the study's)")
             p.add_argument("--seed", type=int, help="override the study's seed")
             p.add_argument("--worker", type=int, default=None, help="this worker's index (≥ 0): its sampler seed is seed + 7919·index")
@@ -94,12 +102,19 @@ def definition(study: Study) -> dict[str, Any]:
         "objectives": list(study.objectives),
         "constraints": {c.name: c.as_dict() for c in study.constraints},
         "variables": {v.name: v.as_dict() for v in study.variables},
+        # the mount's layout and coefficients (None: the car's own spring and damper), and every file
+        # the study reads besides itself with the sha256 of its contents: another mount, vehicle or
+        # road profile is another problem even where every number above is the same
+        "mount": None if getattr(study.car, "mount", None) is None else study.car.mount.table(),
+        "files": {f.field: {"path": f.path, "sha256": f.sha256} for f in study.inputs},
     }
 
 
 def _differences(stored: dict[str, Any], new: dict[str, Any]) -> list[str]:
     out = []
-    for key in ("objectives", "constraints", "variables", "car", "road"):
+    for key in ("objectives", "constraints", "variables", "car", "road", "mount", "files"):
+        if key in ("mount", "files") and key not in stored:
+            continue  # a study created before mounttune stored them
         a, b = stored.get(key), json.loads(json.dumps(new[key]))
         if a == b:
             continue
@@ -121,6 +136,16 @@ def _check(stored: StoredStudy, study: Study, path: Path) -> None:
     attrs = stored.study.user_attrs
     if ATTR + "definition" not in attrs:
         raise InputError("study", str(path), f"be created in its storage first with `mounttune study create {path}` (the study {study.name!r} there was not)")
+    stored_files = attrs[ATTR + "definition"].get("files", {})
+    for f in study.inputs:  # the one case that mixes two problems' trials while every number reads the same
+        was = stored_files.get(f.field)
+        if was is not None and was.get("path") == f.path and was.get("sha256") != f.sha256:
+            raise InputError(
+                f.field,
+                f.path,
+                f"have the contents the stored study {study.name!r} was created with (sha256 {str(was.get('sha256'))[:12]}, "
+                f"now {f.sha256[:12]}): its trials are of the other file's problem; give the study another name for this one",
+            )
     diff = _differences(attrs[ATTR + "definition"], definition(study))
     if diff:
         raise InputError(
@@ -246,6 +271,7 @@ def _status(args: argparse.Namespace, study: Study, path: Path) -> int:
     front = stored_front(problem, stored.study, {"study_name": study.name, "storage": stored.where})
     out: dict[str, Any] = {"study": study.name, "storage": stored.where, **_counts(stored)}
     out["workers_seen"] = sum(k.startswith(WORKER_ATTR) for k in stored.study.user_attrs)
+    out["total_rule"] = f"study work --total-trials N: {TOTAL_RULE}"
     best: dict[str, Any] = {}
     for j, o in enumerate(study.objectives):
         if front.empty:
@@ -260,6 +286,7 @@ def _status(args: argparse.Namespace, study: Study, path: Path) -> int:
     rows = [[k, out[k]] for k in ("complete", "running", "failed", "pruned", "waiting", "workers_seen")]
     print(f"study {study.name!r} in {stored.where}")
     print(format_table(["trials", "count"], rows))
+    print(out["total_rule"])
     if not front.empty:
         brow = [[f"best {o}", b["value"], b["unit"], *(b[v] for v in front.variables)] for o, b in best.items() if b]
         print(f"\nfront: {len(front)} designs")

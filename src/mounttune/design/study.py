@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -77,6 +77,7 @@ from .tables.metrics import (
 )
 from .tables.optimizer import parse_optimizer
 from .tables.report import DEFAULT_TOLERANCE, parse_report_tolerance  # noqa: F401 (DEFAULT_TOLERANCE: report/compare.py)
+from .inputs import InputFile, recording
 from .robust import RobustSpec
 from .tables.events import event_metric_names, parse_events
 from .tables.robust import parse_robust
@@ -184,6 +185,8 @@ class Study:
     robust: RobustSpec | None = None
     # the [[events]] tables: transient events whose peaks are metrics <event>.<quantity>
     events: tuple[Event, ...] = ()
+    # the files the study read besides itself (mount, vehicle, road profiles), with their contents' sha256
+    inputs: tuple[InputFile, ...] = ()
 
     @property
     def model(self) -> str:
@@ -286,6 +289,12 @@ def parse_study(data: Mapping[str, Any], default_name: str = "study", path: Path
     ...
     mounttune.errors.InputError: objectives must be one of contact_force, ..., got 'nonsense'
     """
+    with recording() as inputs:  # the files it reads besides itself, with their contents' sha256
+        study = _parse_study(data, default_name, path)
+    return replace(study, inputs=tuple(inputs))
+
+
+def _parse_study(data: Mapping[str, Any], default_name: str, path: Path | None) -> Study:
     keys("study", data, TOP_KEYS)
     name = check_name("name", data.get("name", default_name))
     description = string("description", data.get("description", ""))

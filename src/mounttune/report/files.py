@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import glob
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Mapping
@@ -142,6 +143,41 @@ def temporary_path(path: Path) -> Path:
     return path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # another user's process (EPERM): alive
+        return True
+    return True
+
+
+def sweep_stale_temporaries(targets: Iterable[Path]) -> list[Path]:
+    """Remove the temporaries (:func:`temporary_path`) of ``targets`` that a writer killed by SIGKILL
+    or SIGTERM left behind: only files named exactly ``.<stem>.<pid>.tmp<suffix>`` for a target of
+    this set, whose ``pid`` is not this process and is not a live process of this machine; the
+    removed paths."""
+    removed = []
+    for target in targets:
+        target = Path(target)
+        prefix, end = f".{target.stem}.", f".tmp{target.suffix}"
+        try:
+            names = [q for q in target.parent.glob(f".{glob.escape(target.stem)}.*.tmp{glob.escape(target.suffix)}")]
+        except OSError:
+            continue
+        for q in names:
+            pid = q.name[len(prefix): len(q.name) - len(end)]
+            if not pid.isdigit() or int(pid) == os.getpid() or _alive(int(pid)) or not q.is_file() or q.is_symlink():
+                continue
+            try:
+                q.unlink()
+                removed.append(q)
+            except OSError:
+                pass
+    return removed
+
+
 def _make_parents(paths: Iterable[Path]) -> list[Path]:
     """Create the missing folders of ``paths``; return those created, deepest first."""
     made: list[Path] = []
@@ -190,6 +226,7 @@ def write_set(
     current = targets[0] if targets else Path(".")
     try:
         made = _make_parents(targets)
+        sweep_stale_temporaries(targets)  # a writer killed mid-set (SIGKILL, SIGTERM) left these
         for target, write in zip(targets, writers.values()):
             current = target
             tmp = temporary_path(target)

@@ -14,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from ..inputs import note_input
 from ...errors import InputError
 from ...metrics.vehicle_exact import TRACKS
 from ...models.mounts import Mount, mount_from_table
@@ -47,6 +48,7 @@ def _mount(value: Any, path: Path | None) -> tuple[Mount, str]:
     except (OSError, UnicodeDecodeError) as exc:
         why = exc.strerror if isinstance(exc, OSError) else "not UTF-8"
         raise InputError("car.mount", value, f"name a readable mount file relative to the study file ({file}: {why})") from None
+    note_input("car.mount", value, file)
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -142,6 +144,7 @@ def parse_vehicle_car(t: dict[str, Any], path: Path | None) -> tuple[QuarterCar,
             spec = load_vehicle(file, motor)
         except InputError as exc:
             raise InputError(f"car.vehicle = {name!r}: {exc.field}", exc.value, exc.rule) from None
+        note_input("car.vehicle", name, file)
         label = f"vehicle file {name}"
     else:
         raise InputError("car.vehicle", name, "be " + ", ".join(PRESET_NOTES) + " or a vehicle file (.toml, relative to the study file)")

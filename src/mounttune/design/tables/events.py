@@ -18,6 +18,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ..inputs import note_input
 from ...errors import InputError
 from ...models.nonsmooth import NonSmooth
 from ...road.profiles import Jump, MeasuredRoad, Pothole
@@ -103,6 +104,7 @@ def parse_events(value: Any, path: Path | None, rattle_space: float | None, moto
             if not csv.is_absolute() and path is not None:
                 csv = path.parent / csv
             road = MeasuredRoad.from_csv(csv)
+            note_input(f"{where}.road", kind, csv)
         else:
             raise InputError(f"{where}.road", kind, "be jump, pothole or a CSV profile (a path ending in .csv)")
         speed = number(f"{where}.speed", t["speed"], positive=True)

@@ -19,10 +19,13 @@ of an earlier definition (``mounttune study`` names studies itself and compares 
 Many workers (processes on one or many machines) may run one study at once:
 
 * before each batch a worker counts the study's COMPLETE and in-flight (RUNNING) trials and asks
-  only what is missing, so the study ends with ``trials`` complete ones; two workers that count at
-  the same moment may both ask the last batch — the overshoot is at most one batch per other worker;
-  a worker stops only when the study holds ``trials`` complete trials (it waits for others' in-flight
-  trials, which may still fail);
+  only what is missing. On the journal the count and the publication of the batch (``.pending``)
+  happen under one lock (``<journal>.workers/.claim``), so no two workers ask the same missing
+  trials: the study ends with exactly ``trials`` complete ones, at any batch size. A database has no
+  such lock: each new trial is created only after a ``COUNT`` of the complete and in-flight trials
+  finds fewer than ``trials``, so workers that check at the same moment each add at most one: the
+  study ends with at most ``trials`` + workers − 1. A worker stops only when the study holds
+  ``trials`` complete trials (it waits for others' in-flight trials, which may still fail);
 * dead workers are found without touching live ones' trials. On a database (:class:`optuna.storages.RDBStorage`)
   through optuna's heartbeats (``heartbeat_interval``, ``grace_period``): a trial whose worker stopped
   beating is failed by :func:`optuna.storages.fail_stale_trials` and retried by

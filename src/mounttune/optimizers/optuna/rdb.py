@@ -53,3 +53,17 @@ def _rdb_storage(url: str, heartbeat_interval: int, grace_period: int) -> Any:
                 raise
             time.sleep(rng.uniform(0.05, 0.3) * (attempt + 1))
     raise AssertionError("unreachable")
+
+
+def _claimed(storage: Any, study_id: int) -> int:
+    """The study's trials that are complete or will be (RUNNING, WAITING) on a database: one
+    ``COUNT`` query, so that a worker can check it before each trial it creates (optuna's
+    ``get_n_trials`` reads every unfinished trial back instead)."""
+    import sqlalchemy as sa
+    from optuna.storages._rdb.models import TrialModel
+    from optuna.trial import TrialState
+
+    states = [TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING]
+    query = sa.select(sa.func.count(TrialModel.trial_id)).where(TrialModel.study_id == study_id, TrialModel.state.in_(states))
+    with storage.engine.connect() as connection:
+        return int(connection.execute(query).scalar_one())

@@ -16,6 +16,9 @@ from .rdb import OPEN_WINDOW, _is_transient, _rdb_storage
 from .settings import GRACE_PERIOD_S, HEARTBEAT_INTERVAL_S, JOURNAL
 
 
+_ANSWERED: set[str] = set()  # database storages that answered this process: worth retrying when refused
+
+
 @dataclass
 class StoredStudy:
     """An open optuna study and how it is stored: ``kind`` is ``journal``, ``rdb`` or ``memory``."""
@@ -78,6 +81,15 @@ def open_study(
         field_name, where, kind = "optuna journal", str(journal), "journal"
     else:
         field_name, where, kind = "optuna storage", "in-memory", "memory"
+    if journal is not None and not create:
+        # a study that must exist: refused before anything is created (no folder, journal or lock left)
+        if journal.exists() and not journal.is_file():
+            raise InputError(field_name, where, "be an optuna journal file, not a folder or special file")
+        if not journal.is_file() or journal.stat().st_size == 0:
+            raise InputError(field_name, where, f"hold the optuna study {name!r} (create it with `mounttune study create`)")
+    flock = Path(str(journal) + ".flock") if journal is not None else None
+    flock_was_there = flock is None or flock.exists()
+
     def connect() -> tuple[Any, Any, Any]:
         backend = None
         if storage:
@@ -112,9 +124,41 @@ def open_study(
         return study, store, backend
 
     try:
-        # a database server that is restarting refuses connections for a moment: retry for OPEN_WINDOW s;
-        # an SQLite file has no server to restart: only its lock is worth waiting for (another worker
-        # writing), a file that cannot be opened is refused at once (no 60 s wait to say so)
+        return _opened(name, where, kind, journal, grace_period, connect, storage, create, field_name)
+    except BaseException:
+        if not flock_was_there and flock is not None:
+            _remove_own_lock(flock)  # refused: the lock file this call made goes too
+        raise
+
+
+def _remove_own_lock(flock: Path) -> None:
+    """Remove the journal's lock file that a refused open created, unless someone holds it."""
+    import fcntl
+    import os
+
+    try:
+        fd = os.open(flock, os.O_RDWR)
+    except OSError:
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        flock.unlink()
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _opened(
+    name: str, where: str, kind: str, journal: Path | None, grace_period: int, connect: Callable[[], tuple[Any, Any, Any]],
+    storage: str | None, create: bool, field_name: str,
+) -> StoredStudy:
+    """``connect()`` with the retries and refusals of :func:`open_study`."""
+    try:
+        # a database server that is restarting refuses connections for a moment: a storage that
+        # answered this process before is retried for OPEN_WINDOW s; one never reached is refused at
+        # once (an unreachable server, a wrong port: no 60 s wait to say so). An SQLite file has no
+        # server to restart: only its lock is worth waiting for (another worker writing)
         sqlite = str(storage).lower().startswith("sqlite")
         deadline, delay = time.monotonic() + OPEN_WINDOW, 0.05
         while True:
@@ -124,7 +168,7 @@ def open_study(
             except Exception as exc:
                 if kind != "rdb" or not _is_transient(exc) or time.monotonic() > deadline:
                     raise
-                if sqlite and "locked" not in str(exc):
+                if "locked" not in str(exc) if sqlite else storage not in _ANSWERED:
                     raise
                 time.sleep(delay * random.uniform(0.5, 1.5))
                 delay = min(2 * delay, 2.0)
@@ -136,4 +180,6 @@ def open_study(
         raise InputError(field_name, where, f"be a readable optuna storage (KeyError: {exc})") from None
     except _storage_errors() as exc:
         raise InputError(field_name, where, f"be a reachable optuna storage ({type(exc).__name__}: {exc})") from None
+    if storage:
+        _ANSWERED.add(storage)
     return StoredStudy(study, store, where, kind, journal, grace_period, backend)

@@ -21,6 +21,7 @@ from ..contract import Problem, Progress
 from ..front import Front
 from .heartbeat import _Heartbeats, _sweep
 from .mirror import _Mirror
+from .rdb import _claimed
 from .retry import _Retry
 from .samplers import _distributions, _sampler
 from .settings import (
@@ -258,27 +259,37 @@ def run(
             while stop_after is None or new < stop_after:
                 if signals.signum is not None:
                     break
-                missing = trials - done - running
+                # the rule (module docstring): on the journal and in memory a batch whose evaluation is
+                # expected well under the heartbeat interval is written once evaluated, each trial one
+                # finished record; the first batch of a run, any after a slow one and every batch on a
+                # database take the RUNNING protocol
+                whole = stored.kind != "rdb" and eval_s is not None and eval_s < fast_limit
+                # the journal: counted and published under the workers' claim lock, so that no two
+                # workers ask the same missing trials (the total holds exactly, at any batch size)
+                with workers.claim() if workers is not None else contextlib.nullcontext():
+                    if workers is not None:
+                        done, running, total = retry(counts)
+                    missing = trials - done - running
+                    k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)
+                    if k > 0 and workers is not None:  # in flight for other workers' counts from now on
+                        workers.pending(k)
                 if missing <= 0:
                     if done >= trials:
                         break
                     time.sleep(0.1)  # others' in-flight trials may still fail: wait for them
                     done, running, total = retry(counts)
                     continue
-                k = min(batch, missing) if stop_after is None else min(batch, missing, stop_after - new)
-                # the rule (module docstring): on the journal and in memory a batch whose evaluation is
-                # expected well under the heartbeat interval is written once evaluated, each trial one
-                # finished record; the first batch of a run, any after a slow one and every batch on a
-                # database take the RUNNING protocol
-                whole = stored.kind != "rdb" and eval_s is not None and eval_s < fast_limit
-                if whole and workers is not None:  # in flight for other workers' counts from now on (drawing takes longest)
-                    workers.pending(k)
                 # (storage id or None: stored once evaluated, parameters, the sampler's attributes, the draw in the copy)
                 asked: list[tuple[int | None, dict[str, float], dict[str, Any], int | None]] = []
                 mirror.sync(seen)
                 started = _dt.datetime.now()
                 for _ in range(k):
                     got = retry(pop_waiting) if waiting else None
+                    # a database has no claim lock: each new trial is created only while the study
+                    # holds fewer than its total complete or to be (one COUNT), so workers that check
+                    # at the same moment overshoot by at most one trial each (workers − 1 in all)
+                    if got is None and stored.kind == "rdb" and retry(lambda: _claimed(storage, study_id)) >= trials:
+                        break
                     if got is None:
                         params, attrs = mirror.draw()
                         if whole:  # stored only once evaluated
@@ -293,10 +304,16 @@ def run(
                     inflight[got[0]] = got[1]
                     if workers is not None:
                         numbers[got[0]] = int(storage.get_trial_number_from_id(got[0]))
+                if not asked:  # the database's total was reached by others meanwhile: wait for their trials
+                    time.sleep(0.1)
+                    done, running, total = retry(counts)
+                    continue
                 # listed once per batch: a trial asked but not yet listed is left alone by other live
                 # workers for a grace period, and the batch is asked in milliseconds
                 if workers is not None:
                     workers.own(set(numbers.values()))
+                    if not whole:  # its trials are RUNNING in the journal now: counted as such
+                        workers.pending(0)
                 if on_batch is not None:
                     on_batch(len(asked))
                 X = np.array([[xs[v.name] for v in problem.variables] for _, xs, _, _ in asked]).reshape(len(asked), len(problem.variables))
@@ -326,7 +343,7 @@ def run(
                     stored.add_finished(finished)
                 if workers is not None:  # after the append: a count in between counts them twice, never not at all
                     workers.pending(0)
-                new += k
+                new += len(asked)
                 if workers is not None:
                     workers.own(set(numbers.values()))
                 if failed_in_row >= cap:

@@ -8,6 +8,7 @@ import fcntl
 import os
 import socket
 import uuid
+from collections.abc import Iterator
 from pathlib import Path
 
 
@@ -15,7 +16,11 @@ class _JournalWorkers:
     """The live workers of a journal: each holds ``flock`` on ``<dir>/<id>.lock`` while it lives,
     lists its in-flight trial numbers in ``<dir>/<id>.trials`` and the number of its whole-trial
     draws being evaluated (not in the journal yet) in ``<dir>/<id>.pending`` (both replaced
-    atomically): other workers count those as in flight, so that they do not ask them again."""
+    atomically): other workers count those as in flight, so that they do not ask them again.
+
+    A worker counts the study and publishes what it will ask holding the lock ``<dir>/.claim``
+    (:meth:`claim`), so that no two workers ever ask the same missing trials: the journal's study
+    ends with exactly its total, at any batch size."""
 
     def __init__(self, journal: Path) -> None:
         self.dir = Path(str(journal) + ".workers")
@@ -38,6 +43,16 @@ class _JournalWorkers:
         tmp = self.dir / f".{self.id}.trials.tmp"
         tmp.write_text(" ".join(map(str, sorted(numbers))))
         os.replace(tmp, self._list)
+
+    @contextlib.contextmanager
+    def claim(self) -> Iterator[None]:
+        """Held while this worker counts the study and publishes its next batch (:meth:`pending`)."""
+        fd = os.open(self.dir / ".claim", os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)  # released by the kernel however its holder dies
+            yield
+        finally:
+            os.close(fd)
 
     def pending(self, count: int) -> None:
         """Publish ``count`` draws being evaluated, stored only once evaluated (0: none)."""

@@ -467,6 +467,16 @@ def _setup_layout_changed(work: Path) -> None:
     study.write_text(study.read_text().replace('layout = "inerter-series"', 'layout = "inerter-parallel"'))
 
 
+BUMP = "distance,height\n0,0\n5,0\n5.5,0.05\n6,0\n30,0\n"
+
+
+def _setup_event_profile_changed(work: Path) -> None:
+    (work / "bump.csv").write_text(BUMP)
+    (work / "ev.toml").write_text(DEFAULT.read_text() + '\n[[events]]\nname = "bump"\nroad = "bump.csv"\nspeed = 20.0\n')
+    assert main(["study", "create", "ev.toml"]) == 0
+    (work / "bump.csv").write_text(BUMP.replace("5.5,0.05", "5.5,0.08"))  # a higher bump
+
+
 def _setup_journal(content: bytes | None) -> Callable[[Path], None]:
     def setup(work: Path) -> None:
         journal = work / "results" / "default" / "optuna.journal"
@@ -490,6 +500,7 @@ STORE_FAULTS: list[tuple[str, Callable[[Path], None], str, str]] = [
     ("mount file changed, status", _setup_mount_file_changed, "study status rubber.toml", "car.mount must have the contents"),
     ("mount file changed, export", _setup_mount_file_changed, "study export rubber.toml", "got 'data/rubber-mount.toml'"),
     ("mount file comment", _setup_mount_comment_changed, "study work rubber.toml --total-trials 2", "car.mount must have the contents"),
+    ("event profile changed", _setup_event_profile_changed, "study status ev.toml", "events[0].road must have the contents the stored study 'default'"),
     ("layout changed, same b3", _setup_layout_changed, "study work inerter.toml --total-trials 2", "these differ: mount (layout)"),
     # something written although refused
     ("never created: work", _no_setup, "study work studies/default.toml --total-trials 2", "optuna journal must hold the optuna study 'default'"),
@@ -497,6 +508,8 @@ STORE_FAULTS: list[tuple[str, Callable[[Path], None], str, str]] = [
     ("never created: export", _no_setup, "study export studies/default.toml", "optuna journal must hold the optuna study 'default'"),
     ("journal is a folder", _setup_journal(None), "study status studies/default.toml", "must be an optuna journal file, not a folder"),
     ("journal is garbage", _setup_journal(b"garbage\nmore garbage\n"), "study status studies/default.toml", "must be an undamaged optuna journal"),
+    ("journal is one line of garbage", _setup_journal(b"garbage\n"), "study status studies/default.toml", "optuna journal must be an optuna journal (it holds no JSON record"),
+    ("journal is garbage, no newline", _setup_journal(b"garbage"), "study work studies/default.toml", "it holds no JSON record"),
     ("journal is foreign JSON", _setup_journal(b'{"foo": 1}\n'), "study work studies/default.toml", "optuna journal must hold the optuna study"),
     # slow refusals: a database never reached is refused at its first refusal
     ("unreachable postgresql", _no_setup, f"study status studies/default.toml --storage {UNREACHABLE_PG}",
@@ -583,3 +596,26 @@ def test_stale_temporaries_of_a_killed_writer_are_swept_by_the_next_run(work: Pa
     capsys.readouterr()
     left = sorted(p.name for p in folder.glob("*tmp*"))
     assert left == sorted(p.name for p in kept), left
+
+
+def test_a_study_records_every_file_it_reads_with_its_contents_sha256(tmp_path: Path) -> None:
+    """The mount file, the vehicle file and an event's road profile, each with the field that names
+    it as the study file writes it and the sha256 of its bytes (computed here with hashlib)."""
+    (tmp_path / "bump.csv").write_text(BUMP)
+    (tmp_path / "v.toml").write_text('[vehicle]\npreset = "small-ev"\n')
+    vehicle = (ROOT / "studies" / "vehicle.toml").read_text()
+    assert 'vehicle = "small-ev"' in vehicle
+    (tmp_path / "veh.toml").write_text(vehicle.replace('vehicle = "small-ev"', 'vehicle = "v.toml"'))
+    (tmp_path / "ev.toml").write_text(DEFAULT.read_text() + '\n[[events]]\nname = "bump"\nroad = "bump.csv"\nspeed = 20.0\n')
+
+    def sha(p: Path) -> str:
+        return hashlib.sha256(p.read_bytes()).hexdigest()
+
+    got = {s: [(f.field, f.path, f.sha256) for f in load_study(p).inputs] for s, p in
+           [("rubber", RUBBER), ("vehicle", tmp_path / "veh.toml"), ("event", tmp_path / "ev.toml"), ("default", DEFAULT)]}
+    assert got == {
+        "rubber": [("car.mount", "data/rubber-mount.toml", sha(ROOT / "studies" / "data" / "rubber-mount.toml"))],
+        "vehicle": [("car.vehicle", "v.toml", sha(tmp_path / "v.toml"))],
+        "event": [("events[0].road", "bump.csv", sha(tmp_path / "bump.csv"))],
+        "default": [],
+    }

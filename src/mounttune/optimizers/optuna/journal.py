@@ -47,6 +47,8 @@ def repair_journal(path: Path, warn: Callable[[str], None] = _warn) -> int:
             f"restore a backup, or keep the first {i} records with `head -n {i}` if they are all you need)",
         )
     keep = lines[:-1] if bad else lines
+    if not keep and not data.lstrip().startswith(b"{"):  # not a journal cut in its first record: refused, left as it is
+        raise InputError("optuna journal", str(path), "be an optuna journal (it holds no JSON record: move it away or remove it)")
     if not tail and not bad:
         return len(lines)
     stamp = _dt.datetime.now().strftime("%Y%m%dT%H%M%S")

@@ -80,6 +80,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             p.add_argument(
                 "--total-trials",
                 type=int,
+                metavar="N",
                 help=f"complete trials the study must hold (default: the study's optuna trials); {TOTAL_RULE}",
             )
             p.add_argument("--batch", type=int, help="trials asked and evaluated together (default: the study's)")

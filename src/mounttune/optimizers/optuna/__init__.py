@@ -38,7 +38,9 @@ Many workers (processes on one or many machines) may run one study at once:
   between ask and listing, or left by an older mounttune) is failed once older than the grace period;
 * a tell on a trial another worker already closed is skipped (``skip_if_finished``), never an error;
 * a storage that stops answering (a database restart) is retried with exponential backoff for up to
-  :data:`RETRY_WINDOW_S` seconds; trials evaluated meanwhile are told once it is back;
+  :data:`RETRY_WINDOW_S` seconds; trials evaluated meanwhile are told once it is back; opening a
+  database retries a refused connection (for :data:`OPEN_WINDOW` s) only when that database answered
+  this process before: one never reached is refused at once;
 * SIGINT and SIGTERM stop a worker after its current batch (a second signal stops at once): its
   evaluated trials are stored or told, the others are told FAIL, none is left RUNNING; :class:`Interrupted`
   (a :class:`KeyboardInterrupt`) is raised afterwards with the signal's number.

@@ -19,10 +19,13 @@ of an earlier definition (``mounttune study`` names studies itself and compares 
 Many workers (processes on one or many machines) may run one study at once:
 
 * before each batch a worker counts the study's COMPLETE and in-flight (RUNNING) trials and asks
-  only what is missing, so the study ends with ``trials`` complete ones; two workers that count at
-  the same moment may both ask the last batch — the overshoot is at most one batch per other worker;
-  a worker stops only when the study holds ``trials`` complete trials (it waits for others' in-flight
-  trials, which may still fail);
+  only what is missing. On the journal the count and the publication of the batch (``.pending``)
+  happen under one lock (``<journal>.workers/.claim``), so no two workers ask the same missing
+  trials: the study ends with exactly ``trials`` complete ones, at any batch size. A database has no
+  such lock: each new trial is created only after a ``COUNT`` of the complete and in-flight trials
+  finds fewer than ``trials``, so workers that check at the same moment each add at most one: the
+  study ends with at most ``trials`` + workers − 1. A worker stops only when the study holds
+  ``trials`` complete trials (it waits for others' in-flight trials, which may still fail);
 * dead workers are found without touching live ones' trials. On a database (:class:`optuna.storages.RDBStorage`)
   through optuna's heartbeats (``heartbeat_interval``, ``grace_period``): a trial whose worker stopped
   beating is failed by :func:`optuna.storages.fail_stale_trials` and retried by
@@ -35,7 +38,9 @@ Many workers (processes on one or many machines) may run one study at once:
   between ask and listing, or left by an older mounttune) is failed once older than the grace period;
 * a tell on a trial another worker already closed is skipped (``skip_if_finished``), never an error;
 * a storage that stops answering (a database restart) is retried with exponential backoff for up to
-  :data:`RETRY_WINDOW_S` seconds; trials evaluated meanwhile are told once it is back;
+  :data:`RETRY_WINDOW_S` seconds; trials evaluated meanwhile are told once it is back; opening a
+  database retries a refused connection (for :data:`OPEN_WINDOW` s) only when that database answered
+  this process before: one never reached is refused at once;
 * SIGINT and SIGTERM stop a worker after its current batch (a second signal stops at once): its
   evaluated trials are stored or told, the others are told FAIL, none is left RUNNING; :class:`Interrupted`
   (a :class:`KeyboardInterrupt`) is raised afterwards with the signal's number.

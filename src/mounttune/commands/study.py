@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..design.study import Study, load_study
+from ..design.study import SEED_LIMIT, Study, check_seed, load_study
 from ..design.robust import review_robust_study
 from ..design.vehicle_problem import problem_for
 from ..errors import InputError
@@ -76,7 +76,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             p.add_argument("--total-trials", type=int, help="complete trials the study must hold (default: the study's optuna trials)")
             p.add_argument("--batch", type=int, help="trials asked and evaluated together (default: the study's)")
             p.add_argument("--seed", type=int, help="override the study's seed")
-            p.add_argument("--worker", type=int, default=None, help="this worker's index (≥ 0): its sampler seed is seed + 7919·index")
+            p.add_argument("--worker", type=int, default=None, help="this worker's index (≥ 0): its sampler seed is seed + trials stored + 7919·index, modulo 2**32")
         if action in ("status", "create"):
             p.add_argument("--json", action="store_true", help="print JSON")
         if action == "export":
@@ -190,6 +190,11 @@ def _progress() -> tuple[Callable[[int, int], None] | None, Callable[[], None]]:
 
 
 def _work(args: argparse.Namespace, study: Study, path: Path) -> int:
+    # checked before the storage is opened; the sampler's seed moves on modulo 2**32 (optuna worker)
+    if args.seed is not None:
+        check_seed("--seed", args.seed)
+    if args.worker is not None and not 0 <= args.worker < SEED_LIMIT:
+        raise InputError("--worker", args.worker, "be an integer with 0 <= worker < 2**32")
     _check(_open(args, study, create=False), study, path)
     base = study.optimizer_settings("optuna")
     assert isinstance(base, OptunaSettings)
@@ -200,8 +205,6 @@ def _work(args: argparse.Namespace, study: Study, path: Path) -> int:
     if args.batch is not None:
         changes["batch"] = args.batch
     settings = base.replace(names, **changes)
-    if args.worker is not None and args.worker < 0:
-        raise InputError("--worker", args.worker, "be an integer >= 0")
     seed = study.seed if args.seed is None else args.seed
     progress, close = _progress()
     field = "--storage" if args.storage else "optuna journal"

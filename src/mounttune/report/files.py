@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "atomic_write_text",
+    "plain_text",
     "check_output_dir",
     "check_output_file",
     "NAME_MAX",
@@ -222,6 +223,18 @@ def atomic_write_text(path: str | Path, text: str, field: str = "output file") -
     path = Path(path)
     write_set({path: lambda tmp: tmp.write_text(text, encoding="utf-8")}, field)
     return path
+
+
+def plain_text(text: str) -> str:
+    """``text`` (a user's design, baseline, study or file name) for a matplotlib label, shown as written.
+
+    matplotlib reads a string with an even number of unescaped ``$`` as mathtext (``$\\alpha$``
+    becomes α, ``$\\foo$`` fails to draw); every ``$`` escaped as ``\\$`` is drawn as ``$``.
+
+    >>> plain_text("$\\alpha$ mount")
+    '\\$\\alpha\\$ mount'
+    """
+    return text.replace("$", "\\$")
 
 
 def save_figure(fig: "Figure", path: str | Path, dpi: int = 110, field: str = "output file") -> Path:

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from ..review.methods import is_rms
 from ..optimizers.front import Front
 from ..units import unit_of
-from .files import save_figure
+from .files import plain_text, save_figure
 
 __all__ = ["plot_front", "save_front_figure"]
 
@@ -67,7 +67,7 @@ def plot_front(
     for k, (name, f) in enumerate((baselines or {}).items()):
         f = np.ravel(f)
         if np.all(np.isfinite(f[[i, j]])):
-            ax.plot(f[i], f[j], markers[k % len(markers)], color=f"C{k + 2}", ms=8, label=name, mec="k")
+            ax.plot(f[i], f[j], markers[k % len(markers)], color=f"C{k + 2}", ms=8, label=plain_text(name), mec="k")
     ax.set_xlabel(_label(front.objectives[i]))
     ax.set_ylabel(_label(front.objectives[j]))
     ax.grid(True, alpha=0.3)
@@ -81,6 +81,6 @@ def save_front_figure(path: str, front: Front, baselines: Mapping[str, NDArray[n
     ax = fig.subplots()
     plot_front(front, baselines, ax=ax, knee=knee)
     if title:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(plain_text(title), fontsize=9)
     fig.tight_layout()
     save_figure(fig, path, dpi=150)

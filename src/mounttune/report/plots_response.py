@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from ..units import title as title_of
+from .files import plain_text
 
 
 class FrequencyResponse(Protocol):
@@ -40,7 +41,7 @@ def response_panel(
         ax = Figure().subplots()
     for label, fr in responses.items():
         if output in fr.amplitude:
-            ax.plot(fr.freqs_hz, fr.amplitude[output], label=label, color=COLOURS.get(label))
+            ax.plot(fr.freqs_hz, fr.amplitude[output], label=plain_text(label), color=COLOURS.get(label))
             unit = fr.units[output]
     ax.set_title(title_of(output), fontsize=9)
     ax.set_xlabel("road frequency (Hz)")
@@ -64,6 +65,6 @@ def response_figure(
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
     if title:
-        fig.suptitle(title, fontsize=10)
+        fig.suptitle(plain_text(title), fontsize=10)
     fig.tight_layout()
     return fig

@@ -12,7 +12,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..units import title, unit_of
-from .files import save_figure
+from .files import plain_text, save_figure
 
 
 class VehicleRun(Protocol):
@@ -55,7 +55,7 @@ def road_panel(run: VehicleRun, ax: Axes | None = None) -> Axes:
         ax = Figure(figsize=(7, 3)).subplots()
     ax.plot(run.result.t, run.result.road[0], lw=0.8, color="k", label="front left")
     ax.plot(run.result.t, run.result.road[2], lw=0.8, color="0.5", ls="--", label="rear left")
-    ax.set_title(f"Road: {run.road.description} at {run.speed:g} m/s", fontsize=9)
+    ax.set_title(plain_text(f"Road: {run.road.description} at {run.speed:g} m/s"), fontsize=9)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("height (m)")
     ax.grid(True, alpha=0.3)

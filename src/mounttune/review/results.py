@@ -43,6 +43,7 @@ import numpy as np
 from ..design.study import Study, parse_study, vehicle_file_named
 from ..errors import InputError
 from ..optimizers.front import Candidates, Front, Provenance
+from .front_json import check_front_json
 
 __all__ = ["CANDIDATES_FILE", "DECISION_FILE", "FORMAT", "STUDY_FILE", "Results", "load_results", "provenance_fields", "study_sha256", "input_writers",
            "INPUT_FILES", "StudyCopy", "study_copy", "VEHICLE_FILE"]
@@ -221,6 +222,8 @@ def load_results(folder: str | Path) -> Results:
         data = json.loads(fj.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InputError(str(fj), "unreadable", f"be valid JSON ({exc})") from None
+    except RecursionError:
+        raise InputError(str(fj), "unreadable", "be valid JSON nested less deeply than Python's parser allows") from None
     if not isinstance(data, dict):
         raise InputError(str(fj), type(data).__name__, "hold a JSON object")
     fmt = data.get("format")
@@ -229,14 +232,20 @@ def load_results(folder: str | Path) -> Results:
     version = data.get("mounttune_version")
     if version != __version__:
         raise InputError(f"{fj} mounttune_version", version, f"be {__version__!r}, this mounttune (rerun mounttune pareto)")
+    check_front_json(data, str(fj))  # every field a reader uses has its JSON type from here on
     sp = d / str(data.get("study_file", STUDY_FILE))
     if not sp.is_file():
         raise InputError(str(sp), "missing", "exist (mounttune pareto copies the study there)")
     raw = sp.read_bytes()
     if study_sha256(raw) != data.get("study_sha256"):
         raise InputError(f"{sp} sha256", study_sha256(raw), f"equal front.json's study_sha256 {data.get('study_sha256')!r}")
-    text = raw.decode("utf-8")
-    table = tomllib.loads(text)
+    try:
+        text = raw.decode("utf-8")
+        table = tomllib.loads(text)
+    except UnicodeDecodeError as exc:
+        raise InputError(str(sp), f"byte {exc.start}", "be UTF-8 text (a study file is TOML)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(str(sp), "unreadable", f"be valid TOML ({exc})") from None
     named = vehicle_file_named(table)
     if named is not None:
         _check_vehicle_copy(d, data, named)
@@ -289,6 +298,8 @@ def _front(d: Path, data: dict[str, Any], study: Study) -> Front:
     constraints = tuple(data.get("constraints", {}))
     if variables != study.variable_names or objectives != study.objectives:
         raise InputError(f"{d / 'front.json'} variables/objectives", f"{variables}/{objectives}", "match study.toml")
+    if constraints != tuple(c.name for c in study.constraints):
+        raise InputError(f"{d / 'front.json'} constraints", list(constraints), "name the constraints of study.toml")
     n = X.shape[0]
     if X.shape != (n, len(variables)) or F.shape != (n, len(objectives)) or C.shape != (n, len(constraints)):
         raise InputError(str(path), f"X{X.shape} F{F.shape} C{C.shape}", "match front.json's variables, objectives and constraints")

@@ -250,8 +250,10 @@ def run(
             done, running, total = retry(counts)
             resumed = done
             # the sampler's seed: the study's seed, moved on by what the storage already holds (a resumed
-            # study continues the random stream instead of replaying it) and by the worker's index
-            sampler = _sampler(sampler_name, None if seed is None else seed + total + 7919 * worker, population, space)
+            # study continues the random stream instead of replaying it) and by the worker's index, modulo
+            # 2**32 (the generators' range; 7919 is odd, so distinct workers < 2**32 get distinct seeds)
+            moved = None if seed is None else (seed + total + 7919 * worker) % 2**32
+            sampler = _sampler(sampler_name, moved, population, space)
             # every store: the sampler draws on the copy (NSGA-II reads only COMPLETE trials, TPE and
             # GP also the RUNNING ones: pending points); its draws are checked equal to optuna's own
             mirror = _Mirror(sampler, problem, pending=sampler_name != "nsga2")

@@ -19,7 +19,7 @@ from ..models.mount_fit import (
     read_mount_csv,
 )
 from ..models.mounts import mount_to_toml
-from ..report.files import atomic_write_text, save_figure
+from ..report.files import atomic_write_text, check_output_file, save_figure
 from ..report.tables import format_table, print_json
 from ._car import finite_float
 
@@ -103,7 +103,7 @@ def _plot(fit: MountFit, path: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     out = _check_output(args.out, "--out")
-    plot = _check_output(args.plot, "--plot")
+    plot = None if args.plot is None else check_output_file(args.plot, "--plot")  # a figure suffix matplotlib writes
     data_path = Path(args.data).resolve()
     for flag, path in (("--out", out), ("--plot", plot)):
         if path is not None and path.resolve() == data_path:

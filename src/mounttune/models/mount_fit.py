@@ -21,7 +21,10 @@ is scored by an exact NNLS, scipy's Lawson–Hanson, which is ~100× faster than
 these ~20-column problems). The support kept is refitted with cvxpy, then *polished*: the
 unconstrained least squares on that support replaces the solver's answer when it is
 non-negative (it is then the exact optimum, free of the interior-point tolerance). Terms that
-contribute less than 1e-7 of |K*| anywhere in the band are dropped as zero.
+contribute less than 1e-7 of |K*| anywhere in the band are dropped as zero. Every one of these
+least-squares problems is solved on the triangle R of the thin QR of the weighted data (exactly the
+same minimiser: ||A y − b||² = ||R y − Qᵀb||² + const), so the cost past one QR does not grow with
+the rows; a table holds at most :data:`MAX_ROWS` rows.
 
 Grid: ``per_decade`` frequencies per decade (by default the best of 4, 6 and 8), anchored at the decades (1, 10, 100 Hz … are grid
 points), from one grid step below ``fmin`` to one above ``fmax``.
@@ -41,10 +44,11 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError
 from .mounts import GeneralisedMaxwell
 
-__all__ = ["COLUMNS", "fit_generalised_maxwell", "MountData", "MountFit", "read_mount_csv", "synthetic_fractional_zener", "UNCERTAINTY_COLUMN"]
+__all__ = ["COLUMNS", "fit_generalised_maxwell", "MAX_ROWS", "MountData", "MountFit", "read_mount_csv", "synthetic_fractional_zener", "UNCERTAINTY_COLUMN"]
 
 COLUMNS: tuple[str, str, str] = ("frequency_hz", "storage_n_per_m", "loss_n_per_m")
 UNCERTAINTY_COLUMN = "uncertainty_n_per_m"
+MAX_ROWS = 100_000  # data rows of a K*(f) table (a fit of 1e5 rows takes ~13 s and 0.5 GB)
 _NEGLIGIBLE = 1e-7  # a term whose contribution stays below this fraction of |K*| over the band is zero
 
 
@@ -117,6 +121,9 @@ def read_mount_csv(path: str | Path) -> MountData:
     body = rows[1:]
     if not body:
         raise InputError("DATA.csv", str(p), "have data rows after the header")
+    if len(body) > MAX_ROWS:  # before any parsing: memory and time grow with the rows (1e5 rows: 13 s, 0.5 GB)
+        raise InputError("DATA.csv", f"{len(body)} rows", f"hold at most {MAX_ROWS} data rows (average repeated "
+                         "measurements or keep fewer frequencies per decade)")
     values = np.empty((len(body), len(idx)))
     for r, row in enumerate(body):
         for j, i in enumerate(idx):
@@ -250,14 +257,24 @@ def fit_generalised_maxwell(
     held = None if static_stiffness is None else float(static_stiffness) / scale  # k0 in the unknowns' scale
     if held is not None:
         b_vec = b_vec - a_mat[:, 0] * held  # fit what the held k0 leaves; its column stays out of every support
-    nfix = 2 if parallel_damper else 1
+    # every fit below is a least squares ||A_S y − b||² over a subset S of A's columns: with A = QR (thin
+    # QR) it equals ||R_S y − Qᵀb||² + (||b||² − ||Qᵀb||²), exactly, so each solve works on the P×P
+    # triangle instead of the 2F×P data (10 000 rows: 38 s → under 2 s; the constant cancels in every comparison)
+    # (the triangle of [A | b]: its first P rows hold R and Qᵀb, without forming Q)
     npar = basis.shape[1]
+    triangle: NDArray[np.float64] = np.asarray(np.linalg.qr(np.column_stack([a_mat, b_vec]), mode="r"))
+    a_mat, b_vec = triangle[:npar, :npar], triangle[:npar, npar]
+    nfix = 2 if parallel_damper else 1
     contribution = np.max(np.abs(basis) / np.abs(kstar)[:, None], axis=0)  # per unit y
 
     def screen(active: NDArray[np.bool_]) -> tuple[NDArray[np.float64], float]:
         """Exact NNLS on the support ``active`` (Lawson–Hanson, scipy): the elimination's inner loop."""
         sol = np.zeros(npar)
-        sol[active], rnorm = scipy.optimize.nnls(a_mat[:, active], b_vec)
+        try:  # Lawson–Hanson ends in finitely many steps; scipy's default cap of 3n is too few over many decades
+            sol[active], rnorm = scipy.optimize.nnls(a_mat[:, active], b_vec, maxiter=50 * npar)
+        except RuntimeError:
+            raise InputError("fit", f"{int(active.sum())} unknowns over {f[0]:g}-{f[-1]:g} Hz",
+                             f"converge (the non-negative least squares stopped after {50 * npar} iterations; fit a narrower band with --fmin/--fmax)") from None
         return sol, float(rnorm) ** 2
 
     def polish(sol: NDArray[np.float64], active: NDArray[np.bool_]) -> NDArray[np.float64]:
@@ -275,7 +292,10 @@ def fit_generalised_maxwell(
 
     def solve(active: NDArray[np.bool_]) -> NDArray[np.float64]:
         mask.value = active.astype(float)
-        problem.solve(solver=cp.CLARABEL)
+        try:
+            problem.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError as exc:
+            raise InputError("fit", " ".join(str(exc).split())[:200], "converge (the least-squares problem failed)") from None
         if y.value is None or problem.status not in ("optimal", "optimal_inaccurate"):
             raise InputError("fit", problem.status, "converge (the least-squares problem failed)")
         return np.where(active, np.maximum(np.asarray(y.value, dtype=float), 0.0), 0.0)

@@ -68,6 +68,7 @@ __all__ = [
     "ComparisonEvidence", "comfort_reaction", "compare_decision", "design_metrics", "fixed_parameters", "load_designs", "parse_designs", "review_comparison", "vehicle_spec",
 ]
 
+MAX_DESIGNS = 32  # designs per comparison: its review runs each on the whole vehicle (~1.5 s per design, 73 s for 33)
 TOP_KEYS = ("name", "description", "metrics", "baselines", "road", "tolerance", "designs")
 # a named design is a preset car with the Kelvin–Voigt mount (no mount layout), so no b3
 DESIGN_PARAMETERS: tuple[str, ...] = tuple(k for k in PARAMETERS if k != "b3")
@@ -141,6 +142,9 @@ def parse_designs(data: Mapping[str, Any], default_name: str = "compare", path: 
     raw = data.get("designs")
     if not isinstance(raw, list) or not raw:
         raise InputError("designs", raw, "be a non-empty list of [[designs]] tables")
+    if len(raw) > MAX_DESIGNS:  # checked before any work: the review costs ~1.5 s per design (vehicle runs)
+        raise InputError("designs", f"{len(raw)} designs", f"hold at most {MAX_DESIGNS} designs (each is reviewed with its own "
+                         "whole-vehicle runs, about 1.5 s per design; split the comparison into several files)")
     designs = tuple(_design(i, d) for i, d in enumerate(raw))
     names = [d.name for d in designs]
     for i, n in enumerate(names):

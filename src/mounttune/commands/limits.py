@@ -16,6 +16,7 @@ objective with its 1σ statistical error; ``--no-semi-active`` skips it.
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,7 @@ from ..optimizers.pareto import default_reference_point, hypervolume
 from ..report.tables import format_table, print_json
 from .pareto import default_study_path
 
-__all__ = ["add_arguments", "default_weights", "run", "SEMI_ACTIVE_NOTE"]
+__all__ = ["add_arguments", "default_weights", "run", "SEMI_ACTIVE_NOTE", "weight_vectors"]
 
 
 SEMI_ACTIVE_NOTE = "not computed (--no-semi-active)"
@@ -49,6 +50,8 @@ SEMI_ACTIVE_NOTE = "not computed (--no-semi-active)"
 # command 12.0 s instead of 28.3 s wall (13 per edge: 9.4 s, but 11.2 % below, fraction 0.807).
 DEFAULT_WEIGHTS_TWO = 41
 DEFAULT_WEIGHTS_MORE = 21
+MAX_WEIGHT_VECTORS = 500  # weight vectors per limit front: ~0.15 s each, two limits per run (~2.5 min at the cap)
+BUDGET_RANGE = (1e-3, 1e8)  # N: an RMS actuator force; above, its square (the variance bound) overflows in the LQ solve
 MOUNT_VARIABLES = {"k3", "c3"}
 SUSPENSION_VARIABLES = {"k3", "c3", "k2", "c2"}
 
@@ -65,6 +68,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-semi-active", dest="semi_active", action="store_false", help="skip the semi-active front (a random-road simulation, a few seconds)")
     p.add_argument("--c-min", type=float, help="semi-active damper's lowest damping, N·s/m (default: the study's c3 low bound)")
     p.add_argument("--c-max", type=float, help="semi-active damper's highest damping, N·s/m (default: the study's c3 high bound)")
+
+
+def weight_vectors(objectives: int, per_edge: int) -> int:
+    """How many weight vectors :func:`~mounttune.design.limits.simplex_weights` makes: 1 for one
+    objective, ``per_edge`` for two, ``C(per_edge + m − 2, m − 1)`` (the simplex lattice) for more."""
+    if objectives <= 1:
+        return 1
+    if objectives == 2:
+        return per_edge
+    return math.comb(per_edge + objectives - 2, objectives - 1)
 
 
 def default_weights(objectives: int) -> int:
@@ -138,6 +151,12 @@ def run(args: argparse.Namespace) -> int:
     if args.weights is not None and args.weights < 3:
         raise InputError("--weights", args.weights, "be at least 3")
     weights = args.weights if args.weights is not None else default_weights(len(study.objectives))
+    vectors = weight_vectors(len(study.objectives), weights)
+    if vectors > MAX_WEIGHT_VECTORS:  # before any work: one constrained LQ solve per vector and limit
+        raise InputError("--weights", weights, f"give at most {MAX_WEIGHT_VECTORS} weight vectors for {len(study.objectives)} "
+                         f"objectives (one LQ solve each per limit, ~0.15 s; {weights} per edge gives {vectors})")
+    if args.budget is not None and not (math.isfinite(args.budget) and BUDGET_RANGE[0] <= args.budget <= BUDGET_RANGE[1]):
+        raise InputError("--budget", args.budget, f"be a finite RMS force in [{BUDGET_RANGE[0]:g}, {BUDGET_RANGE[1]:g}] N")
     c_min = getattr(args, "c_min", None)
     c_max = getattr(args, "c_max", None)
     if c_min is not None:
@@ -154,9 +173,13 @@ def run(args: argparse.Namespace) -> int:
     if passive.empty:
         raise InputError("study", study.name, "have feasible passive designs (none on the grid satisfies the constraints)")
     ref = _reference(study, problem, passive)
-    active = limit_front(study, ("mount",), budget=args.budget, passive=passive, weights=weights)
-    budget = args.budget if args.budget is not None else active.budgets["mount"]
-    both = limit_front(study, ("mount", "suspension"), budget=budget, passive=passive, weights=weights)
+    try:  # a budget far from the passive forces can leave the Riccati equation without a stabilising solution
+        active = limit_front(study, ("mount",), budget=args.budget, passive=passive, weights=weights)
+        budget = args.budget if args.budget is not None else active.budgets["mount"]
+        both = limit_front(study, ("mount", "suspension"), budget=budget, passive=passive, weights=weights)
+    except np.linalg.LinAlgError as exc:
+        field = "--budget" if args.budget is not None else "budget (the passive front's largest RMS mount force)"
+        raise InputError(field, args.budget, f"leave the LQ limit a stabilising solution ({exc})") from None
     cmp = compare_with_limit(active, passive.F, ref)
     cmp2 = compare_with_limit(both, passive.F, ref)
     semi = semi_active_front(study, passive, SemiActiveSettings(c_min=c_min, c_max=c_max)) if getattr(args, "semi_active", True) else None

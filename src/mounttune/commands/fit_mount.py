@@ -103,11 +103,13 @@ def _plot(fit: MountFit, path: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     out = _check_output(args.out, "--out")
-    plot = None if args.plot is None else check_output_file(args.plot, "--plot")  # a figure suffix matplotlib writes
+    plot = _check_output(args.plot, "--plot")
     data_path = Path(args.data).resolve()
     for flag, path in (("--out", out), ("--plot", plot)):
         if path is not None and path.resolve() == data_path:
             raise InputError(flag, str(path), "not be the measured data file (it would be overwritten)")
+    if plot is not None:
+        check_output_file(plot, "--plot")  # a figure suffix matplotlib writes, before any work
     if not (args.tolerance > 0):
         raise InputError("--tolerance", args.tolerance, "be a number > 0 (a relative error)")
     data = read_mount_csv(args.data)

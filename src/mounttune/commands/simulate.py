@@ -35,7 +35,8 @@ from ..simulate.vehicle_run import (
 from ._car import add_car_arguments, as_flag_error, finite_float, motors_from_args
 
 __all__ = [
-    "add_arguments", "add_nonsmooth_arguments", "check_out_dir", "CORNER_OVERRIDES", "METHOD",
+    "add_arguments", "add_nonsmooth_arguments", "check_out_dir", "CORNER_OVERRIDES", "MAX_NONSMOOTH_STEPS", "MAX_STEPS",
+    "MAX_TRACE_STEPS", "METHOD",
     "nonsmooth_from_args", "NONSMOOTH_METHOD", "print_validity", "run", "simulate_with_validity",
     "traces_csv", "vehicle_from_args", "write_out_dir",
 ]
@@ -46,6 +47,9 @@ NONSMOOTH_METHOD = (
     "contact/stop mode, switching times by bisection on the exact solution); statistics exact for the sampled traces"
 )
 CORNER_OVERRIDES = ("k1", "c1", "k2", "c2", "k3", "c3")
+MAX_STEPS = 5_000_000  # a linear run (simulate_vehicle's own cap): 2e5 steps take ~1 s
+MAX_NONSMOOTH_STEPS = 200_000  # a non-smooth run: ~0.3 ms per step (50 s at the cap, 200 s of road at dt 1 ms)
+MAX_TRACE_STEPS = 200_000  # --out: 2e5 steps write ~135 MB of CSV per configuration in ~30 s
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -119,11 +123,14 @@ def _modes(spec: VehicleSpec, motor: str) -> list[dict[str, Any]]:
     ]
 
 
-def _check_window(args: argparse.Namespace, road: RoadProfile, spec: VehicleSpec, speed: float) -> None:
+def _check_window(args: argparse.Namespace, road: RoadProfile, spec: VehicleSpec, speed: float, nonlinear: bool = False) -> None:
     """The time window, checked with the user's flags before anything is simulated.
 
     Without ``--duration`` a measured profile sets it: the profile must then be longer than the
-    wheelbase (both axles start on it) by at least two steps.
+    wheelbase (both axles start on it) by at least two steps; with it, the front wheels must not
+    run past the profile's end. The steps are capped before any work: :data:`MAX_STEPS` for a
+    linear run, :data:`MAX_NONSMOOTH_STEPS` for a non-smooth one, :data:`MAX_TRACE_STEPS` with
+    ``--out`` (the traces are written in full).
     """
     if args.duration is None and isinstance(road, MeasuredRoad):
         length = float(road.distance[-1] - road.distance[0])
@@ -133,9 +140,24 @@ def _check_window(args: argparse.Namespace, road: RoadProfile, spec: VehicleSpec
                 f"profile length of --road {args.road}", length,
                 f"be at least the wheelbase {spec.wheelbase:g} m plus two steps ({need:g} m), or give --duration",
             )
+    if args.duration is not None and isinstance(road, MeasuredRoad):
+        end = road.default_duration(speed, spec.wheelbase)
+        if args.duration > end + 0.5 * args.dt:  # past the profile the height would be held: not measured road
+            raise InputError("--duration", args.duration, f"be at most {end:g} s, when the front wheels reach the end of --road "
+                             f"{args.road} at {speed:g} m/s (both axles start on the profile; it holds no road beyond)")
     duration = args.duration if args.duration is not None else road.default_duration(speed, spec.wheelbase)
     if args.t_from > duration:
         raise InputError("--from", args.t_from, f"be at most the simulated time {duration:g} s (--duration)")
+    steps = int(round(duration / args.dt))
+    caps = [(MAX_STEPS, "a linear run's cap")]
+    if nonlinear:
+        caps.append((MAX_NONSMOOTH_STEPS, "with --nonlinear or a [nonlinear] table: a non-smooth run costs ~0.3 ms per step"))
+    if args.out:
+        caps.append((MAX_TRACE_STEPS, "with --out: every sample of every output is written, ~0.7 kB per step"))
+    cap, why = min(caps)
+    if steps > cap:
+        field = "--duration" if args.duration is not None else f"the default duration of --road {args.road}"
+        raise InputError(field, duration, f"be at most {cap * args.dt:g} s, {cap} steps of --dt {args.dt:g} s ({why})")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -153,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
     ns = nonsmooth_from_args(args)
     specs = {motor: vehicle_from_args(args, motor) for motor in motors}
     for spec in specs.values():
-        _check_window(args, road, spec, speed)
+        _check_window(args, road, spec, speed, nonlinear=ns is not None)
     runs: list[VehicleRun] = []
     extras: dict[str, dict[str, Any]] = {}
     for motor, spec in specs.items():

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["check_choice", "check_nonnegative", "check_positive", "InputError", "MounttuneError"]
+__all__ = ["check_choice", "check_nonnegative", "check_positive", "closest", "InputError", "MounttuneError"]
 
 
 class MounttuneError(Exception):
@@ -47,6 +47,20 @@ def check_choice(field: str, value: str, choices: list[str] | tuple[str, ...]) -
     if value not in choices:
         raise InputError(field, value, "be one of " + ", ".join(choices))
     return value
+
+
+def closest(value: Any, choices: list[str] | tuple[str, ...]) -> str:
+    """`` (did you mean 'x'?)`` for the choice closest to a misspelt ``value``, or ``""`` when none is close.
+
+    >>> closest("seet", ["vehicle", "seat", "nonlinear"])
+    " (did you mean 'seat'?)"
+    >>> closest("non-linear", ["vehicle", "seat", "nonlinear"])
+    " (did you mean 'nonlinear'?)"
+    """
+    import difflib
+
+    match = difflib.get_close_matches(str(value), list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {match[0]!r}?)" if match else ""
 
 
 def _as_float(field: str, value: Any) -> float:

@@ -37,7 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "exact RMS with the wheelbase delay (white road velocity only)",
     )
     p.add_argument(
-        "--tracks", default="independent",
+        "--tracks", default=None,
         help="with --vehicle: left and right tracks independent (default), correlated (one signal) — both exact — "
         "or coherent (coherence exp(−rho·n·track), by quadrature with an error bound)",
     )
@@ -120,6 +120,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--detail", True, "be used with --json (the table always shows methods and road holding)")
     if getattr(args, "vehicle", None) is not None:
         return _run_vehicle(args)
+    for flag, value in (("--tracks", args.tracks), ("--seat", args.seat), ("--coherence-rho", args.coherence_rho)):
+        if value is not None:  # whole-vehicle options: the quarter car has one track and no seat
+            raise InputError(flag, value, "be used with --vehicle (the quarter car has one track and no seat)")
     spectrum = spectrum_from_args(args)
     motors = motors_from_args(args)
     cars = {m: car_from_args(args, m) for m in motors}
@@ -180,6 +183,8 @@ def _run_vehicle(args: argparse.Namespace) -> int:
     from ..road.coherence import DEFAULT_RHO, TrackCoherence
     from .simulate import vehicle_from_args
 
+    if args.tracks is None:
+        args.tracks = "independent"
     if args.tracks not in VEHICLE_TRACKS:
         raise InputError("--tracks", args.tracks, "be one of " + ", ".join(VEHICLE_TRACKS))
     coherent = args.tracks == "coherent"

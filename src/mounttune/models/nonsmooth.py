@@ -46,7 +46,7 @@ from typing import Any, Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError, check_nonnegative, check_positive
+from ..errors import InputError, check_nonnegative, check_positive, closest
 from .network import Network
 
 __all__ = [
@@ -137,7 +137,7 @@ class NonSmooth:
         kwargs: dict[str, Any] = {}
         for key, value in table.items():
             if key not in allowed:
-                raise InputError(f"{where} key", key, "be one of " + ", ".join(sorted(allowed)))
+                raise InputError(f"{where} key", key, "be one of " + ", ".join(sorted(allowed)) + closest(key, sorted(allowed)))
             if key == "liftoff":
                 if not isinstance(value, bool):
                     raise InputError(f"{where} liftoff", value, "be true or false")

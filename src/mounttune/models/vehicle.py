@@ -40,7 +40,7 @@ from typing import Any, Mapping, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError, check_choice
+from ..errors import InputError, check_choice, closest
 from ..units import BODY_PARAMETERS, PARAMETERS, check_parameter, describe
 from .linalg import batched_eig, batched_solve
 from .network import Network, Output, StateSpace, Term
@@ -56,6 +56,7 @@ AXLES: tuple[str, ...] = ("front", "rear")
 # because the detached motor's body (VehicleSpec.body) places four equal motor masses
 AXLE_FIELDS: tuple[str, ...] = ("m_wheel", "k1", "c1", "k2", "c2", "k3", "c3")
 
+VEHICLE_FILE_TABLES = ("vehicle", "seat", "nonlinear")  # the tables a vehicle file may hold
 # field -> (unit, zero allowed)
 FIELDS: dict[str, tuple[str, bool]] = {
     k: (BODY_PARAMETERS[k].unit, BODY_PARAMETERS[k].zero_allowed) for k in BODY_PARAMETERS
@@ -604,6 +605,10 @@ def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
         raise InputError("vehicle file", str(p), "exist") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError("vehicle file", str(p), f"be valid TOML ({exc})") from None
+    for key in data:  # a misspelt table ([seet], [non-linear]) would silently drop what it sets
+        if key not in VEHICLE_FILE_TABLES:
+            raise InputError("table", f"[{key}]", "be one of " + ", ".join(f"[{t}]" for t in VEHICLE_FILE_TABLES)
+                             + closest(key, VEHICLE_FILE_TABLES))
     table = data.get("vehicle")
     if not isinstance(table, dict):
         raise InputError("vehicle file", str(p), "have a [vehicle] table")
@@ -612,7 +617,8 @@ def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
     car = table.pop("car", "seed-low")
     unknown = set(table) - set(FIELDS) - {"name", "source"}
     if unknown:
-        raise InputError("vehicle field", sorted(unknown)[0], "be one of " + ", ".join(FIELDS))
+        key = sorted(unknown)[0]
+        raise InputError("vehicle field", key, "be one of " + ", ".join(FIELDS) + closest(key, [*FIELDS, "name", "source", "preset", "car"]))
     for k, v in table.items():
         if k in FIELDS and (isinstance(v, bool) or not isinstance(v, (int, float))):
             raise InputError(k, v, f"be a number ({FIELDS[k][0]})")
@@ -651,7 +657,8 @@ def seat_from_table(table: Any, where: str = "seat", name: str = "") -> Seat:
     preset = table.pop("preset", None)
     unknown = set(table) - {"k", "c", "mass", "x", "y"}
     if unknown:
-        raise InputError(f"{where} field", sorted(unknown)[0], "be one of preset, k, c, mass, x, y")
+        key = sorted(unknown)[0]
+        raise InputError(f"{where} field", key, "be one of preset, k, c, mass, x, y" + closest(key, ["preset", "k", "c", "mass", "x", "y"]))
     for k, v in table.items():
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise InputError(f"{where}.{k}", v, "be a number (SI units)")

@@ -27,14 +27,16 @@ class BrowserMissing(MounttuneError):
 
 
 def find_chromium() -> str:
-    """Path of the system Chromium executable (``$MOUNTTUNE_CHROMIUM`` first); BrowserMissing if none."""
+    """Path of the system Chromium executable: ``$MOUNTTUNE_CHROMIUM`` when set (and then that one only), else
+    the first of :data:`CHROMIUM_NAMES` on PATH; BrowserMissing if none."""
     env = os.environ.get("MOUNTTUNE_CHROMIUM")
-    candidates = [env] if env else []
-    for name in candidates + list(CHROMIUM_NAMES):
-        found = shutil.which(name) if name else None
-        if found:
-            break
+    if env:  # the browser the user named, or none: never silently another one
+        found = shutil.which(env)
+        if not found:
+            raise BrowserMissing(f"MOUNTTUNE_CHROMIUM must name an executable Chromium (a path or a command on PATH), got {env!r}")
     else:
+        found = next((f for f in map(shutil.which, CHROMIUM_NAMES) if f), None)
+    if not found:
         raise BrowserMissing(
             "--pdf needs Chromium: none of " + ", ".join(CHROMIUM_NAMES) + " is on PATH "
             "(Debian: apt-get install chromium; or set MOUNTTUNE_CHROMIUM)"

@@ -61,6 +61,10 @@ def _variable_list(t: dict[str, Any], allowed: tuple[str, ...]) -> tuple[Variabl
         hi = number(f"variables.{name}.high", v["high"], positive=True)
         if not lo < hi:
             raise InputError(f"variables.{name}", f"low={lo:g}, high={hi:g}", "have low < high")
+        if param is not None:  # the bounds lie in the parameter's plausible range (as every car value does)
+            for end, value in (("low", lo), ("high", hi)):
+                if not param.low <= value <= param.high:
+                    raise InputError(f"variables.{name}.{end}", value, param.rule)
         scale = string(f"variables.{name}.scale", v.get("scale", "log"))
         if scale not in ("log", "linear"):
             raise InputError(f"variables.{name}.scale", scale, "be log or linear")

@@ -32,7 +32,7 @@ from ..metrics.comfort import WK_OUTPUT
 from ..metrics.derived import DERIVED
 from ..metrics.exact import exact_variance
 from ..models.quarter import QuarterCar
-from ..optimizers.contract import Evaluation
+from ..optimizers.contract import Evaluation, design_matrix
 from .baselines import baseline_cars
 from ..simulate.events import event_metrics
 from .robust import RobustCheck, Scenarios, apply_scenarios, check_size, dense_check, reduce_scenarios
@@ -121,7 +121,7 @@ class QuarterCarProblem:
     # ----- numeric -------------------------------------------------------------------------------
     def car_for(self, X: NDArray[np.float64]) -> QuarterCar:
         """The study car with the design variables set from the columns of X (n, v)."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         return self.study.car.with_(**{v.name: X[:, j] for j, v in enumerate(self.variables)})
 
     def evaluate(self, X: NDArray[np.float64], chunk: int = 16384) -> Evaluation:
@@ -130,7 +130,7 @@ class QuarterCarProblem:
         In a robust study, the values reduced over the scenarios (worst, or the weighted mean
         square for the objectives in ``mean`` mode); :meth:`evaluate_nominal` for the nominal ones.
         """
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         self.evaluations += X.shape[0]
         sc = self.scenarios
         if sc is None:
@@ -146,13 +146,13 @@ class QuarterCarProblem:
     def evaluate_nominal(self, X: NDArray[np.float64], chunk: int = 16384) -> Evaluation:
         """Objectives and constraint values of the designs X (n, v) at the nominal car (no tolerance,
         no load case): the values ``evaluate`` gives for a study without ``[robust]``."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         return evaluate_in_chunks(X, chunk, self._shape, self._values)
 
     def evaluate_scenarios(self, X: NDArray[np.float64], sc: Scenarios) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Objectives F (S, n, m) and constraint values C (S, n, c) of designs X (n, v) in every
         scenario of ``sc``, one batch of S·n cars (scenario-major); NaN objectives stay NaN."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         n = X.shape[0]
         params = apply_scenarios(self.study.car, tuple(v.name for v in self.variables), X, sc)
         F, C = self._values_of(self.study.car.with_(**params), n * len(sc))

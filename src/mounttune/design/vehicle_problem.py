@@ -41,7 +41,7 @@ from ..metrics.vehicle_symbolic import (
     symbolic_vehicle_variances,
 )
 from ..models.vehicle import VehicleSpec
-from ..optimizers.contract import Evaluation
+from ..optimizers.contract import Evaluation, design_matrix
 from .problem import QuarterCarProblem, evaluate_in_chunks
 from .robust import RobustCheck, Scenarios, check_size, dense_check, reduce_scenarios
 from .study import Baseline, Study
@@ -101,7 +101,7 @@ class VehicleProblem:
     # ----- numeric -------------------------------------------------------------------------------
     def vehicle_for(self, X: NDArray[np.float64]) -> VehicleSpec:
         """The study vehicle with the design variables set from the columns of X (n, v)."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         return self.vehicle.with_(**{v.name: X[:, j] for j, v in enumerate(self.variables)})
 
     car_for = vehicle_for  # the name the report uses for the model of a batch of designs
@@ -110,7 +110,7 @@ class VehicleProblem:
         """Objectives and constraint values of the designs X (n, v); inf where unstable or NaN.
 
         In a robust study, reduced over the scenarios as :meth:`QuarterCarProblem.evaluate`."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         self.evaluations += X.shape[0]
         sc = self.scenarios
         if sc is None:
@@ -121,7 +121,7 @@ class VehicleProblem:
 
     def evaluate_nominal(self, X: NDArray[np.float64], chunk: int = 4096) -> Evaluation:
         """Objectives and constraints of the designs X (n, v) on the nominal vehicle (no tolerance, no case)."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         shape = (len(self.objectives), len(self.constraint_names))
         return evaluate_in_chunks(X, chunk, shape, lambda Xc: self._evaluate_spec(self.vehicle_for(Xc), self.motor, Xc.shape[0]))
 
@@ -130,7 +130,7 @@ class VehicleProblem:
 
         The body is not batched (:class:`~mounttune.models.vehicle.VehicleSpec`), so each load case
         is one vehicle; within a case every design in every tolerance sample is one batch."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = design_matrix(X, self.variables)
         n, S = X.shape[0], len(sc)
         F = np.empty((S, n, len(self.objectives)))
         C = np.empty((S, n, len(self.constraint_names)))

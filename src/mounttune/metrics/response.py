@@ -14,7 +14,7 @@ from ..models.network import Transfer
 from ..models.quarter import QuarterCar
 from .comfort import WK_OUTPUT, WK_SOURCE, wk_polynomials
 from .exact import steady_or_unbounded
-from .selection import batch_shape, select_outputs, with_frequency_axis
+from .selection import batch_shape, checked_batch, select_outputs, with_frequency_axis
 
 __all__ = ["frequency_response", "FrequencyResponse", "modes", "Peak"]
 
@@ -178,6 +178,7 @@ def frequency_response(
     array([[inf, inf],
            [nan, nan]])
     """
+    car = checked_batch(car, outputs)
     check_positive("amplitude", amplitude, "m")
     if freqs_hz is None:
         fmin = check_positive("fmin", fmin, "Hz")

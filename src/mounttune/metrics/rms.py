@@ -39,7 +39,8 @@ from .comfort import WK_OUTPUT, comfort_reaction
 from .derived import dynamic_load_ratio, lift_off_probability
 from .exact import EXACT, structure_variances
 from .quadrature import QUADRATURE, quadrature_variance
-from .selection import batch_shape, car_structure, design_chunks
+from ..errors import InputError
+from .selection import batch_shape, car_structure, checked_batch, design_chunks
 
 __all__ = ["rms", "RmsResult"]
 
@@ -165,6 +166,9 @@ def rms(
     >>> round(float(res.values["contact_force"][1]), 3), f"{res.values['motor_rattle'][1]:.4g}"
     (679.041, '0.002943')
     """
+    car = checked_batch(car, outputs)
+    if not isinstance(spectrum, RoadSpectrum):
+        raise InputError("spectrum", type(spectrum).__name__, "be a RoadSpectrum (RoadSpectrum.iso(...))")
     names = list(outputs) if outputs is not None else car.output_names() + [WK_OUTPUT]
     structure = car_structure(car, names)
     units = structure[3] | {WK_OUTPUT: "m/s²"}

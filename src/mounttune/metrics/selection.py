@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any, Iterator, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import InputError
 from ..models.linalg import broadcast_shape
@@ -13,7 +14,47 @@ from ..models.quarter import QuarterCar
 from ..models.straightline import Program, Tape
 from .comfort import WK_OUTPUT, WK_SOURCE
 
-__all__ = ["batch_shape", "car_structure", "chosen_outputs", "design_chunks", "select_outputs", "with_frequency_axis"]
+__all__ = ["batch_shape", "car_structure", "checked_batch", "chosen_outputs", "design_chunks", "select_outputs", "with_frequency_axis"]
+
+
+# ----- the public entry's check -------------------------------------------------------------------
+def checked_batch(car: Any, outputs: Any = None) -> QuarterCar:
+    """``car`` with every parameter as a real float array (a scalar stays a scalar), checked once at
+    the public entry of :func:`~mounttune.metrics.rms.rms` and
+    :func:`~mounttune.metrics.response.frequency_response`.
+
+    Raises
+    ------
+    InputError
+        ``car`` not a :class:`QuarterCar`; a parameter (``car.k3``) that is not numbers (None, text,
+        objects), complex, or an empty array; parameters whose shapes do not broadcast to one batch;
+        ``outputs`` a single string instead of a sequence of names.
+    """
+    if not isinstance(car, QuarterCar):
+        raise InputError("car", type(car).__name__, "be a QuarterCar (mounttune.preset(...) or QuarterCar(...))")
+    if isinstance(outputs, (str, bytes)):
+        raise InputError("outputs", outputs, "be a sequence of output names, not one string (write [name])")
+    values: dict[str, Any] = {}
+    for name, value in car.params().items():
+        field = f"car.{name}"
+        if value is None or isinstance(value, (str, bytes, bool)):
+            raise InputError(field, value, "be a number or an array of real numbers (SI units)")
+        array = np.asarray(value)
+        if array.dtype.kind not in "iuf":  # complex, text, objects: no silent cast
+            raise InputError(field, _shown(array), "be a number or an array of real numbers (SI units)")
+        if array.size == 0:
+            raise InputError(field, "an empty array", "hold at least one design")
+        values[name] = float(array) if array.ndim == 0 else array.astype(float)
+    try:
+        np.broadcast_shapes(*(np.shape(v) for v in values.values()))
+    except ValueError:
+        shapes = {k: np.shape(v) for k, v in values.items() if np.shape(v)}
+        raise InputError("car", ", ".join(f"{k} {s}" for k, s in shapes.items()), "have parameters whose shapes broadcast to one batch of designs") from None
+    return car.with_(**values)
+
+
+def _shown(array: NDArray[Any]) -> Any:
+    return array.item() if array.size == 1 else f"an array of dtype {array.dtype}"
 
 
 # ----- helpers ----------------------------------------------------------------------------------

@@ -75,6 +75,30 @@ class Variable:
         return {"low": self.low, "high": self.high, "scale": self.scale, "unit": unit_of(self.name)}
 
 
+def design_matrix(X: Any, variables: tuple[Variable, ...] | list[Variable]) -> NDArray[np.float64]:
+    """The designs ``X`` as a float array (n, v), one column per variable; one design may be (v,).
+
+    The one check of a problem's public entry (``evaluate``, ``car_for``): real numbers only and
+    one column per design variable, so a wrong array is refused instead of evaluated.
+
+    Raises
+    ------
+    InputError
+        ``X`` not real numbers (text, None, complex), not 1- or 2-dimensional, or with another
+        number of columns than the problem's variables.
+    """
+    names = ", ".join(v.name for v in variables)
+    if X is None or isinstance(X, (str, bytes)):
+        raise InputError("X", X, f"be an array of designs (n, {len(variables)}): columns {names}")
+    array = np.asarray(X)
+    if array.dtype.kind not in "iuf":
+        raise InputError("X", f"an array of dtype {array.dtype}", f"hold real numbers (designs (n, {len(variables)}): columns {names})")
+    array = np.atleast_2d(array.astype(float))
+    if array.ndim != 2 or array.shape[1] != len(variables):
+        raise InputError("X", f"shape {np.shape(X)}", f"have shape (n, {len(variables)}), one column per design variable ({names})")
+    return array
+
+
 @dataclass(frozen=True)
 class Evaluation:
     """Objectives ``F`` (n, m) and constraint values ``C`` (n, c) of n designs, SI units."""
@@ -264,6 +288,7 @@ def settings_for(method: str, settings: Settings | Mapping[str, Any] | None, fie
 
 
 __all__ = [
+    "design_matrix",
     "OPTIMIZER_MODULES",
     "Evaluation",
     "Optimizer",

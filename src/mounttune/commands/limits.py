@@ -28,6 +28,7 @@ from ..design.problem import QuarterCarProblem
 from ..design.semiactive import (
     SemiActiveFront,
     SemiActiveSettings,
+    damping_range,
     semi_active_front,
     semi_active_summary,
 )
@@ -35,6 +36,7 @@ from ..design.study import Study, load_study
 from ..errors import InputError, check_nonnegative, check_positive
 from ..optimizers import optimize
 from ..optimizers.front import Front
+from ..optimizers.grid import GridSettings
 from ..optimizers.pareto import default_reference_point, hypervolume
 from ..report.tables import format_table, print_json
 from .pareto import default_study_path
@@ -165,9 +167,12 @@ def run(args: argparse.Namespace) -> int:
         check_positive("--c-max", c_max, "N·s/m")
         if c_min is not None and c_max < c_min:
             raise InputError("--c-max", c_max, f"be at least --c-min = {c_min:g} N·s/m")
+    damping_range(study, SemiActiveSettings(c_min=c_min, c_max=c_max), ("--c-min", "--c-max"))  # one flag against the study's other bound
     settings = study.optimizer_settings("grid")
     if args.points is not None:
         settings = settings.replace({"points": "--points"}, points=args.points)
+    assert isinstance(settings, GridSettings)
+    settings.check_size(len(study.variables), {"points": "--points"} if args.points is not None else {})  # before any work, named as typed
     problem = QuarterCarProblem(study)
     passive = optimize(problem, "grid", settings, study.seed, None)
     if passive.empty:

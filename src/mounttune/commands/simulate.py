@@ -149,6 +149,9 @@ def _check_window(args: argparse.Namespace, road: RoadProfile, spec: VehicleSpec
     if args.t_from > duration:
         raise InputError("--from", args.t_from, f"be at most the simulated time {duration:g} s (--duration)")
     steps = int(round(duration / args.dt))
+    if steps < 2:
+        raise InputError("--duration" if args.duration is not None else f"the default duration of --road {args.road}", duration,
+                         f"be at least 2 steps of --dt {args.dt:g} s ({2 * args.dt:g} s)")
     caps = [(MAX_STEPS, "a linear run's cap")]
     if nonlinear:
         caps.append((MAX_NONSMOOTH_STEPS, "with --nonlinear or a [nonlinear] table: a non-smooth run costs ~0.3 ms per step"))

@@ -46,7 +46,7 @@ from ..simulate.semiactive import SemiActiveLaw, simulate_semi_active
 from .limits import LimitFront
 from .study import Study
 
-__all__ = ["companion_damping", "Estimate", "SemiActiveFront", "SemiActiveSettings", "semi_active_front", "semi_active_summary", "estimate"]
+__all__ = ["companion_damping", "damping_range", "Estimate", "SemiActiveFront", "SemiActiveSettings", "semi_active_front", "semi_active_summary", "estimate"]
 
 Array = NDArray[np.float64]
 
@@ -169,7 +169,7 @@ def _roads(point: Any, seeds: list[int], t: Array, dt: float) -> Array:
 def _evaluate(study: Study, X: Array, seeds: list[int], s: SemiActiveSettings, dt: float, outs: list[str]) -> list[Estimate]:
     """The estimate at each operating point for designs X (D, 3) on the given seeds."""
     t = np.arange(int(round((s.duration + s.t_from) / dt)) + 1, dtype=float) * dt
-    law = SemiActiveLaw(X[:, 1], X[:, 2], *_bounds(study, s))
+    law = SemiActiveLaw(X[:, 1], X[:, 2], *damping_range(study, s))
     return [estimate(study.car, X[:, 0], law, outs, p.spectrum(), t, _roads(p, seeds, t, dt), s) for p in study.road]
 
 
@@ -187,13 +187,21 @@ def _combine(study: Study, ests: list[Estimate], seeds: slice) -> tuple[Array, A
     return np.asarray(ms_w), np.asarray(se_w), np.take_along_axis(stack, worst[None], 0)[0], np.take_along_axis(err, worst[None], 0)[0]
 
 
-def _bounds(study: Study, s: SemiActiveSettings) -> tuple[float, float]:
+def damping_range(study: Study, s: SemiActiveSettings, fields: tuple[str, str] = ("c_min", "c_max")) -> tuple[float, float]:
+    """The damper's range [c_min, c_max] (N·s/m): the settings', else the study's c3 bounds (else
+    ÷10 … ×10 its c3). ``fields`` names the two settings in the message (``--c-min``, ``--c-max``)."""
     c3 = {v.name: v for v in study.variables}.get("c3")
     lo = s.c_min if s.c_min is not None else (c3.low if c3 is not None else 0.1 * float(study.car.c3))
     hi = s.c_max if s.c_max is not None else (c3.high if c3 is not None else 10.0 * float(study.car.c3))
     if not 0 <= lo <= hi:
-        raise InputError("c_max", hi, f"be at least c_min = {lo:g} N·s/m (c_min ≥ 0)")
+        lo_name = fields[0] if s.c_min is not None else "the study's c3 low bound"
+        hi_name = fields[1] if s.c_max is not None else "the study's c3 high bound"
+        field, value = (fields[1], hi) if s.c_max is not None else (fields[0], lo)
+        raise InputError(field, value, f"keep {lo_name} ({lo:g}) <= {hi_name} ({hi:g}) N·s/m, c_min >= 0")
     return float(lo), float(hi)
+
+
+
 
 
 def _constraints(study: Study, X: Array, worst: Array, worst_se: Array, outs: list[str]) -> tuple[dict[str, Array], dict[str, Array], Array]:
@@ -229,7 +237,7 @@ def semi_active_front(study: Study, passive: Front, settings: SemiActiveSettings
         raise InputError("passive front", "empty", "have designs (it sets the semi-active grid)")
     k3p = passive.X[:, names.index("k3")] if "k3" in names else np.full(1, float(study.car.k3))
     c3p = passive.X[:, names.index("c3")] if "c3" in names else np.full(1, float(study.car.c3))
-    c_min, c_max = _bounds(study, s)
+    c_min, c_max = damping_range(study, s)
     k3 = _grid(0.8 * k3p.min(), 1.25 * k3p.max(), s.k3_points)
     gains = _grid(max(c3p.min() / 3.0, c_min, 1e-9), min(c3p.max() * 3.0, c_max), s.gain_points)
     K, CS, CG = np.meshgrid(k3, gains, gains, indexing="ij")

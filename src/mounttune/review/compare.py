@@ -56,7 +56,7 @@ from ..models.quarter import (
 )
 from ..models.vehicle import PRESET_NOTES as VEHICLE_NOTES
 from ..models.vehicle import VehicleSpec, small_ev_body
-from ..units import PARAMETERS, unit_of
+from ..units import PARAMETERS, check_parameter, unit_of
 from .decision import WARNING_KINDS, Decision, DecisionWarning, unlike_designs
 from .numbers import show_apart
 from .responses import FrequencyCurves, ResponseSubject, RoadRun, frequency_curves, vehicle_runs
@@ -203,7 +203,7 @@ def _design(i: int, d: Any) -> NamedDesign:
         if k in MOUNT_ONLY and motor != "suspended":
             raise InputError(f"{where}.{k}", d[k], f"be given only for a suspended motor (the {motor} motor has no mount)")
         zero_ok = PARAMETERS[k].zero_allowed
-        overrides[k] = _float(f"{where}.{k}", d[k], positive=not zero_ok, nonnegative=zero_ok)
+        overrides[k] = check_parameter(k, _float(f"{where}.{k}", d[k], positive=not zero_ok, nonnegative=zero_ok), f"{where}.{k}")
     note = _str(f"{where}.note", d.get("note", ""))
     car = preset(car_name, motor, **overrides).validated()
     return NamedDesign(name, car_name, motor, overrides, car, note)

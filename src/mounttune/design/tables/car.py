@@ -28,7 +28,7 @@ from ...models.vehicle import (
     seat_from_table,
     vehicle_preset,
 )
-from ...units import PARAMETERS, axle_parameter
+from ...units import PARAMETERS, axle_parameter, check_parameter
 from ._common import keys, number, string
 
 __all__ = ["parse_car", "parse_vehicle_car", "seat_label", "VEHICLE_CAR_KEYS", "vehicle_file_named"]
@@ -68,7 +68,7 @@ def parse_car(t: dict[str, Any], path: Path | None = None) -> tuple[QuarterCar, 
     for k in PARAMETERS:
         if k in t:
             zero_ok = PARAMETERS[k].zero_allowed
-            overrides[k] = number(f"car.{k}", t[k], positive=not zero_ok, nonnegative=zero_ok)
+            overrides[k] = check_parameter(k, number(f"car.{k}", t[k], positive=not zero_ok, nonnegative=zero_ok), f"car.{k}")
     mount: Mount | None = None
     nominal: dict[str, float] = {}
     if "mount" in t:
@@ -131,7 +131,7 @@ def parse_vehicle_car(t: dict[str, Any], path: Path | None) -> tuple[QuarterCar,
         if key in t:
             base = key.rpartition("_")[0] if axle_parameter(key) else key
             zero_ok = PARAMETERS[base].zero_allowed
-            overrides[key] = number(f"car.{key}", t[key], positive=not zero_ok, nonnegative=zero_ok)
+            overrides[key] = check_parameter(base, number(f"car.{key}", t[key], positive=not zero_ok, nonnegative=zero_ok), f"car.{key}")
     name = string("car.vehicle", t.get("vehicle", "small-ev"))
     if name in PRESET_NOTES:
         spec = vehicle_preset(name, corner_preset, motor)

@@ -110,6 +110,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(flag, str(path), "not be the measured data file (it would be overwritten)")
     if plot is not None:
         check_output_file(plot, "--plot")  # a figure suffix matplotlib writes, before any work
+    if out is not None:
+        check_output_file(out, "--out", ())  # a writable place, before any work
     if not (args.tolerance > 0):
         raise InputError("--tolerance", args.tolerance, "be a number > 0 (a relative error)")
     data = read_mount_csv(args.data)
@@ -147,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
     if plot is not None:
         _plot(fit, plot)
     if out is not None:
-        atomic_write_text(out, text)
+        atomic_write_text(out, text, "--out")
     if args.json:
         print_json(_payload(fit, seconds))
         return 0

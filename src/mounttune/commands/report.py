@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report.files import atomic_write_text
+    from ..report.files import atomic_write_text, check_output_file
     from ..report.html import build_context, render
     from ..review.limit import check_semi_active
     from ..review.results import load_results
@@ -43,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--out", str(target), "name a file, not a folder")
     if not target.parent.is_dir():
         raise InputError("--out", str(target), "be in an existing folder")
+    check_output_file(target, "--out" if args.out else "report file", ())  # a writable folder, before any work
     pdf = target.with_suffix(".pdf") if args.pdf else None
     from ..report.pareto import RESULT_FILES
     from ..review.results import INPUT_FILES
@@ -61,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         from ..report.pdf import print_pdf
 
         print_pdf(html, pdf)
-    written = atomic_write_text(target, html)
+    written = atomic_write_text(target, html, "--out" if args.out else "report file")
     if pdf is not None:
         print(f"pdf: {pdf}")
     print(f"report: {written}")

@@ -106,7 +106,7 @@ def check_output_dir(path: str | Path, field: str, names: Iterable[str] = ()) ->
 def check_output_file(path: str | Path, field: str, suffixes: tuple[str, ...] = PLOT_SUFFIXES) -> Path:
     """Check that ``path`` can receive an output file with one of ``suffixes``; change nothing on disk.
 
-    The suffix decides the format (``.png``, ``.pdf``, ``.svg`` for figures); the folder is checked
+    The suffix decides the format (``.png``, ``.pdf``, ``.svg`` for figures; ``()`` accepts any); the folder is checked
     as by :func:`check_output_dir` (missing folders are created when the file is written).
 
     Raises
@@ -118,7 +118,7 @@ def check_output_file(path: str | Path, field: str, suffixes: tuple[str, ...] = 
     shown = _text(path)
     if "\0" in shown:
         raise InputError(field, shown, "not contain a NUL byte")
-    if p.suffix.lower() not in suffixes:
+    if suffixes and p.suffix.lower() not in suffixes:  # () accepts any name (a text output)
         raise InputError(field, shown, "end in " + ", ".join(suffixes))
     if len(p.name.encode("utf-8", "surrogateescape")) > NAME_MAX - _TMP_OVERHEAD:
         raise InputError(field, shown, f"have a file name of at most {NAME_MAX - _TMP_OVERHEAD} bytes")

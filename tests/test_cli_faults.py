@@ -434,3 +434,326 @@ def test_sqlite_refusal_is_final_but_its_lock_is_waited_for(monkeypatch: pytest.
     with pytest.raises(InputError):
         st.open_study("s", 2, storage="sqlite:////nonexistent-dir/x/s.db", create=False)
     assert len(calls) == attempts
+
+
+# ===== issue 22 item 6, second half (faults-b): hangs, tracebacks, accepted though wrong, the API, flag names =====
+# Every case below failed before its fix (seen by running this block against the code before it): a
+# traceback, a run killed after minutes, a silent acceptance, a raw numpy error, or a message that
+# named an internal field instead of the flag or key the user wrote.
+def _many_designs(n: int) -> str:
+    rows = "".join(f'[[designs]]\nname = "d{i}"\nmotor = "suspended"\nk3 = {20000 + 100 * i}\nc3 = 800.0\n' for i in range(n))
+    return 'name = "many"\n' + rows
+
+
+def _rubber_rows(n: int) -> str:
+    f = np.geomspace(0.5, 500.0, n)
+    return "frequency_hz,storage_n_per_m,loss_n_per_m\n" + "".join(f"{x!r},30000.0,{100.0 * x!r}\n" for x in f.tolist())
+
+
+COMPARE = ROOT / "studies" / "compare.toml"
+FIXTURES_B: dict[str, str] = {
+    "many.toml": _many_designs(33),
+    "rows.csv": _rubber_rows(100_001),
+    "rubber.csv": (ROOT / "studies" / "data" / "rubber-mount.csv").read_text(),
+    "seet.toml": '[vehicle]\npreset = "small-ev"\n[seet]\npreset = "driver"\n',
+    "nonlin.toml": '[vehicle]\npreset = "small-ev"\n[non-linear]\nliftoff = true\n',
+    "liftoff.toml": '[vehicle]\npreset = "small-ev"\n[nonlinear]\nlift_off = true\n',
+    "seatkey.toml": '[vehicle]\npreset = "small-ev"\n[seat]\npreset = "driver"\nmas = 80.0\n',
+    "profile.csv": "distance,height\n0,0\n10,0.01\n100,0\n",
+    "m3bounds.toml": _study_text(**{"[variables.c3]": "[variables.m3]\nlow = 1e-4\nhigh = 40.0\n\n[variables.c3]"}),
+    "carm3.toml": _study_text(**{"[car]": "[car]\nm3 = 1e9"}),
+    "designk3.toml": COMPARE.read_text().replace("k3 = 32000.0", "k3 = 1e300", 1),
+}
+
+
+@pytest.fixture
+def work_b(work: Path) -> Path:
+    for name, text in FIXTURES_B.items():
+        (work / name).write_text(text)
+    return work
+
+
+IN_PROCESS_B: list[tuple[str, str]] = [
+    # hangs and unbounded work: a stated cap, checked before the work
+    ("compare many.toml", "designs must hold at most 32 designs"),
+    ("fit-mount rows.csv", "DATA.csv must hold at most 100000 data rows (average repeated measurements"),
+    ("limits --weights 100000", "--weights must give at most 500 weight vectors for 2 objectives"),
+    ("simulate --road iso:C --duration 4000 --nonlinear", "--duration must be at most 200 s, 200000 steps of --dt 0.001 s (with --nonlinear"),
+    ("simulate --road iso:C --duration 5000 --out traces", "--duration must be at most 200 s, 200000 steps of --dt 0.001 s (with --out"),
+    ("simulate --road iso:C --duration 2000 --dt 1e-4", "--duration must be at most 500 s, 5000000 steps of --dt 0.0001 s"),
+    # tracebacks
+    ("fit-mount rubber.csv --plot x.unknown", "--plot must end in .png, .pdf, .svg, got 'x.unknown'"),
+    ("limits --budget 1e300", "--budget must be a finite RMS force in [0.001, 1e+08] N, got 1e+300"),
+    # accepted though wrong
+    ("simulate --vehicle seet.toml", "table in seet.toml must be one of [vehicle], [seat], [nonlinear] (did you mean 'seat'?), got '[seet]'"),
+    ("rms --vehicle nonlin.toml", "(did you mean 'nonlinear'?), got '[non-linear]'"),
+    ("simulate --vehicle liftoff.toml", "stop_progression, stop_rate (did you mean 'liftoff'?), got 'lift_off'"),
+    ("simulate --vehicle seatkey.toml", "seat field in seatkey.toml must be one of preset, k, c, mass, x, y (did you mean 'mass'?)"),
+    ("rms --tracks coherent", "--tracks must be used with --vehicle"),
+    ("rms --seat driver", "--seat must be used with --vehicle"),
+    ("simulate --road profile.csv --duration 50", "--duration must be at most 4.865 s, when the front wheels reach the end of --road profile.csv"),
+    ("pareto m3bounds.toml --points 5", "variables.m3.low must be a finite number in [0.001, 1e6] kg, got 0.0001"),
+    # messages that name the flag or key the user gave
+    ("simulate --duration 0.001", "--duration must be at least 2 steps of --dt 0.001 s (0.002 s), got 0.001"),
+    ("limits --c-min 1e9", "--c-min must keep --c-min (1e+09) <= the study's c3 high bound (10000) N·s/m"),
+    ("limits --c-max 1e-9", "--c-max must keep the study's c3 low bound (10) <= --c-max (1e-09) N·s/m"),
+    ("limits --points 100000", "--points must be at most 3162 for 2 variables"),
+    ("limits --budget 1e-4", "--budget must be a finite RMS force in [0.001, 1e+08] N"),
+    ("fit-mount rubber.csv --out /proc/mounttune-x.toml", "--out must be in a writable folder ('/proc'"),
+    ("compare designk3.toml", "designs[2].k3 must be a finite number in [1, 1e10] N/m, got 1e+300"),
+    ("pareto carm3.toml --points 5", "car.m3 must be a finite number in [0.001, 1e6] kg, got 1000000000.0"),
+]
+
+
+@pytest.mark.parametrize("line, expected", IN_PROCESS_B, ids=[c for c, _ in IN_PROCESS_B])
+def test_in_process_fault_b(work_b: Path, line: str, expected: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(work_b)
+    before = snapshot(work_b)
+    code = main(line.split())
+    captured = capsys.readouterr()
+    _check(code, captured.err, expected, before, work_b)
+    assert captured.out == ""
+
+
+# ----- report on a tampered results folder: one line naming the JSON path -----------------------------
+@pytest.fixture(scope="module")
+def results_b(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("results-b") / "run"
+    assert main(["pareto", str(DEFAULT), "--points", "30", "--out", str(out), "--no-plot", "--no-report"]) == 0
+    return out
+
+
+def _set(path: list[Any], value: Any) -> Callable[[dict[str, Any]], Any]:
+    def change(data: dict[str, Any]) -> None:
+        node: Any = data
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value
+
+    return change
+
+
+def _drop(path: list[Any]) -> Callable[[dict[str, Any]], Any]:
+    def change(data: dict[str, Any]) -> None:
+        node: Any = data
+        for key in path[:-1]:
+            node = node[key]
+        del node[path[-1]]
+
+    return change
+
+
+def json_nest(depth: int) -> Any:
+    value: Any = 1
+    for _ in range(depth):
+        value = {"a": value}
+    return value
+
+
+TAMPERED: list[tuple[str, Callable[[dict[str, Any]], Any], str]] = [
+    ("constraints as a list", _set(["constraints"], ["rattle_space"]), "front.json: constraints must be an object keyed by name, got 'an array'"),
+    ("a row without k3", _drop(["front", 3, "k3"]), "front.json: front[3].k3 must exist, got 'missing'"),
+    ("a row as a list", _set(["front", 3], [1, 2]), "front.json: front[3] must be an object, got 'an array'"),
+    ("a constraint value as text", _set(["front", 2, "constraints", "mount_sag"], "a"), "front.json: front[2].constraints.mount_sag must be a finite number or null, got 'a'"),
+    ("provenance as a string", _set(["provenance"], "grid"), "front.json: provenance must be an object, got 'grid'"),
+    ("provenance settings as a list", _set(["provenance", "settings"], [1]), "front.json: provenance.settings must be an object, got 'an array'"),
+    ("evaluations as text", _set(["provenance", "evaluations"], "x"), "front.json: provenance.evaluations must be an integer >= 0, got 'x'"),
+    ("hypervolume as text", _set(["hypervolume"], "big"), "front.json: hypervolume must be a finite number, got 'big'"),
+    ("reference point too short", _set(["reference_point"], [1.0]), "front.json: reference_point must hold 2 values (one per objective)"),
+    ("knee beyond the front", _set(["knee", "index"], 99), "front.json: knee.index must be an integer in [0, "),
+    ("a baseline value as text", _set(["baselines", "nominal", "contact_force"], "x"), "front.json: baselines.nominal.contact_force must be a finite number or null, got 'x'"),
+    ("a baseline without an objective", _drop(["baselines", "nominal", "body_accel"]), "front.json: baselines.nominal.body_accel must exist"),
+    ("a constraint's max as text", _set(["constraints", "mount_sag", "max"], "x"), "front.json: constraints.mount_sag.max must be a finite number, got 'x'"),
+    ("robust as a string", _set(["robust"], "x"), "front.json: robust must be an object, got 'x'"),
+    ("deep nesting in a free table", _set(["provenance", "settings"], json_nest(40)), "front.json: provenance.settings"),
+    ("deep nesting of the file", lambda d: '{"a":' * 100_000 + "1" + "}" * 100_000, "front.json must be valid JSON nested less deeply than Python's parser allows"),
+]
+
+
+def _tampered_folder(results: Path, target: Path, change: Callable[[dict[str, Any]], Any] | None = None, study: bytes | None = None) -> Path:
+    import json
+
+    shutil.copytree(results, target)
+    data = json.loads((target / "front.json").read_text())
+    replaced = change(data) if change is not None else None
+    if study is not None:
+        (target / "study.toml").write_bytes(study)
+        data["study_sha256"] = hashlib.sha256(study).hexdigest()
+    (target / "front.json").write_text(replaced if isinstance(replaced, str) else json.dumps(data))
+    return target
+
+
+@pytest.mark.parametrize("name, change, expected", TAMPERED, ids=[t[0] for t in TAMPERED])
+def test_report_of_a_tampered_front_json(results_b: Path, tmp_path: Path, name: str, change: Callable[[dict[str, Any]], Any], expected: str,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    folder = _tampered_folder(results_b, tmp_path / "run", change)
+    before = snapshot(tmp_path)
+    code = main(["report", str(folder)])
+    _check(code, capsys.readouterr().err, expected, before, tmp_path)
+
+
+@pytest.mark.parametrize("study, expected", [(b"k3 = = 1\n", "study.toml must be valid TOML"),
+                                             (DEFAULT.read_bytes().replace(b"Suspended", b"Suspend\xe9d"), "study.toml must be UTF-8 text")],
+                         ids=["invalid TOML", "latin-1"])
+def test_report_of_a_tampered_study_copy(results_b: Path, tmp_path: Path, study: bytes, expected: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """study.toml replaced and its sha256 in front.json updated to match: refused in one line."""
+    folder = _tampered_folder(results_b, tmp_path / "run", study=study)
+    before = snapshot(tmp_path)
+    _check(main(["report", str(folder)]), capsys.readouterr().err, expected, before, tmp_path)
+
+
+def test_untampered_results_pass_the_front_json_check(results_b: Path) -> None:
+    """The check refuses nothing that pareto writes (the folder above, read back whole)."""
+    from mounttune.review.results import load_results
+
+    assert len(load_results(results_b).front) >= 5
+
+
+# ----- study work: seeds and worker indices --------------------------------------------------------------
+def test_study_work_seed_and_worker(work: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """--seed -1 and a huge --worker are refused before the storage opens; a seed near 2**32 with
+    trials already stored (seed + trials beyond 2**32) runs: the sampler's seed wraps modulo 2**32."""
+    monkeypatch.chdir(work)
+    assert main(["study", "create", "studies/default.toml"]) == 0
+    capsys.readouterr()
+    before = snapshot(work)
+    for flags, expected in ((["--seed", "-1"], "--seed must be an integer with 0 <= seed < 2**32, got -1"),
+                            (["--worker", str(10**22)], "--worker must be an integer with 0 <= worker < 2**32, got 10000000000000000000000")):
+        code = main(["study", "work", "studies/default.toml", "--total-trials", "2", *flags])
+        _check(code, capsys.readouterr().err, expected, before, work)
+    for total in ("2", "4"):  # the second run starts with 2 trials stored: seed + 2 >= 2**32
+        assert main(["study", "work", "studies/default.toml", "--total-trials", total, "--seed", str(2**32 - 1)]) == 0
+    assert "4 complete trials" in capsys.readouterr().out
+
+
+# ----- matplotlib reads names as mathtext ------------------------------------------------------------------
+def test_pareto_with_a_mathtext_baseline_name(work: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A baseline named `$\\foo$` (mathtext that does not parse) is drawn as written."""
+    from mounttune.report.files import plain_text
+
+    (work / "math.toml").write_text(_study_text(**{'name = "stiff mount"': 'name = "$\\\\foo$ mount"'}))
+    monkeypatch.chdir(work)
+    assert main(["pareto", "math.toml", "--points", "8", "--out", "o", "--no-report"]) == 0
+    assert (work / "o" / "pareto.png").stat().st_size > 0
+    assert plain_text("$\\alpha$ and \\$5") == "\\$\\alpha\\$ and \\\\$5"
+
+
+def test_a_failed_figure_keeps_the_older_folder(work: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A figure that fails to draw (as a bad mathtext name did) leaves the older results folder whole."""
+    import mounttune.report.plots_pareto as plots
+
+    def fail(*args: Any, **kwargs: Any) -> None:
+        raise ValueError("Unknown symbol: \\foo")
+
+    monkeypatch.setattr(plots, "plot_front", fail)
+    monkeypatch.chdir(work)
+    before = snapshot(work)
+    with pytest.raises(ValueError):
+        main(["pareto", "--points", "8", "--no-report"])
+    assert snapshot(work) == before
+
+
+# ----- fit-mount over many decades, CHROMIUM ---------------------------------------------------------------
+def test_fit_mount_solver_failures_are_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    """scipy's NNLS stopping at its iteration cap (it did over twelve decades) is an InputError."""
+    import scipy.optimize
+
+    from mounttune.models.mount_fit import MountData, fit_generalised_maxwell, synthetic_fractional_zener
+
+    f = np.geomspace(0.5, 500.0, 40)
+    k = synthetic_fractional_zener(f, 3e4, 1.5e5, 1e-3, 0.4)
+    data = MountData.checked(f, k.real, k.imag, None, "synthetic")
+
+    def stop(*args: Any, **kwargs: Any) -> None:
+        raise RuntimeError("Maximum number of iterations reached.")
+
+    monkeypatch.setattr(scipy.optimize, "nnls", stop)
+    with pytest.raises(InputError, match=r"^fit must converge \(the non-negative least squares stopped after \d+ iterations"):
+        fit_generalised_maxwell(data, 6, per_decade=6)
+
+
+@pytest.mark.slow
+def test_fit_mount_over_twelve_decades(tmp_path: Path) -> None:
+    """A fractional Zener rubber sampled over 1e-6–1e6 Hz: a fit or a one-line refusal, no traceback (~15 s)."""
+    from mounttune.models.mount_fit import synthetic_fractional_zener
+
+    f = np.geomspace(1e-6, 1e6, 120)
+    k = synthetic_fractional_zener(f, 3e4, 1.5e5, 1e-3, 0.4)
+    path = tmp_path / "wide.csv"
+    path.write_text("frequency_hz,storage_n_per_m,loss_n_per_m\n" + "".join(f"{a!r},{b!r},{c!r}\n" for a, b, c in zip(f.tolist(), k.real.tolist(), k.imag.tolist())))
+    from contextlib import redirect_stderr, redirect_stdout
+    from io import StringIO
+
+    err = StringIO()
+    with redirect_stdout(StringIO()), redirect_stderr(err):
+        code = main(["fit-mount", str(path), "--json"])
+    assert code in (0, 2) and "Traceback" not in err.getvalue() and err.getvalue().count("\n") == (0 if code == 0 else 1)
+
+
+def test_chromium_named_but_missing_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    """MOUNTTUNE_CHROMIUM naming a missing file is refused, never replaced by another browser on PATH."""
+    from mounttune.report.pdf import BrowserMissing, find_chromium
+
+    monkeypatch.setenv("MOUNTTUNE_CHROMIUM", "/nonexistent/chromium")
+    monkeypatch.setattr(shutil, "which", lambda name: None if name == "/nonexistent/chromium" else f"/usr/bin/{name}")
+    with pytest.raises(BrowserMissing, match=r"^MOUNTTUNE_CHROMIUM must name an executable Chromium .*got '/nonexistent/chromium'$"):
+        find_chromium()
+
+
+# ----- the Python API: one check at the public entry, the package's error ------------------------------
+def _rms_of(**params: Any) -> object:
+    from mounttune.metrics.rms import rms
+
+    return rms(preset("seed-low", "suspended", **params), RoadSpectrum.iso("C", 20.0), ["contact_force"])
+
+
+def _evaluate(X: Any) -> object:
+    return QuarterCarProblem(load_study(DEFAULT)).evaluate(X)
+
+
+API_B: list[tuple[str, Callable[[], object], str]] = [
+    ("rms empty array", lambda: _rms_of(k3=np.array([])), "car.k3 must hold at least one design, got 'an empty array'"),
+    ("rms mismatched shapes", lambda: _rms_of(k3=np.array([1e4, 2e4]), c3=np.array([1.0, 2.0, 3.0])),
+     "car must have parameters whose shapes broadcast to one batch of designs, got 'k3 (2,), c3 (3,)'"),
+    ("rms string", lambda: _rms_of(k3="stiff"), "car.k3 must be a number or an array of real numbers (SI units), got 'stiff'"),
+    ("rms complex", lambda: _rms_of(k3=np.array([1e4 + 1j])), "car.k3 must be a number or an array of real numbers (SI units), got (10000+1j)"),
+    ("rms None", lambda: _rms_of(c3=None), "car.c3 must be a number or an array of real numbers (SI units), got None"),
+    ("rms spectrum None", lambda: __import__("mounttune.metrics.rms", fromlist=["rms"]).rms(preset("seed-low", "suspended"), None),
+     "spectrum must be a RoadSpectrum"),
+    ("rms outputs one string", lambda: __import__("mounttune.metrics.rms", fromlist=["rms"]).rms(preset("seed-low", "suspended"), RoadSpectrum.iso("C", 20.0), "contact_force"),
+     "outputs must be a sequence of output names, not one string"),
+    ("frequency_response mismatched shapes",
+     lambda: __import__("mounttune.metrics.response", fromlist=["frequency_response"]).frequency_response(
+         preset("seed-low", "suspended", k3=np.array([1e4, 2e4]), c3=np.array([1.0, 2.0, 3.0]))),
+     "car must have parameters whose shapes broadcast"),
+    ("evaluate three columns", lambda: _evaluate(np.full((3, 3), 1e3)), "X must have shape (n, 2), one column per design variable (k3, c3), got 'shape (3, 3)'"),
+    ("evaluate one column", lambda: _evaluate(np.full((3, 1), 1e3)), "got 'shape (3, 1)'"),
+    ("evaluate complex", lambda: _evaluate(np.array([[1e4, 1j]])), "X must hold real numbers"),
+    ("evaluate text", lambda: _evaluate("x"), "X must be an array of designs (n, 2): columns k3, c3, got 'x'"),
+]
+
+
+@pytest.mark.parametrize("name, call, expected", API_B, ids=[a for a, _, _ in API_B])
+def test_api_fault_b(name: str, call: Callable[[], object], expected: str) -> None:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a ComplexWarning is not an answer either
+        with pytest.raises(InputError) as info:
+            call()
+    assert expected in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_api_plain_lists_and_arrays_still_work() -> None:
+    """The check refuses no valid batch: a plain list, a 2-D array and a scalar give the values of numpy arrays."""
+    from mounttune.metrics.rms import rms
+
+    spectrum = RoadSpectrum.iso("C", 20.0)
+    as_list = rms(preset("seed-low", "suspended", k3=[2e4, 3.2e4]), spectrum, ["contact_force"]).values["contact_force"]
+    as_array = rms(preset("seed-low", "suspended", k3=np.array([[2e4, 3.2e4]])), spectrum, ["contact_force"]).values["contact_force"]
+    alone = rms(preset("seed-low", "suspended", k3=3.2e4), spectrum, ["contact_force"]).values["contact_force"]
+    assert as_list.shape == (2,) and as_array.shape == (1, 2)
+    np.testing.assert_array_equal(as_list, as_array[0])
+    assert as_list[1] == pytest.approx(float(alone), rel=1e-12)
+    assert _evaluate([[3.2e4, 1000.0]]).F.shape == (1, 2)

@@ -35,7 +35,13 @@ def checked_batch(car: Any, outputs: Any = None) -> QuarterCar:
     if isinstance(outputs, (str, bytes)):
         raise InputError("outputs", outputs, "be a sequence of output names, not one string (write [name])")
     values: dict[str, Any] = {}
-    for name, value in car.params().items():
+    changed = False
+    params = car.params()
+    for name, value in params.items():
+        if type(value) is float or (type(value) is np.ndarray and value.dtype == np.float64 and value.size):
+            values[name] = value  # the optimisers' hot path: already what the metrics compute with
+            continue
+        changed = True
         field = f"car.{name}"
         if value is None or isinstance(value, (str, bytes, bool)):
             raise InputError(field, value, "be a number or an array of real numbers (SI units)")
@@ -45,12 +51,14 @@ def checked_batch(car: Any, outputs: Any = None) -> QuarterCar:
         if array.size == 0:
             raise InputError(field, "an empty array", "hold at least one design")
         values[name] = float(array) if array.ndim == 0 else array.astype(float)
+    shapes_seen = {v.shape for v in values.values() if type(v) is np.ndarray} - {()}  # the others are floats
     try:
-        np.broadcast_shapes(*(np.shape(v) for v in values.values()))
+        if len(shapes_seen) > 1:  # (np.broadcast_shapes costs ~0.1 ms: only where shapes differ)
+            np.broadcast_shapes(*shapes_seen)
     except ValueError:
         shapes = {k: np.shape(v) for k, v in values.items() if np.shape(v)}
         raise InputError("car", ", ".join(f"{k} {s}" for k, s in shapes.items()), "have parameters whose shapes broadcast to one batch of designs") from None
-    return car.with_(**values)
+    return car.with_(**values) if changed else car
 
 
 def _shown(array: NDArray[Any]) -> Any:

@@ -226,13 +226,13 @@ def atomic_write_text(path: str | Path, text: str, field: str = "output file") -
 
 
 def plain_text(text: str) -> str:
-    """``text`` (a user's design, baseline, study or file name) for a matplotlib label, shown as written.
+    r"""``text`` (a user's design, baseline, study or file name) for a matplotlib label, shown as written.
 
-    matplotlib reads a string with an even number of unescaped ``$`` as mathtext (``$\\alpha$``
-    becomes α, ``$\\foo$`` fails to draw); every ``$`` escaped as ``\\$`` is drawn as ``$``.
+    matplotlib reads a string with an even number of unescaped ``$`` as mathtext (``$\alpha$``
+    becomes α, ``$\foo$`` fails to draw); every ``$`` escaped as ``\$`` is drawn as ``$``.
 
-    >>> plain_text("$\\alpha$ mount")
-    '\\$\\alpha\\$ mount'
+    >>> print(plain_text(r"$\alpha$ mount"))
+    \$\alpha\$ mount
     """
     return text.replace("$", "\\$")
 

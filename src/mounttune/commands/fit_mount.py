@@ -19,7 +19,7 @@ from ..models.mount_fit import (
     read_mount_csv,
 )
 from ..models.mounts import mount_to_toml
-from ..report.files import atomic_write_text, save_figure
+from ..report.files import atomic_write_text, check_output_file, save_figure
 from ..report.tables import format_table, print_json
 from ._car import finite_float
 
@@ -108,6 +108,10 @@ def run(args: argparse.Namespace) -> int:
     for flag, path in (("--out", out), ("--plot", plot)):
         if path is not None and path.resolve() == data_path:
             raise InputError(flag, str(path), "not be the measured data file (it would be overwritten)")
+    if plot is not None:
+        check_output_file(plot, "--plot")  # a figure suffix matplotlib writes, before any work
+    if out is not None:
+        check_output_file(out, "--out", ())  # a writable place, before any work
     if not (args.tolerance > 0):
         raise InputError("--tolerance", args.tolerance, "be a number > 0 (a relative error)")
     data = read_mount_csv(args.data)
@@ -145,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
     if plot is not None:
         _plot(fit, plot)
     if out is not None:
-        atomic_write_text(out, text)
+        atomic_write_text(out, text, "--out")
     if args.json:
         print_json(_payload(fit, seconds))
         return 0

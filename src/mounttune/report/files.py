@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "atomic_write_text",
+    "plain_text",
     "check_output_dir",
     "check_output_file",
     "NAME_MAX",
@@ -106,7 +107,7 @@ def check_output_dir(path: str | Path, field: str, names: Iterable[str] = ()) ->
 def check_output_file(path: str | Path, field: str, suffixes: tuple[str, ...] = PLOT_SUFFIXES) -> Path:
     """Check that ``path`` can receive an output file with one of ``suffixes``; change nothing on disk.
 
-    The suffix decides the format (``.png``, ``.pdf``, ``.svg`` for figures); the folder is checked
+    The suffix decides the format (``.png``, ``.pdf``, ``.svg`` for figures; ``()`` accepts any); the folder is checked
     as by :func:`check_output_dir` (missing folders are created when the file is written).
 
     Raises
@@ -118,7 +119,7 @@ def check_output_file(path: str | Path, field: str, suffixes: tuple[str, ...] = 
     shown = _text(path)
     if "\0" in shown:
         raise InputError(field, shown, "not contain a NUL byte")
-    if p.suffix.lower() not in suffixes:
+    if suffixes and p.suffix.lower() not in suffixes:  # () accepts any name (a text output)
         raise InputError(field, shown, "end in " + ", ".join(suffixes))
     if len(p.name.encode("utf-8", "surrogateescape")) > NAME_MAX - _TMP_OVERHEAD:
         raise InputError(field, shown, f"have a file name of at most {NAME_MAX - _TMP_OVERHEAD} bytes")
@@ -259,6 +260,18 @@ def atomic_write_text(path: str | Path, text: str, field: str = "output file") -
     path = Path(path)
     write_set({path: lambda tmp: tmp.write_text(text, encoding="utf-8")}, field)
     return path
+
+
+def plain_text(text: str) -> str:
+    r"""``text`` (a user's design, baseline, study or file name) for a matplotlib label, shown as written.
+
+    matplotlib reads a string with an even number of unescaped ``$`` as mathtext (``$\alpha$``
+    becomes α, ``$\foo$`` fails to draw); every ``$`` escaped as ``\$`` is drawn as ``$``.
+
+    >>> print(plain_text(r"$\alpha$ mount"))
+    \$\alpha\$ mount
+    """
+    return text.replace("$", "\\$")
 
 
 def save_figure(fig: "Figure", path: str | Path, dpi: int = 110, field: str = "output file") -> Path:

@@ -823,8 +823,9 @@ def test_pareto_with_a_mathtext_baseline_name(work: Path, monkeypatch: pytest.Mo
 
     (work / "math.toml").write_text(_study_text(**{'name = "stiff mount"': 'name = "$\\\\foo$ mount"'}))
     monkeypatch.chdir(work)
-    assert main(["pareto", "math.toml", "--points", "8", "--out", "o", "--no-report"]) == 0
+    assert main(["pareto", "math.toml", "--points", "8", "--out", "o", "--no-report", "--png"]) == 0
     assert (work / "o" / "pareto.png").stat().st_size > 0
+    assert "$\\foo$ mount" in (work / "o" / "pareto.svg").read_text(encoding="utf-8")  # the SVG figure: as written
     assert plain_text("$\\alpha$ and \\$5") == "\\$\\alpha\\$ and \\\\$5"
 
 
@@ -839,7 +840,7 @@ def test_a_failed_figure_keeps_the_older_folder(work: Path, monkeypatch: pytest.
     monkeypatch.chdir(work)
     before = snapshot(work)
     with pytest.raises(ValueError):
-        main(["pareto", "--points", "8", "--no-report"])
+        main(["pareto", "--points", "8", "--no-report", "--png"])
     assert snapshot(work) == before
 
 

@@ -393,11 +393,12 @@ def pg_counts(url: str) -> dict[str, int]:
         storage = optuna.storages.RDBStorage(url)
         study = optuna.load_study(study_name="default", storage=storage)
         trials = study.get_trials(deepcopy=False)
+        workers = sum(k.startswith("mounttune.worker") for k in study.user_attrs)  # workers that reached the study
         storage.remove_session()
         storage.engine.dispose()
     except (sqlalchemy.exc.OperationalError, KeyError):
         return {}
-    out: dict[str, int] = {"numbers": len(trials), "unique": len({t.number for t in trials})}
+    out: dict[str, int] = {"numbers": len(trials), "unique": len({t.number for t in trials}), "workers": workers}
     for t in trials:
         out[t.state.name] = out.get(t.state.name, 0) + 1
     return out
@@ -540,7 +541,10 @@ def test_four_workers_on_postgres_survive_a_killed_worker_and_a_server_restart(t
         procs[0].kill()
         procs[0].wait()
         procs.append(worker(0))  # the restarted worker resumes
-        wait_for(lambda: pg_counts(url).get("COMPLETE", 0) >= 100, 120, "100 complete trials")
+        # the restart once the restarted worker has reached the study: a worker whose first connection
+        # is refused is refused at once (a database this process never reached), by design
+        wait_for(lambda: pg_counts(url).get("COMPLETE", 0) >= 100 and pg_counts(url).get("workers", 0) == 5, 120,
+                 "100 complete trials and the restarted worker in")
         postgres.restart()
         for p in procs[1:]:
             _, err = p.communicate(timeout=240)

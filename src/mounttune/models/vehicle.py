@@ -611,13 +611,13 @@ def load_vehicle(path: str | Path, motor: str) -> VehicleSpec:
         raise InputError("vehicle file", str(p), "exist") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError("vehicle file", str(p), f"be valid TOML ({exc})") from None
+    table = data.get("vehicle")
+    if not isinstance(table, dict):
+        raise InputError("vehicle file", str(p), "have a [vehicle] table")
     for key in data:  # a misspelt table ([seet], [non-linear]) would silently drop what it sets
         if key not in VEHICLE_FILE_TABLES:
             raise InputError("table", f"[{key}]", "be one of " + ", ".join(f"[{t}]" for t in VEHICLE_FILE_TABLES)
                              + closest(key, VEHICLE_FILE_TABLES))
-    table = data.get("vehicle")
-    if not isinstance(table, dict):
-        raise InputError("vehicle file", str(p), "have a [vehicle] table")
     table = dict(table)
     name = table.pop("preset", None)
     car = table.pop("car", "seed-low")

@@ -149,16 +149,18 @@ def test_lyapunov_matches_scipy_on_both_of_its_paths():
         assert np.abs(A @ X + X @ A.T - Q).max() <= 1e-11 * np.abs(Q).max() * max(1.0, float(np.abs(A).max()))
 
 
-def test_dual_hessian_matches_a_central_difference_of_scipy_riccati_variances():
+@pytest.mark.parametrize("objective", ["body_accel", "body_accel_wk"])  # 6 states (Kronecker path), 10 (scipy's)
+def test_dual_hessian_matches_a_central_difference_of_scipy_riccati_variances(objective):
     """The exact dual Hessian (Riccati and Lyapunov sensitivities) against a central difference of
     the bounded variances, each from scipy's ``solve_continuous_are`` and ``solve_continuous_lyapunov``
     (another Riccati algorithm than the package's): two bounds, asymmetric in size, λ off the optimum."""
-    from mounttune.metrics.limits import dual_hessian
+    from mounttune.metrics.limits import KRONECKER_MAX_STATES, dual_hessian
 
     car = preset("seed-low", "suspended").with_(k3=0.0, c3=0.0)
-    p = plant(car, ("mount",), ["contact_force", "body_accel", "motor_rattle"])
+    p = plant(car, ("mount",), ["contact_force", objective, "motor_rattle"])
+    assert (p.A.shape[0] <= KRONECKER_MAX_STATES) == (objective == "body_accel")
     level = 0.5 * SPECTRUM.white_velocity_psd
-    base = {"contact_force": 1e-6, "body_accel": 1.0}
+    base = {"contact_force": 1e-6, objective: 1.0}
     bounded, b = ["motor_rattle", "actuator_force_mount"], np.array([2.5e-5, 4.0e4])
     pen = np.zeros(1)
 
@@ -182,7 +184,7 @@ def test_dual_hessian_matches_a_central_difference_of_scipy_riccati_variances():
     H = dual_hessian(p, K, {k: v * level for k, v in w.items()}, pen, bounded, b, level)
     ref = np.empty((2, 2))
     for j in range(2):
-        h = 1e-4 * lam[j]
+        h = 1e-3 * lam[j]
         up, dn = lam.copy(), lam.copy()
         up[j] += h
         dn[j] -= h

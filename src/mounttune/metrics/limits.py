@@ -322,16 +322,24 @@ def lyapunov(A: Array, Q: Array) -> Array:
     for a stable A (the tests compare the two); the result is symmetrised for a symmetric Q.
     """
     n = A.shape[0]
-    if n > 8:
+    if n > KRONECKER_MAX_STATES:
         import scipy.linalg as sla  # in the functions that use it: a 0.3 s import (start-up)
 
         X = sla.solve_continuous_lyapunov(A, Q)
     else:
-        eye = np.eye(n)
-        # A ⊗ I + I ⊗ A without np.kron's generality (a tenth of its cost at this size)
-        op = (A[:, None, :, None] * eye[None, :, None, :] + eye[:, None, :, None] * A[None, :, None, :]).reshape(n * n, n * n)
-        X = np.linalg.solve(op, Q.reshape(-1)).reshape(n, n)
+        X = np.linalg.solve(_kronecker_sum(A), Q.reshape(-1)).reshape(n, n)
     return 0.5 * (X + X.T) if np.array_equal(Q, Q.T) else X
+
+
+KRONECKER_MAX_STATES = 8  # up to this many states a Lyapunov equation is one Kronecker LU (see lyapunov)
+
+
+def _kronecker_sum(A: Array) -> Array:
+    """``A ⊗ I + I ⊗ A`` (n² × n²): ``X ↦ A X + X Aᵀ`` on row-major vec X; its transpose is that of Aᵀ.
+    Built by broadcasting, without np.kron's generality (a tenth of its cost at this size)."""
+    n = A.shape[0]
+    eye = np.eye(n)
+    return (A[:, None, :, None] * eye[None, :, None, :] + eye[:, None, :, None] * A[None, :, None, :]).reshape(n * n, n * n)
 
 
 def lq_gain(p: LQPlant, weights: Mapping[str, float], penalty: Sequence[float] | Array | None = None) -> tuple[Array, float]:
@@ -385,25 +393,24 @@ def dual_hessian(p: LQPlant, K: Array, weights: Mapping[str, float], penalty: Ar
     Rinv = np.linalg.inv(0.5 * (R + R.T))
     Acl = p.A - p.Bu @ K
     m = len(bounded)
-    if nx > 8:  # scipy's Bartels–Stewart, one equation at a time (see lyapunov)
-        def solve(At: Array, rhs: Array) -> Array:
-            return np.stack([lyapunov(At, q) for q in rhs])
-    else:  # the Kronecker operator of A_K once; A_Kᵀ's is its transpose
-        eye = np.eye(nx)
-        op = (Acl[:, None, :, None] * eye[None, :, None, :] + eye[:, None, :, None] * Acl[None, :, None, :]).reshape(nx * nx, nx * nx)
+    op = _kronecker_sum(Acl) if nx <= KRONECKER_MAX_STATES else None  # A_K's operator once; A_Kᵀ's is its transpose
 
-        def solve(At: Array, rhs: Array) -> Array:
-            o = op if At is Acl else op.T
-            return np.asarray(np.linalg.solve(o, rhs.reshape(len(rhs), -1).T).T.reshape(rhs.shape), dtype=np.float64)
-    P = solve(Acl, (-p.Bw @ p.Bw.T)[None])[0]
+    def solve(transposed: bool, rhs: Array) -> Array:
+        """``A X + X Aᵀ = Q`` for each Q of ``rhs`` (m, nx, nx), A = A_K (or A_Kᵀ when ``transposed``)."""
+        if op is None:  # scipy's Bartels–Stewart, one equation at a time (see lyapunov)
+            return np.stack([lyapunov(Acl.T if transposed else Acl, q) for q in rhs])
+        o = op.T if transposed else op
+        return np.asarray(np.linalg.solve(o, rhs.reshape(len(rhs), -1).T).T.reshape(rhs.shape), dtype=np.float64)
+
+    P = solve(False, (-p.Bw @ p.Bw.T)[None])[0]
     P = 0.5 * (P + P.T)
     cK = np.array([p.C[k] - p.Du[k] @ K for k in bounded])  # (m, nx)
     Du = np.array([p.Du[k] for k in bounded])  # (m, na)
     s = level / np.asarray(bounds, dtype=float)  # (m,)
-    dX = solve(Acl.T, -s[:, None, None] * (cK[:, :, None] * cK[:, None, :]))  # (m, nx, nx), one per λ_j
+    dX = solve(True, -s[:, None, None] * (cK[:, :, None] * cK[:, None, :]))  # (m, nx, nx), one per λ_j
     dK = Rinv @ (p.Bu.T @ dX + s[:, None, None] * (Du[:, :, None] * cK[:, None, :]))  # (m, na, nx)
     S = p.Bu @ dK @ P
-    dP = solve(Acl, S + S.transpose(0, 2, 1))  # (m, nx, nx)
+    dP = solve(False, S + S.transpose(0, 2, 1))  # (m, nx, nx)
     # ∂var_i/∂λ_j = level·(c_iK dP_j c_iKᵀ − 2 D_i dK_j P c_iKᵀ)
     quad = np.einsum("ia,jab,ib->ij", cK, dP, cK)
     cross = np.einsum("ic,jca,ab,ib->ij", Du, dK, P, cK)
@@ -577,11 +584,15 @@ def solve_constrained(
     b = np.array([bounds[k] for k in names], dtype=float)
     pen = np.asarray(penalty, dtype=float) if penalty is not None else np.zeros(len(p.actuators))
 
-    def solve(lam: Array) -> tuple[Array, float, Array, float]:
+    def weighted(lam: Array) -> dict[str, float]:
+        """The output weights at the road level with the multipliers' terms λ_j/b_j added."""
         w = dict(weights)
         for k, l, bk in zip(names, lam, b):
             w[k] = w.get(k, 0.0) + l / bk
-        K, J = lq_gain(p, {k: v * level for k, v in w.items()}, pen * level)
+        return {k: v * level for k, v in w.items()}
+
+    def solve(lam: Array) -> tuple[Array, float, Array, float]:
+        K, J = lq_gain(p, weighted(lam), pen * level)
         var = closed_loop_variances(p, K, spectrum, names)
         r = np.array([var[k] for k in names]) / b - 1.0
         g = J - float(lam.sum())  # the dual function (J includes the λ·var/b terms)
@@ -590,10 +601,7 @@ def solve_constrained(
     def hessian(lam: Array, K: Array, fi: NDArray[np.intp]) -> Array:
         """∂r_i/∂λ_j over the free set ``fi`` at the optimal gain K of λ (exact: Riccati and
         Lyapunov sensitivities; see :func:`dual_hessian`)."""
-        w = dict(weights)
-        for k, l, bk in zip(names, lam, b):
-            w[k] = w.get(k, 0.0) + l / bk
-        return dual_hessian(p, K, {k: v * level for k, v in w.items()}, pen * level, [names[i] for i in fi], b[fi], level)
+        return dual_hessian(p, K, weighted(lam), pen * level, [names[i] for i in fi], b[fi], level)
 
     # bounds whose multiplier keeps the problem regular never reach λ = 0: an actuator's force
     # budget when it carries no penalty (else R is singular) and, with the mount actuator, the

@@ -64,7 +64,7 @@ def _erfc(x: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.asarray(erfc(x), dtype=np.float64)
 
 
-_ERFC_EACH = np.frompyfunc(lambda v: math.erfc(v) if v == v else math.nan, 1, 1)
+_ERFC_EACH = np.frompyfunc(math.erfc, 1, 1)
 
 
 def mount_sag(car: QuarterCar) -> Any:
